@@ -1,0 +1,285 @@
+//! Time integration of the SLLOD equations (SPEC §1, paper Eqs. 1–2):
+//!
+//! `dr/dt = u + gammadot(t) y e_x`,  `du/dt = F/m - gammadot(t) u_y e_x`  (u = p/m peculiar).
+//!
+//! Two schemes:
+//! * [`Integrator::Adams`] — the paper's: second-order Adams–Bashforth for the momenta and
+//!   second-order Adams–Moulton (the trapezoidal rule) for the positions. Forces are evaluated
+//!   at `(r_n, u_n)`, both known, so the damping force is exact in time and the scheme is
+//!   second order with or without damping. The first step (or the first after a change of
+//!   state such as an affine compression) uses forward Euler for the momenta (`a_{-1} = a_0`),
+//!   a local error `O(dt^2)` once, which keeps global order 2.
+//! * [`Integrator::VelocityVerlet`] — kick–drift–kick as LAMMPS `fix nve`: the force at the
+//!   end of a step is evaluated with the half-step velocities, so the damping force lags by
+//!   half a step. Second order for conservative forces (`xi_n = 0`), first order in the
+//!   damping term. Used to compare step for step with LAMMPS.
+//!
+//! The SLLOD terms are compiled in only when the strain rate is non-zero in the step.
+
+use rayon::prelude::*;
+
+use crate::force::Measure;
+use crate::space::Vec3;
+use crate::system::{EvalOpts, SimError, System};
+
+/// Per-particle work items below this size run on one thread.
+const MIN_LEN: usize = 2048;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Adams–Bashforth (momenta) / Adams–Moulton (positions), order 2: the paper's scheme.
+    #[default]
+    Adams,
+    /// Velocity Verlet with half-step damping, as LAMMPS `fix nve`.
+    VelocityVerlet,
+}
+
+impl Integrator {
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Adams => "adams",
+            Integrator::VelocityVerlet => "verlet",
+        }
+    }
+}
+
+impl std::str::FromStr for Integrator {
+    type Err = crate::params::ParamError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "adams" => Ok(Integrator::Adams),
+            "verlet" => Ok(Integrator::VelocityVerlet),
+            o => Err(crate::params::ParamError::new(
+                "integrator",
+                o,
+                "one of \"adams\", \"verlet\"",
+            )),
+        }
+    }
+}
+
+/// The imposed strain `gamma(t)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Drive {
+    /// No shear: `gammadot = 0`, strain left as it is.
+    Fixed,
+    /// `gamma(t) = gamma_0 sin(omega (t - t0))` (SPEC §3.3).
+    Oscillatory { gamma_0: f64, omega: f64, t0: f64 },
+    /// `gamma(t) = gamma_start + rate (t - t0)`.
+    Steady {
+        rate: f64,
+        gamma_start: f64,
+        t0: f64,
+    },
+}
+
+impl Drive {
+    /// `(gamma, gammadot)` at time `t`; `None` leaves the strain unchanged.
+    pub fn at(&self, t: f64) -> Option<(f64, f64)> {
+        match *self {
+            Drive::Fixed => None,
+            Drive::Oscillatory { gamma_0, omega, t0 } => {
+                let ph = omega * (t - t0);
+                Some((gamma_0 * ph.sin(), gamma_0 * omega * ph.cos()))
+            }
+            Drive::Steady {
+                rate,
+                gamma_start,
+                t0,
+            } => Some((gamma_start + rate * (t - t0), rate)),
+        }
+    }
+
+    fn gammadot(&self, t: f64, current: f64) -> f64 {
+        self.at(t).map_or(current, |(_, gd)| gd)
+    }
+}
+
+impl System {
+    fn apply_drive(&mut self, drive: &Drive) {
+        if let Some((g, gd)) = drive.at(self.state.time) {
+            self.state.bx.gamma = g;
+            self.state.bx.gammadot = gd;
+        }
+    }
+
+    /// One step of length `dt`. Returns the measurement of the force evaluation made in the
+    /// step when `measure` is set: at the start of the step (Adams) or at its end (Verlet).
+    pub fn step(
+        &mut self,
+        integ: Integrator,
+        dt: f64,
+        drive: &Drive,
+        measure: bool,
+    ) -> Result<Option<Measure>, SimError> {
+        let m = match integ {
+            Integrator::Adams => self.step_adams(dt, drive, measure)?,
+            Integrator::VelocityVerlet => self.step_verlet(dt, drive, measure)?,
+        };
+        self.step += 1;
+        Ok(m)
+    }
+
+    /// Run `steps` steps.
+    pub fn run(
+        &mut self,
+        integ: Integrator,
+        dt: f64,
+        drive: &Drive,
+        steps: u64,
+    ) -> Result<(), SimError> {
+        for _ in 0..steps {
+            self.step(integ, dt, drive, false)?;
+        }
+        Ok(())
+    }
+
+    fn step_adams(
+        &mut self,
+        dt: f64,
+        drive: &Drive,
+        measure: bool,
+    ) -> Result<Option<Measure>, SimError> {
+        self.apply_drive(drive);
+        let opts = EvalOpts {
+            damping: true,
+            measure,
+        };
+        let m = self.evaluate_committed(opts)?;
+        let t = self.state.time;
+        let gd0 = self.state.bx.gammadot;
+        let gd1 = drive.gammadot(t + dt, gd0);
+        let shear = gd0 != 0.0 || gd1 != 0.0;
+        let first = !self.state.history_valid;
+        if shear {
+            adams_update::<true>(self, dt, gd0, gd1, first);
+        } else {
+            adams_update::<false>(self, dt, 0.0, 0.0, first);
+        }
+        self.state.history_valid = true;
+        self.forces_current = false;
+        self.state.time = t + dt;
+        self.apply_drive(drive);
+        Ok(measure.then_some(m))
+    }
+
+    fn step_verlet(
+        &mut self,
+        dt: f64,
+        drive: &Drive,
+        measure: bool,
+    ) -> Result<Option<Measure>, SimError> {
+        if !self.forces_current {
+            // forces at the start: F(r_0, u_0)
+            self.apply_drive(drive);
+            self.evaluate_committed(EvalOpts::MD)?;
+            self.forces_current = true;
+        }
+        let t = self.state.time;
+        let gd0 = self.state.bx.gammadot;
+        let gdh = drive.gammadot(t + 0.5 * dt, gd0);
+        let shear = gd0 != 0.0 || gdh != 0.0 || drive.gammadot(t + dt, gd0) != 0.0;
+        if shear {
+            verlet_kick_drift::<true>(self, dt, gd0, gdh);
+        } else {
+            verlet_kick_drift::<false>(self, dt, 0.0, 0.0);
+        }
+        self.state.time = t + dt;
+        self.apply_drive(drive);
+        let opts = EvalOpts {
+            damping: true,
+            measure,
+        };
+        let m = self.evaluate_committed(opts)?;
+        self.forces_current = true;
+        let gd1 = self.state.bx.gammadot;
+        if shear {
+            verlet_kick::<true>(self, dt, gd1);
+        } else {
+            verlet_kick::<false>(self, dt, 0.0);
+        }
+        Ok(measure.then_some(m))
+    }
+}
+
+/// `u_{n+1} = u_n + dt (3/2 a_n - 1/2 a_{n-1})` (AB2),
+/// `r_{n+1} = r_n + dt/2 (dr/dt|_n + dr/dt|_{n+1})` (AM2, explicit since `u_{n+1}` is known;
+/// `y` is advanced before `x` because the streaming term `gammadot y` needs `y_{n+1}`).
+fn adams_update<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gd1: f64, first: bool) {
+    let st = &mut sys.state;
+    let table = st.species_table.clone();
+    st.pos
+        .par_iter_mut()
+        .zip(st.vel.par_iter_mut())
+        .zip(st.history.par_iter_mut())
+        .zip(st.force.par_iter())
+        .zip(st.species.par_iter())
+        .with_min_len(MIN_LEN)
+        .for_each(|((((r, u), a_prev), f), &s)| {
+            let inv_m = 1.0 / table[s as usize].mass;
+            let mut a = f * inv_m;
+            if SHEAR {
+                a.x -= gd0 * u.y;
+            }
+            let a_old = if first { a } else { *a_prev };
+            let u0 = *u;
+            let u1 = u0 + (1.5 * a - 0.5 * a_old) * dt;
+            let y0 = r.y;
+            r.y += 0.5 * dt * (u0.y + u1.y);
+            r.z += 0.5 * dt * (u0.z + u1.z);
+            r.x += if SHEAR {
+                0.5 * dt * (u0.x + gd0 * y0 + u1.x + gd1 * r.y)
+            } else {
+                0.5 * dt * (u0.x + u1.x)
+            };
+            *u = u1;
+            *a_prev = a;
+        });
+}
+
+/// Kick `u += dt/2 a(r_n, u)` then drift `r += dt (u + gammadot y e_x)`.
+fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gdh: f64) {
+    let st = &mut sys.state;
+    let table = st.species_table.clone();
+    st.pos
+        .par_iter_mut()
+        .zip(st.vel.par_iter_mut())
+        .zip(st.force.par_iter())
+        .zip(st.species.par_iter())
+        .with_min_len(MIN_LEN)
+        .for_each(|(((r, u), f), &s)| {
+            let inv_m = 1.0 / table[s as usize].mass;
+            let mut a = f * inv_m;
+            if SHEAR {
+                a.x -= gd0 * u.y;
+            }
+            *u += 0.5 * dt * a;
+            let y0 = r.y;
+            r.y += dt * u.y;
+            r.z += dt * u.z;
+            r.x += if SHEAR {
+                dt * (u.x + gdh * 0.5 * (y0 + r.y))
+            } else {
+                dt * u.x
+            };
+        });
+}
+
+/// Second kick `u += dt/2 a(r_{n+1}, u_{n+1/2})`.
+fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) {
+    let st = &mut sys.state;
+    let table = st.species_table.clone();
+    st.vel
+        .par_iter_mut()
+        .zip(st.force.par_iter())
+        .zip(st.species.par_iter())
+        .with_min_len(MIN_LEN)
+        .for_each(|((u, f), &s)| {
+            let inv_m = 1.0 / table[s as usize].mass;
+            let mut a: Vec3 = f * inv_m;
+            if SHEAR {
+                a.x -= gd1 * u.y;
+            }
+            *u += 0.5 * dt * a;
+        });
+}

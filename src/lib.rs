@@ -1,0 +1,35 @@
+//! wetjam — jammed wet granular matter.
+//!
+//! Frictionless spheres with linear contacts, viscous damping and an irreversible capillary
+//! bridge force (Yoshii & Otsuki), in a periodic box under Lees–Edwards/SLLOD shear.
+//! Reduced units throughout: `d = m = k_n = 1` (see `SPEC.md` §1–2 of the project docs).
+//!
+//! Module map, in the order of the pipeline:
+//! * [`params`] — contact parameters and their validation;
+//! * [`law`] — the contact law (the file a physicist opens first);
+//! * [`space`] — the Lees–Edwards box; [`state`] — particles and the bridge set;
+//! * [`neighbor`] — cell + Verlet lists carrying bridge flags; [`force`] — the force loop;
+//! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
+//!   [`fire`] — FIRE 2.0 minimisation;
+//! * [`prepare`] — random initial states; [`bench`] — the engine benchmark.
+
+pub mod bench;
+pub mod fire;
+pub mod force;
+pub mod integrate;
+pub mod law;
+pub mod neighbor;
+pub mod params;
+pub mod prepare;
+pub mod rng;
+pub mod space;
+pub mod state;
+pub mod system;
+
+pub use force::Measure;
+pub use integrate::{Drive, Integrator};
+pub use law::{ContactLaw, Law};
+pub use params::{ContactParams, Convention, ParamError};
+pub use space::{LeBox, Vec3};
+pub use state::{BridgeSet, Species, State};
+pub use system::{EvalOpts, SimError, System};

@@ -1,0 +1,296 @@
+//! Cell list + Verlet list with skin, under Lees–Edwards strain.
+//!
+//! * The list is *full*: each pair appears as `i -> j` and `j -> i`, so every particle sums
+//!   its own force and the result does not depend on the number of threads. Both entries
+//!   see bit-identical inputs (`r_ji = -r_ij` exactly), so they take the same branch of the
+//!   law and keep the same bridge flag.
+//! * Each entry stores the periodic image of `j` it refers to. Positions are wrapped only
+//!   at a rebuild, so images stay valid between rebuilds; the image offset is recomputed
+//!   from the current strain every evaluation (the Lees–Edwards shift moves continuously).
+//! * Rebuild when `2 max|x - x_build| + |gamma - gamma_build| L + deformation > skin`, a
+//!   bound on how much any pair distance can have changed since the build.
+//! * Bridge flags live beside the entries (double-buffered: committed / tentative) and are
+//!   carried through a rebuild by particle id, so they survive re-sorting and wrapping.
+//!   A bridged pair has `s <= d_c`, hence lies inside the list cutoff `range + skin`: it is
+//!   never dropped while the bridge can exist.
+//! * At every rebuild particles are sorted by cell (counting sort) for memory locality.
+
+use rayon::prelude::*;
+
+use crate::space::{Image, LeBox, Vec3};
+use crate::state::{BridgeIndex, BridgeSet, State};
+
+/// Particles per parallel work item; fixed so that reductions have a fixed order.
+pub const CHUNK: usize = 256;
+
+#[derive(Debug, Clone)]
+pub struct NeighborList {
+    /// Verlet skin beyond the largest interaction range.
+    pub skin: f64,
+    /// List cutoff `max_range + skin` at the last build.
+    pub cutoff: f64,
+    /// Entries of particle `i` are `start[i]..start[i+1]`.
+    pub start: Vec<u32>,
+    pub j: Vec<u32>,
+    pub img: Vec<Image>,
+    /// Committed bridge flag of each entry (wet laws only; empty when dry).
+    pub bridge: Vec<bool>,
+    /// Flags written by the last force evaluation, committed by [`NeighborList::commit`].
+    pub bridge_next: Vec<bool>,
+    /// Integer strain the images refer to.
+    pub gamma_ref: f64,
+    x_build: Vec<Vec3>,
+    gamma_build: f64,
+    deformation: f64,
+    pending: Option<BridgeSet>,
+    valid: bool,
+    /// Number of builds so far.
+    pub builds: u64,
+}
+
+impl NeighborList {
+    pub fn new(skin: f64) -> Self {
+        Self {
+            skin,
+            cutoff: 0.0,
+            start: Vec::new(),
+            j: Vec::new(),
+            img: Vec::new(),
+            bridge: Vec::new(),
+            bridge_next: Vec::new(),
+            gamma_ref: 0.0,
+            x_build: Vec::new(),
+            gamma_build: 0.0,
+            deformation: 0.0,
+            pending: None,
+            valid: false,
+            builds: 0,
+        }
+    }
+
+    pub fn is_valid(&self) -> bool {
+        self.valid
+    }
+
+    /// Force a rebuild at the next evaluation (bridge flags are kept).
+    pub fn invalidate(&mut self) {
+        self.valid = false;
+    }
+
+    pub fn entries(&self) -> usize {
+        self.j.len()
+    }
+
+    /// Account for an affine rescaling of all coordinates by `factor`.
+    pub fn rescaled(&mut self, factor: f64) {
+        for x in &mut self.x_build {
+            *x *= factor;
+        }
+        self.deformation += (factor - 1.0).abs() * self.cutoff;
+    }
+
+    /// Largest displacement since the build, or the first non-finite position.
+    fn max_displacement(&self, state: &State) -> Result<f64, usize> {
+        let m = state
+            .pos
+            .par_iter()
+            .zip(self.x_build.par_iter())
+            .with_min_len(4096)
+            .enumerate()
+            .map(|(i, (x, x0))| {
+                let d2 = (x - x0).norm_squared();
+                if d2.is_finite() {
+                    Ok(d2)
+                } else {
+                    Err(i)
+                }
+            })
+            .try_reduce(|| 0.0, |a, b| Ok(a.max(b)))?;
+        Ok(m.sqrt())
+    }
+
+    /// Does the list need a rebuild? `Err(slot)` names a particle with a non-finite position.
+    pub fn needs_rebuild(&self, state: &State) -> Result<bool, usize> {
+        if !self.valid || self.x_build.len() != state.len() {
+            return Ok(true);
+        }
+        let strain = (state.bx.gamma - self.gamma_build).abs() * state.bx.l;
+        let d = self.max_displacement(state)?;
+        Ok(2.0 * d + strain + self.deformation > self.skin)
+    }
+
+    /// The committed bridge set, by particle id.
+    pub fn bridges(&self, state: &State) -> BridgeSet {
+        if let Some(p) = &self.pending {
+            return p.clone();
+        }
+        // flags match the slots from a build until the next build permutes them
+        if self.bridge.is_empty() || self.start.len() != state.len() + 1 {
+            return BridgeSet::default();
+        }
+        let mut pairs = Vec::new();
+        for i in 0..state.len() {
+            let idi = state.id[i];
+            for e in self.start[i] as usize..self.start[i + 1] as usize {
+                let idj = state.id[self.j[e] as usize];
+                if self.bridge[e] && idi < idj {
+                    pairs.push((idi, idj));
+                }
+            }
+        }
+        BridgeSet::from_pairs(pairs)
+    }
+
+    /// Replace the bridge set; it takes effect at the next build (forced).
+    pub fn set_bridges(&mut self, set: BridgeSet) {
+        self.pending = Some(set);
+        self.valid = false;
+    }
+
+    /// Accept the flags of the last force evaluation.
+    pub fn commit(&mut self) {
+        std::mem::swap(&mut self.bridge, &mut self.bridge_next);
+    }
+
+    /// Rebuild: wrap positions, sort particles by cell, find all pairs within
+    /// `range + skin`, carry bridge flags over by id. `wet` selects bridge bookkeeping.
+    pub fn build(&mut self, state: &mut State, range: f64, wet: bool) {
+        let n = state.len();
+        let carried = if wet {
+            Some(self.pending.take().unwrap_or_else(|| self.bridges(state)))
+        } else {
+            self.pending = None;
+            None
+        };
+        let bx = state.bx;
+        let l = bx.l;
+        let gamma_ref = bx.gamma_ref();
+        let cutoff = range + self.skin;
+        for p in &mut state.pos {
+            *p = bx.wrap(*p);
+        }
+
+        // cells: at least 3 per side, else one cell (tiny boxes only)
+        let mut nc = (l / cutoff).floor() as usize;
+        if nc < 3 {
+            nc = 1;
+        }
+        let w = l / nc as f64;
+        let cell_of = |p: &Vec3| -> [usize; 3] {
+            let c = |x: f64| ((x / w) as usize).min(nc - 1);
+            [c(p.x), c(p.y), c(p.z)]
+        };
+        let flat = |c: [usize; 3]| (c[2] * nc + c[1]) * nc + c[0];
+
+        // counting sort by cell
+        let ncell = nc * nc * nc;
+        let cells: Vec<usize> = state.pos.iter().map(|p| flat(cell_of(p))).collect();
+        let mut cell_start = vec![0u32; ncell + 1];
+        for &c in &cells {
+            cell_start[c + 1] += 1;
+        }
+        for c in 0..ncell {
+            cell_start[c + 1] += cell_start[c];
+        }
+        let mut fill = cell_start.clone();
+        let mut perm = vec![0u32; n];
+        for (i, &c) in cells.iter().enumerate() {
+            perm[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        state.permute(&perm);
+
+        let pos = &state.pos;
+        let shift = bx.shift_rel(gamma_ref);
+        let rc2 = cutoff * cutoff;
+        let nchunks = n.div_ceil(CHUNK);
+        let parts: Vec<(Vec<u32>, Vec<u32>, Vec<Image>)> = (0..nchunks)
+            .into_par_iter()
+            .map(|c| {
+                let (i0, i1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+                let mut counts = Vec::with_capacity(i1 - i0);
+                let mut js = Vec::new();
+                let mut imgs = Vec::new();
+                let scan = |i: usize, j: usize, js: &mut Vec<u32>, imgs: &mut Vec<Image>| {
+                    if i == j {
+                        return;
+                    }
+                    let (r, img) = bx.min_image(pos[i] - pos[j], gamma_ref);
+                    if r.norm_squared() < rc2 {
+                        js.push(j as u32);
+                        imgs.push(img);
+                    }
+                };
+                for i in i0..i1 {
+                    let before = js.len();
+                    if nc == 1 {
+                        for j in 0..n {
+                            scan(i, j, &mut js, &mut imgs);
+                        }
+                    } else {
+                        let ci = cell_of(&pos[i]);
+                        for dz in -1i64..=1 {
+                            let cz = (ci[2] as i64 + dz).rem_euclid(nc as i64) as usize;
+                            for dy in -1i64..=1 {
+                                let cy_raw = ci[1] as i64 + dy;
+                                let ny = cy_raw.div_euclid(nc as i64); // -1, 0 or +1
+                                let cy = cy_raw.rem_euclid(nc as i64) as usize;
+                                // images of row cy appear shifted by ny * shift in x
+                                let xc = pos[i].x - ny as f64 * shift;
+                                let lo = ((xc - cutoff) / w).floor() as i64;
+                                let hi = ((xc + cutoff) / w).floor() as i64;
+                                for cx_raw in lo..=hi {
+                                    let cx = cx_raw.rem_euclid(nc as i64) as usize;
+                                    let cell = flat([cx, cy, cz]);
+                                    for j in cell_start[cell]..cell_start[cell + 1] {
+                                        scan(i, j as usize, &mut js, &mut imgs);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    counts.push((js.len() - before) as u32);
+                }
+                (counts, js, imgs)
+            })
+            .collect();
+
+        self.start.clear();
+        self.start.reserve(n + 1);
+        self.start.push(0);
+        self.j.clear();
+        self.img.clear();
+        for (counts, js, imgs) in parts {
+            for c in counts {
+                let last = *self.start.last().expect("start is non-empty");
+                self.start.push(last + c);
+            }
+            self.j.extend_from_slice(&js);
+            self.img.extend_from_slice(&imgs);
+        }
+
+        self.bridge.clear();
+        self.bridge_next.clear();
+        if let Some(set) = carried {
+            let index = BridgeIndex::new(n, &set);
+            self.bridge = (0..n)
+                .flat_map(|i| (self.start[i]..self.start[i + 1]).map(move |e| (i, e)))
+                .map(|(i, e)| index.contains(state.id[i], state.id[self.j[e as usize] as usize]))
+                .collect();
+            self.bridge_next = self.bridge.clone();
+        }
+
+        self.cutoff = cutoff;
+        self.gamma_ref = gamma_ref;
+        self.gamma_build = bx.gamma;
+        self.deformation = 0.0;
+        self.x_build = state.pos.clone();
+        self.valid = true;
+        self.builds += 1;
+    }
+
+    /// Image offsets for the current strain, indexed by the entries' image codes.
+    pub fn offsets(&self, bx: &LeBox) -> [Vec3; 125] {
+        bx.offset_table(self.gamma_ref)
+    }
+}

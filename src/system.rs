@@ -1,0 +1,259 @@
+//! A simulated system: particles, the law, and the neighbour list that carries bridges.
+//!
+//! [`System::evaluate`] computes forces at the current configuration and writes the pairs'
+//! new bridge flags as *tentative*; [`System::commit_bridges`] accepts them. MD commits every
+//! evaluation; FIRE commits only configurations it keeps, so a bridge never forms in a
+//! trial configuration that the minimiser rejects.
+
+use crate::force::{evaluate, Inputs, Measure};
+use crate::law::{ContactLaw, Law};
+use crate::neighbor::NeighborList;
+use crate::params::{check_min, ContactParams, ParamError};
+use crate::space::Vec3;
+use crate::state::{BridgeSet, State};
+
+/// Default Verlet skin (in units of `d`).
+pub const DEFAULT_SKIN: f64 = 0.15;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    #[error(
+        "the state blew up at step {step} (t = {time}): particle id {id} has a non-finite \
+         position or velocity; the likely cause is a time step too large for the stiffest \
+         force (contact k_n, bridge tail slope 1.05 f0 sqrt(d/V_b), or damping xi_n/m)"
+    )]
+    NonFinite { step: u64, id: u32, time: f64 },
+    #[error("{0}")]
+    Failed(String),
+}
+
+/// Which terms an evaluation includes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct EvalOpts {
+    /// Include the viscous force (skipped anyway when `xi_n = 0`).
+    pub damping: bool,
+    /// Compute stress, energy and contact counts.
+    pub measure: bool,
+}
+
+impl EvalOpts {
+    pub const MD: EvalOpts = EvalOpts {
+        damping: true,
+        measure: false,
+    };
+    pub const MD_MEASURE: EvalOpts = EvalOpts {
+        damping: true,
+        measure: true,
+    };
+    pub const STATIC: EvalOpts = EvalOpts {
+        damping: false,
+        measure: false,
+    };
+    pub const STATIC_MEASURE: EvalOpts = EvalOpts {
+        damping: false,
+        measure: true,
+    };
+}
+
+#[derive(Debug, Clone)]
+pub struct System {
+    pub state: State,
+    pub params: ContactParams,
+    pub law: Law,
+    pub nlist: NeighborList,
+    /// Steps taken by the integrators.
+    pub step: u64,
+    /// Does `state.force` hold the forces of the current positions and velocities?
+    /// (Velocity Verlet reuses them; anything that moves particles clears it.)
+    pub forces_current: bool,
+}
+
+impl System {
+    /// Build a system; rejects a box shorter than two interaction ranges. The skin is
+    /// reduced if needed so that the list cutoff stays below `L/2`.
+    pub fn new(state: State, params: ContactParams, skin: f64) -> Result<Self, ParamError> {
+        let law = Law::new(&params, &state.diameters())?;
+        check_min("skin", skin, 0.0, false, "skin > 0")?;
+        let range = law.max_range();
+        let l = state.bx.l;
+        if l <= 2.0 * range {
+            return Err(ParamError::new(
+                "L",
+                l,
+                "L > 2 x interaction range (largest diameter + d_c)",
+            ));
+        }
+        let skin = skin.min(0.999 * (0.5 * l - range));
+        Ok(Self {
+            state,
+            params,
+            law,
+            nlist: NeighborList::new(skin),
+            step: 0,
+            forces_current: false,
+        })
+    }
+
+    pub fn n(&self) -> usize {
+        self.state.len()
+    }
+
+    /// Change the contact parameters (e.g. dry to wet); bridges are kept if the new law is wet.
+    pub fn set_params(&mut self, params: ContactParams) -> Result<(), ParamError> {
+        let law = Law::new(&params, &self.state.diameters())?;
+        if self.state.bx.l <= 2.0 * law.max_range() {
+            return Err(ParamError::new(
+                "L",
+                self.state.bx.l,
+                "L > 2 x interaction range (largest diameter + d_c)",
+            ));
+        }
+        let keep = if law.is_wet() {
+            self.bridges()
+        } else {
+            BridgeSet::default()
+        };
+        self.params = params;
+        self.law = law;
+        self.nlist.set_bridges(keep);
+        self.forces_current = false;
+        Ok(())
+    }
+
+    /// Rebuild the neighbour list if any pair may have moved by more than the skin.
+    /// Returns whether it was rebuilt; reports a non-finite position by particle id.
+    pub fn ensure_neighbors(&mut self) -> Result<bool, SimError> {
+        match self.nlist.needs_rebuild(&self.state) {
+            Ok(false) => Ok(false),
+            Ok(true) => {
+                self.check_finite()?;
+                let range = self.law.max_range();
+                let wet = self.law.is_wet();
+                self.nlist.build(&mut self.state, range, wet);
+                Ok(true)
+            }
+            Err(slot) => Err(SimError::NonFinite {
+                step: self.step,
+                id: self.state.id[slot],
+                time: self.state.time,
+            }),
+        }
+    }
+
+    fn check_finite(&self) -> Result<(), SimError> {
+        let s = &self.state;
+        if let Some(i) = (0..s.len()).find(|&i| {
+            !(s.pos[i].iter().all(|x| x.is_finite()) && s.vel[i].iter().all(|x| x.is_finite()))
+        }) {
+            return Err(SimError::NonFinite {
+                step: self.step,
+                id: s.id[i],
+                time: s.time,
+            });
+        }
+        Ok(())
+    }
+
+    /// Forces at the current configuration into `state.force`; the bridge flags it implies
+    /// are tentative until [`System::commit_bridges`].
+    pub fn evaluate(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
+        self.ensure_neighbors()?;
+        let damp = opts.damping && self.law.xi_n() > 0.0;
+        let shear = self.state.bx.gammadot != 0.0;
+        let mut flags = std::mem::take(&mut self.nlist.bridge_next);
+        let inp = Inputs {
+            pos: &self.state.pos,
+            vel: &self.state.vel,
+            species: &self.state.species,
+            bx: self.state.bx,
+            nlist: &self.nlist,
+        };
+        let force = &mut self.state.force;
+        let m = match &self.law {
+            Law::Dry(l) => eval_law(l, damp, shear, opts.measure, &inp, force, &mut flags),
+            Law::Wet(l) => eval_law(l, damp, shear, opts.measure, &inp, force, &mut flags),
+        };
+        self.nlist.bridge_next = flags;
+        Ok(m)
+    }
+
+    /// Accept the bridge flags of the last evaluation.
+    pub fn commit_bridges(&mut self) {
+        if self.law.is_wet() {
+            self.nlist.commit();
+        }
+    }
+
+    /// Evaluate and commit: the configuration is one the dynamics actually reached.
+    pub fn evaluate_committed(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
+        let m = self.evaluate(opts)?;
+        self.commit_bridges();
+        Ok(m)
+    }
+
+    /// The committed bridge set, by particle id.
+    pub fn bridges(&self) -> BridgeSet {
+        self.nlist.bridges(&self.state)
+    }
+
+    /// Replace the bridge set (ids); it takes effect at the next evaluation.
+    pub fn set_bridges(&mut self, set: BridgeSet) {
+        self.nlist.set_bridges(set);
+        self.forces_current = false;
+    }
+
+    /// Declare that positions or velocities were changed from outside: forces are stale and
+    /// the multistep history restarts.
+    pub fn touch(&mut self) {
+        self.forces_current = false;
+        self.state.history_valid = false;
+    }
+
+    /// Affine rescaling of positions and box by `factor` (compression when < 1).
+    pub fn rescale(&mut self, factor: f64) {
+        for p in &mut self.state.pos {
+            *p *= factor;
+        }
+        self.state.bx.l *= factor;
+        self.nlist.rescaled(factor);
+        self.touch();
+    }
+
+    /// Largest `|F_i|` of the last evaluation.
+    pub fn max_force(&self) -> f64 {
+        self.state
+            .force
+            .iter()
+            .map(|f| f.norm_squared())
+            .fold(0.0, f64::max)
+            .sqrt()
+    }
+
+    /// Sum of all forces (zero by Newton's third law).
+    pub fn net_force(&self) -> Vec3 {
+        self.state.force.iter().sum()
+    }
+}
+
+fn eval_law<L: ContactLaw>(
+    law: &L,
+    damp: bool,
+    shear: bool,
+    measure: bool,
+    inp: &Inputs,
+    force: &mut [Vec3],
+    flags: &mut [bool],
+) -> Measure {
+    match (damp, shear, measure) {
+        (false, false, false) => evaluate::<L, false, false, false>(law, inp, force, flags),
+        (false, false, true) => evaluate::<L, false, false, true>(law, inp, force, flags),
+        (false, true, false) => evaluate::<L, false, true, false>(law, inp, force, flags),
+        (false, true, true) => evaluate::<L, false, true, true>(law, inp, force, flags),
+        (true, false, false) => evaluate::<L, true, false, false>(law, inp, force, flags),
+        (true, false, true) => evaluate::<L, true, false, true>(law, inp, force, flags),
+        (true, true, false) => evaluate::<L, true, true, false>(law, inp, force, flags),
+        (true, true, true) => evaluate::<L, true, true, true>(law, inp, force, flags),
+    }
+}
