@@ -47,7 +47,7 @@ FixWetBridges::FixWetBridges(LAMMPS *lmp, int narg, char **arg) :
   atom->add_callback(Atom::RESTART);
   for (int i = 0; i < atom->nmax; i++) npartner[i] = 0;
 
-  if (!infile.empty()) read_bridges(infile);
+  if (!infile.empty() && infile != "none") read_bridges(infile);
 }
 
 FixWetBridges::~FixWetBridges()

@@ -1,6 +1,6 @@
 /* wetjam — per-atom capillary-bridge history for pair style wet/capillary.
  *
- *   fix ID group wet/bridges [max N] [file bridges.txt]
+ *   fix ID group wet/bridges [max N] [file bridges.txt|none]
  *   fix_modify ID read bridges.txt
  *   fix_modify ID write bridges.txt
  *

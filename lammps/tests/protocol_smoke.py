@@ -1,0 +1,132 @@
+#!/usr/bin/env python3
+"""Smoke test of the protocol inputs (lammps/inputs) on a small exported state, and a
+check of the oscillatory-shear equations of motion on a free particle.
+
+relax -> compress (2 affine steps) -> oscillate (nve and sllod integrators) run to
+completion and write what they promise. The free particle under xy wiggle must follow
+SPEC §1 with integrator nve: over one cycle the lab velocity changes by
+gamma_0 omega p_y T (p_y the peculiar y momentum, T the period).
+"""
+import argparse
+import math
+import os
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bridgesio import read_bridges  # noqa: E402
+from statefiles import fcc_state, separation, write_bridges, write_data  # noqa: E402
+
+LAW = ["-var", "gamma_s", "1e-2", "-var", "v_b", "1e-4"]
+
+
+def velocities(path):
+    lines = open(path).read().splitlines()
+    k = lines.index("Velocities")
+    out = {}
+    for l in lines[k + 2:]:
+        t = l.split()
+        if not t:
+            break
+        out[int(t[0])] = [float(v) for v in t[1:4]]
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--wetlmp", required=True)
+    ap.add_argument("--mpirun", required=True)
+    ap.add_argument("--inputs", required=True)
+    ap.add_argument("--workdir", required=True)
+    a = ap.parse_args()
+    wd = a.workdir
+    os.makedirs(wd, exist_ok=True)
+    passed = failed = 0
+
+    def check(ok, what, detail=""):
+        nonlocal passed, failed
+        print(("ok   " if ok else "FAIL ") + what + ("" if ok else "\n" + detail[-3000:]))
+        passed, failed = (passed + 1, failed) if ok else (passed, failed + 1)
+
+    def lmp(script, extra, np=1, log="log"):
+        pre = [a.mpirun, "-np", str(np)] if np > 1 else []
+        cmd = pre + [a.wetlmp, "-in", os.path.join(a.inputs, script), "-var", "wetjam_inputs",
+                     a.inputs, "-log", log + ".log", "-screen", "none"] + extra
+        return subprocess.run(cmd, cwd=wd, capture_output=True, text=True)
+
+    st = fcc_state(cells=3, phi=0.66, tilt_strain=0.0, jitter=0.05, seed=5)
+    n = len(st["pos"])
+    write_data(st, os.path.join(wd, "state.data"))
+    pairs = [(i + 1, j + 1) for i in range(n) for j in range(i + 1, n) if separation(st, i, j) <= 0]
+    write_bridges(pairs, os.path.join(wd, "state.bridges"))
+
+    r = lmp("relax.lmp", ["-var", "data", "state.data", "-var", "bridges", "state.bridges",
+                          "-var", "T_th", "1e-7", "-var", "chunk", "200", "-var", "max_chunks",
+                          "100", "-var", "out", "relaxed"] + LAW, log="relax")
+    check(r.returncode == 0 and os.path.exists(os.path.join(wd, "relaxed.bridges")),
+          "relax.lmp writes the relaxed state", r.stdout + r.stderr)
+
+    r = lmp("compress.lmp", ["-var", "data", "relaxed.data", "-var", "bridges", "relaxed.bridges",
+                             "-var", "nsteps", "2", "-var", "dphi", "1e-3", "-var", "T_th",
+                             "1e-7", "-var", "chunk", "200", "-var", "max_chunks", "100",
+                             "-var", "out", "comp"] + LAW, np=2, log="compress")
+    rows = []
+    if os.path.exists(os.path.join(wd, "comp.csv")):
+        rows = [l.split() for l in open(os.path.join(wd, "comp.csv")) if not l.startswith("#")]
+    ok = r.returncode == 0 and len(rows) == 2 and float(rows[1][0]) > float(rows[0][0])
+    check(ok, f"compress.lmp (np 2): 2 affine steps, phi {[row[0] for row in rows]}",
+          r.stdout + r.stderr)
+
+    for integ in ["nve", "sllod"]:
+        r = lmp("oscillate.lmp", ["-var", "data", "comp_2.data", "-var", "bridges",
+                                  "comp_2.bridges", "-var", "gamma_0", "1e-2", "-var", "omega",
+                                  "0.05", "-var", "ncyc", "1", "-var", "nout", "40",
+                                  "-var", "integrator", integ, "-var", "out", "shear_" + integ]
+                + LAW, np=2, log="shear_" + integ)
+        series = []
+        path = os.path.join(wd, f"shear_{integ}.csv")
+        if os.path.exists(path):
+            series = [list(map(float, l.split())) for l in open(path) if not l.startswith("#")]
+        # storage modulus from the cycle: G = (omega/pi) int sigma sin(omega t) dt / gamma_0
+        g = float("nan")
+        if len(series) > 10:
+            dt = series[1][0] - series[0][0]
+            g = 0.05 / math.pi * sum(s[2] * math.sin(0.05 * s[0]) * dt for s in series) / 1e-2
+        check(r.returncode == 0 and len(series) >= 39 and g > 0,
+              f"oscillate.lmp integrator {integ} (np 2): {len(series)} rows, G ~ {g:.4g}",
+              r.stdout + r.stderr)
+
+    # free particle: one atom, no neighbours
+    free = dict(L=10.0, xy=0.0, pos=[[5.0, 4.5, 5.0]], vel=[[0.003, 0.01, 0.0]], diam=[1.0])
+    write_data(free, os.path.join(wd, "free.data"))
+    g0, om = 0.1, 0.05
+    period = 2 * math.pi / om
+    for integ in ["nve", "sllod"]:
+        r = lmp("oscillate.lmp", ["-var", "data", "free.data", "-var", "gamma_0", str(g0),
+                                  "-var", "omega", str(om), "-var", "ncyc", "1", "-var", "nout",
+                                  "10", "-var", "integrator", integ, "-var", "out",
+                                  "free_" + integ] + LAW, log="free_" + integ)
+        if r.returncode != 0:
+            check(False, f"free particle {integ} runs", r.stdout + r.stderr)
+            continue
+        v = velocities(os.path.join(wd, f"free_{integ}_final.data"))[1]
+        px0, py = 0.003, 0.01
+        steps = round(period / 0.005)
+        t_end = steps * 0.005
+        y_end = 4.5 + py * t_end
+        want = px0 - py * g0 * math.sin(om * t_end) + g0 * om * math.cos(om * t_end) * y_end
+        err = abs(v[0] - want)
+        change = want - (px0 + g0 * om * 4.5)
+        if integ == "nve":
+            check(err < 0.02 * abs(change),
+                  f"free particle, nve: lab v_x after one cycle {v[0]:.6g}, SPEC §1 {want:.6g} "
+                  f"(change {change:.3g}, error {err:.2g})")
+        else:
+            print(f"info free particle, sllod: lab v_x {v[0]:.6g}, SPEC §1 {want:.6g}, "
+                  f"difference {v[0] - want:.3g}")
+    print(f"{passed} passed, {failed} failed")
+    return 0 if failed == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
