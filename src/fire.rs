@@ -78,7 +78,9 @@ pub fn minimize_observed(
         *v = Vec3::zeros();
     }
     sys.touch();
-    sys.evaluate_committed(EvalOpts::STATIC)?;
+    sys.evaluate(EvalOpts::STATIC)?;
+    observe(sys, true); // the starting configuration is reached by definition
+    sys.commit_bridges();
     let mut dt = p.dt;
     let mut alpha = p.alpha_0;
     let mut n_pos: u32 = 0;

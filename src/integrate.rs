@@ -22,6 +22,9 @@ use crate::force::Measure;
 use crate::space::Vec3;
 use crate::system::{EvalOpts, SimError, System};
 
+/// Largest displacement per step (in `d`) before a run is declared unstable.
+pub const MAX_STEP_DISPLACEMENT: f64 = 0.25;
+
 /// Per-particle work items below this size run on one thread.
 const MIN_LEN: usize = 2048;
 
@@ -112,12 +115,37 @@ impl System {
         drive: &Drive,
         measure: bool,
     ) -> Result<Option<Measure>, SimError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(crate::params::ParamError::new("dt", dt, "dt > 0").into());
+        }
         let m = match integ {
             Integrator::Adams => self.step_adams(dt, drive, measure)?,
             Integrator::VelocityVerlet => self.step_verlet(dt, drive, measure)?,
         };
         self.step += 1;
         Ok(m)
+    }
+
+    /// A particle moving more than `MAX_STEP_DISPLACEMENT` (in `d`) in one step, or a
+    /// non-finite velocity, means the integration has lost stability.
+    fn check_speed(&self, max_u2: f64, dt: f64) -> Result<(), SimError> {
+        if max_u2.is_finite() && max_u2.sqrt() * dt <= MAX_STEP_DISPLACEMENT {
+            return Ok(());
+        }
+        let st = &self.state;
+        let i = (0..st.len())
+            .find(|&i| {
+                let u = st.vel[i].norm();
+                !u.is_finite() || u * dt > MAX_STEP_DISPLACEMENT
+            })
+            .unwrap_or(0);
+        Err(SimError::Unstable {
+            step: self.step,
+            id: st.id[i],
+            time: st.time,
+            speed: st.vel[i].norm(),
+            dt,
+        })
     }
 
     /// Run `steps` steps.
@@ -151,11 +179,12 @@ impl System {
         let gd1 = drive.gammadot(t + dt, gd0);
         let shear = gd0 != 0.0 || gd1 != 0.0;
         let first = !self.state.history_valid;
-        if shear {
-            adams_update::<true>(self, dt, gd0, gd1, first);
+        let u2 = if shear {
+            adams_update::<true>(self, dt, gd0, gd1, first)
         } else {
-            adams_update::<false>(self, dt, 0.0, 0.0, first);
-        }
+            adams_update::<false>(self, dt, 0.0, 0.0, first)
+        };
+        self.check_speed(u2, dt)?;
         self.state.history_valid = true;
         self.forces_current = false;
         self.state.time = t + dt;
@@ -193,11 +222,12 @@ impl System {
         let m = self.evaluate_committed(opts)?;
         self.forces_current = true;
         let gd1 = self.state.bx.gammadot;
-        if shear {
-            verlet_kick::<true>(self, dt, gd1);
+        let u2 = if shear {
+            verlet_kick::<true>(self, dt, gd1)
         } else {
-            verlet_kick::<false>(self, dt, 0.0);
-        }
+            verlet_kick::<false>(self, dt, 0.0)
+        };
+        self.check_speed(u2, dt)?;
         Ok(measure.then_some(m))
     }
 }
@@ -205,7 +235,13 @@ impl System {
 /// `u_{n+1} = u_n + dt (3/2 a_n - 1/2 a_{n-1})` (AB2),
 /// `r_{n+1} = r_n + dt/2 (dr/dt|_n + dr/dt|_{n+1})` (AM2, explicit since `u_{n+1}` is known;
 /// `y` is advanced before `x` because the streaming term `gammadot y` needs `y_{n+1}`).
-fn adams_update<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gd1: f64, first: bool) {
+fn adams_update<const SHEAR: bool>(
+    sys: &mut System,
+    dt: f64,
+    gd0: f64,
+    gd1: f64,
+    first: bool,
+) -> f64 {
     let st = &mut sys.state;
     let table = st.species_table.clone();
     st.pos
@@ -215,7 +251,7 @@ fn adams_update<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gd1: f64
         .zip(st.force.par_iter())
         .zip(st.species.par_iter())
         .with_min_len(MIN_LEN)
-        .for_each(|((((r, u), a_prev), f), &s)| {
+        .map(|((((r, u), a_prev), f), &s)| {
             let inv_m = 1.0 / table[s as usize].mass;
             let mut a = f * inv_m;
             if SHEAR {
@@ -234,7 +270,9 @@ fn adams_update<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gd1: f64
             };
             *u = u1;
             *a_prev = a;
-        });
+            u1.norm_squared()
+        })
+        .reduce(|| 0.0, f64::max)
 }
 
 /// Kick `u += dt/2 a(r_n, u)` then drift `r += dt (u + gammadot y e_x)`.
@@ -266,7 +304,7 @@ fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gdh
 }
 
 /// Second kick `u += dt/2 a(r_{n+1}, u_{n+1/2})`.
-fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) {
+fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) -> f64 {
     let st = &mut sys.state;
     let table = st.species_table.clone();
     st.vel
@@ -274,12 +312,14 @@ fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) {
         .zip(st.force.par_iter())
         .zip(st.species.par_iter())
         .with_min_len(MIN_LEN)
-        .for_each(|((u, f), &s)| {
+        .map(|((u, f), &s)| {
             let inv_m = 1.0 / table[s as usize].mass;
             let mut a: Vec3 = f * inv_m;
             if SHEAR {
                 a.x -= gd1 * u.y;
             }
             *u += 0.5 * dt * a;
-        });
+            u.norm_squared()
+        })
+        .reduce(|| 0.0, f64::max)
 }

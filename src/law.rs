@@ -343,8 +343,9 @@ mod tests {
             let (f_in, _) = law.static_force(0, 0, eps, true);
             let (f_out, _) = law.static_force(0, 0, -eps, true);
             assert!((f_in + f0).abs() < 1e-12);
-            // the tail's slope is ~1e3-1e4, so the jump over 2e-13 is below 1e-8 f0
-            assert!((f_in - f_out).abs() < 1e-8 * f0, "{f_in} vs {f_out}");
+            // continuous: the change over 2 eps is bounded by the steepest slope on either side
+            let slope = p.k_n + p.tail_stiffness(1.0, 1.0);
+            assert!((f_in - f_out).abs() <= 1.01 * slope * 2.0 * eps, "{f_in} vs {f_out}");
             // zero-force overlap delta_0 = f0 / k_n
             let d0 = p.delta_0(1.0, 1.0);
             assert!(law.static_force(0, 0, d0 * (1.0 + 1e-9), true).0 > 0.0);

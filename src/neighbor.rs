@@ -221,6 +221,7 @@ impl NeighborList {
                         imgs.push(img);
                     }
                 };
+                #[allow(clippy::needless_range_loop)] // i is also a particle index for `scan`
                 for i in i0..i1 {
                     let before = js.len();
                     if nc == 1 {

@@ -25,6 +25,19 @@ pub enum SimError {
          force (contact k_n, bridge tail slope 1.05 f0 sqrt(d/V_b), or damping xi_n/m)"
     )]
     NonFinite { step: u64, id: u32, time: f64 },
+    #[error(
+        "the integration lost stability at step {step} (t = {time}): particle id {id} moves \
+         at speed {speed:.3e}, more than d/4 per step of dt = {dt}; reduce dt below the \
+         stability limit of the stiffest force (contact k_n, bridge tail slope \
+         1.05 f0 sqrt(d/V_b), damping xi_n/m)"
+    )]
+    Unstable {
+        step: u64,
+        id: u32,
+        time: f64,
+        speed: f64,
+        dt: f64,
+    },
     #[error("{0}")]
     Failed(String),
 }

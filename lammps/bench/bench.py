@@ -1,0 +1,53 @@
+#!/usr/bin/env python3
+"""Atom-steps per second of wet/capillary against the built-in gran/hooke (dry,
+frictionless: Kt = 0, xmu = 0, gamma_n = 2 so that meff gamma_n = xi_n = 1), N = 2000,
+phi = 0.66, serial and mpirun -np 2. Prints the median of --repeats runs of each.
+Not a test: timings depend on the machine and its load.
+
+  python3 lammps/bench/bench.py --wetlmp build/lammps/wetlmp [--repeats 5] [--steps 2000]
+"""
+import argparse
+import os
+import re
+import statistics
+import subprocess
+import tempfile
+
+os.environ.setdefault("OMPI_ALLOW_RUN_AS_ROOT", "1")
+os.environ.setdefault("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+
+
+def one(wetlmp, style, np, steps, wd):
+    pre = ["mpirun", "-np", str(np)] if np > 1 else []
+    log = os.path.join(wd, f"{style}_{np}.log")
+    subprocess.run(pre + [wetlmp, "-in", os.path.join(os.path.dirname(__file__), "bench.lmp"),
+                          "-var", "style", style, "-var", "steps", str(steps), "-log", log,
+                          "-screen", "none"], check=True)
+    text = open(log).read()
+    loop = float(re.findall(r"Loop time of ([0-9.eE+-]+) on", text)[-1])
+    natoms = int(re.search(r"BENCH (\d+)", text).group(1))
+    return natoms * steps / loop, natoms
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--wetlmp", required=True)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--steps", type=int, default=2000)
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory() as wd:
+        print(f"{'style':<34} {'ranks':>5} {'N':>5} {'atom-steps/s (median)':>22}  runs")
+        for style, label in [("granhooke", "gran/hooke (dry, built-in)"),
+                             ("wetdry", "wet/capillary Gamma_s = 0"),
+                             ("wet", "wet/capillary Gamma_s = 3e-3")]:
+            for np in (1, 2):
+                rates = []
+                for _ in range(a.repeats):
+                    r, n = one(a.wetlmp, style, np, a.steps, wd)
+                    rates.append(r)
+                runs = " ".join(f"{r:.3g}" for r in rates)
+                print(f"{label:<34} {np:>5} {n:>5} {statistics.median(rates):>22.3e}  {runs}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,152 @@
+//! Shared test helpers: small states and an independent O(N^2) oracle of SPEC §2–3.4.
+#![allow(dead_code)]
+
+use std::f64::consts::PI;
+
+use wetjam::fire::{minimize, FireParams};
+use wetjam::prepare::random_state;
+use wetjam::rng::Rng;
+use wetjam::{BridgeSet, ContactParams, Convention, Drive, Integrator, System, Vec3};
+
+/// A wet system with bridges, some of them stretched, at nonzero strain and strain rate,
+/// with random velocities: every branch of the law is populated.
+pub fn sheared_wet_system(n: usize, seed: u64) -> System {
+    let st = random_state(n, 0.60, seed).unwrap();
+    let mut sys = System::new(st, ContactParams::default(), 0.15).unwrap();
+    let mut fp = FireParams::new(0.05, 1e-9);
+    fp.max_iter = 20_000;
+    minimize(&mut sys, &fp).unwrap();
+    // compress so that contacts overlap, then go wet and let bridges form
+    sys.rescale(0.985);
+    let wet = ContactParams {
+        gamma_s: 3e-3,
+        v_b: 1e-6, // d_c = 0.0117: many stretched bridges after the expansion below
+        ..Default::default()
+    };
+    sys.set_params(wet).unwrap();
+    sys.run(Integrator::Adams, 0.01, &Drive::Fixed, 50).unwrap();
+    // expand: many bridged contacts open into stretched bridges (s < d_c)
+    sys.rescale(1.006);
+    sys.state.bx.gamma = 0.137;
+    sys.state.bx.gammadot = 0.01;
+    let mut rng = Rng::new(seed ^ 0xabc);
+    for v in &mut sys.state.vel {
+        *v = Vec3::new(rng.normal(), rng.normal(), rng.normal()) * 1e-2;
+    }
+    sys.touch();
+    sys
+}
+
+/// Lees–Edwards minimum image, written independently of `wetjam::space`.
+/// Returns the displacement and the `y` image index of `j`.
+pub fn le_image(ri: Vec3, rj: Vec3, l: f64, gamma: f64) -> (Vec3, f64) {
+    let mut d = ri - rj;
+    let ny = (d.y / l).round();
+    d.y -= ny * l;
+    d.x -= ny * gamma * l;
+    d.x -= (d.x / l).round() * l;
+    d.z -= (d.z / l).round() * l;
+    (d, ny)
+}
+
+/// The result of the brute-force oracle.
+pub struct Oracle {
+    pub force: Vec<Vec3>,
+    /// `W_ab = sum_{i<j} r_a F_b` as xx yy zz xy xz yz.
+    pub virial: [f64; 6],
+    pub n_con: u64,
+    pub n_plus: u64,
+    pub n_minus: u64,
+    pub bridges: BridgeSet,
+    pub cross_boundary_pairs: u64,
+    pub stretched_bridges: u64,
+}
+
+/// SPEC §2 for every pair `i < j`, by hand, from the bridge set before the evaluation.
+/// Forces are indexed by particle id.
+pub fn oracle(
+    sys: &System,
+    p: &ContactParams,
+    bridges_before: &BridgeSet,
+    damping: bool,
+) -> Oracle {
+    let st = &sys.state;
+    let n = st.len();
+    let slot = st.slots_by_id();
+    let (l, gamma, gd) = (st.bx.l, st.bx.gamma, st.bx.gammadot);
+    let ell = match p.convention {
+        Convention::Paper => 1.0,
+        Convention::Willett => 0.5,
+    };
+    let f0 = 2.0 * PI * p.gamma_s * ell * p.theta.cos();
+    let dc = p
+        .d_c
+        .unwrap_or((1.0 + p.theta / 2.0) * p.v_b.powf(1.0 / 3.0));
+    let wet = p.gamma_s > 0.0;
+    let mut o = Oracle {
+        force: vec![Vec3::zeros(); n],
+        virial: [0.0; 6],
+        n_con: 0,
+        n_plus: 0,
+        n_minus: 0,
+        bridges: BridgeSet::default(),
+        cross_boundary_pairs: 0,
+        stretched_bridges: 0,
+    };
+    let mut new_bridges = Vec::new();
+    for a in 0..n as u32 {
+        for b in a + 1..n as u32 {
+            let (i, j) = (slot[a as usize] as usize, slot[b as usize] as usize);
+            let (r, ny) = le_image(st.pos[i], st.pos[j], l, gamma);
+            let rl = r.norm();
+            let delta = 1.0 - rl;
+            let mut bridge = wet && bridges_before.contains(a, b);
+            if delta >= 0.0 && wet {
+                bridge = true;
+            }
+            if -delta > dc {
+                bridge = false;
+            }
+            let f_s = if delta >= 0.0 {
+                p.k_n * delta - if wet { f0 } else { 0.0 }
+            } else if bridge {
+                let sh = -delta * (ell / p.v_b).sqrt();
+                -f0 / (1.0 + 1.05 * sh + 2.5 * sh * sh)
+            } else {
+                0.0
+            };
+            let mut f = f_s;
+            if damping && delta >= 0.0 {
+                // lab-frame velocities; the image of j across y moves faster by ny*gd*L
+                let vi = st.vel[i] + Vec3::new(gd * st.pos[i].y, 0.0, 0.0);
+                let vj = st.vel[j] + Vec3::new(gd * st.pos[j].y + ny * gd * l, 0.0, 0.0);
+                f -= p.xi_n * (vi - vj).dot(&(r / rl));
+            }
+            if bridge {
+                new_bridges.push((a, b));
+                if delta < 0.0 {
+                    o.stretched_bridges += 1;
+                }
+            }
+            if f != 0.0 {
+                let fv = r / rl * f;
+                o.force[a as usize] += fv;
+                o.force[b as usize] -= fv;
+                o.virial[0] += r.x * fv.x;
+                o.virial[1] += r.y * fv.y;
+                o.virial[2] += r.z * fv.z;
+                o.virial[3] += r.x * fv.y;
+                o.virial[4] += r.x * fv.z;
+                o.virial[5] += r.y * fv.z;
+                o.n_con += 1;
+                o.n_plus += (f_s > 0.0) as u64;
+                o.n_minus += (f_s < 0.0) as u64;
+                if ny != 0.0 {
+                    o.cross_boundary_pairs += 1;
+                }
+            }
+        }
+    }
+    o.bridges = BridgeSet::from_pairs(new_bridges);
+    o
+}
