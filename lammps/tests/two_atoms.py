@@ -1,6 +1,9 @@
 #!/usr/bin/env python3
 """Two-atom hysteresis curves of pair style wet/capillary against the analytic law.
 
+The pair sits across the periodic boundaries (ghost images), and the virial is checked
+too: `compute pressure NULL virial` (P and the six components, pxy among them).
+
 Atom 2 approaches atom 1 from s > d_c to overlap, then separates to s > d_c again, along
 an oblique direction, with a relative velocity so that damping enters. At every sample
 the force on atom 1, the bridge count and N_con, N_+, N_- from `compute pair` are checked
@@ -76,30 +79,36 @@ def lammps_input(case, samples, out):
         if "d_c" in case:
             style += f" d_c {case['d_c']!r}"
         style += f" convention {case['convention']}"
-    # oblique axis: atom 2 sits at x1 + r e, e a unit vector
+    # oblique axis: atom 2 sits at x1 - r e (e a unit vector), wrapped into the box, so
+    # the pair interacts across the periodic boundaries through ghost images
     e = (0.6, 0.48, 0.64)
+    x1 = (0.3, 0.3, 0.3)
     lines = [
         "units lj", "atom_style sphere", "atom_modify map array", "boundary p p p",
         "region box block 0 12 0 12 0 12", "create_box 1 box",
-        "create_atoms 1 single 5 5 5", "create_atoms 1 single 6 5 5",
+        f"create_atoms 1 single {x1[0]} {x1[1]} {x1[2]}", "create_atoms 1 single 6 6 6",
         f"set atom 1 diameter {d1!r} density 1.0", f"set atom 2 diameter {d2!r} density 1.0",
         "comm_modify vel yes", "neighbor 0.2 bin",
         f"pair_style wet/capillary {style}", "pair_coeff * *",
         "fix br all wet/bridges", "compute cp all pair wet/capillary",
         "variable fx1 equal fx[1]", "variable fy1 equal fy[1]", "variable fz1 equal fz[1]",
-        "thermo_style custom step c_cp[1] c_cp[2] c_cp[3] c_cp[4] v_fx1 v_fy1 v_fz1",
+        "compute pvir all pressure NULL virial",
+        "thermo_style custom step c_cp[1] c_cp[2] c_cp[3] c_cp[4] v_fx1 v_fy1 v_fz1 "
+        "c_pvir c_pvir[1] c_pvir[2] c_pvir[3] c_pvir[4] c_pvir[5] c_pvir[6]",
         "thermo_modify norm no", "thermo 1",
     ]
     for k, (s, vn) in enumerate(samples):
         r = sigma + s
-        x2 = [5 + r * e[0], 5 + r * e[1], 5 + r * e[2]]
-        # v_n = (v_1 - v_2).n_12 with n_12 = -e: give atom 2 velocity vn e
-        v2 = [vn * e[0], vn * e[1], vn * e[2]]
+        x2 = [(x1[c] - r * e[c]) % 12.0 for c in range(3)]
+        # v_n = (v_1 - v_2).n_12 with n_12 = +e: give atom 2 velocity -vn e
+        v2 = [-vn * e[0], -vn * e[1], -vn * e[2]]
         lines += [
             f"set atom 2 x {x2[0]!r} y {x2[1]!r} z {x2[2]!r} vx {v2[0]!r} vy {v2[1]!r} vz {v2[2]!r}",
             "run 0 post no",
             f'print "SAMPLE {k} $(c_cp[1]:%.17g) $(c_cp[2]:%.17g) $(c_cp[3]:%.17g) '
-            f'$(c_cp[4]:%.17g) $(v_fx1:%.17g) $(v_fy1:%.17g) $(v_fz1:%.17g)" append {out} screen no',
+            f'$(c_cp[4]:%.17g) $(v_fx1:%.17g) $(v_fy1:%.17g) $(v_fz1:%.17g) $(c_pvir:%.17g) '
+            f'$(c_pvir[1]:%.17g) $(c_pvir[2]:%.17g) $(c_pvir[3]:%.17g) $(c_pvir[4]:%.17g) '
+            f'$(c_pvir[5]:%.17g) $(c_pvir[6]:%.17g)" append {out} screen no',
         ]
     return "\n".join(lines) + "\n", e
 
@@ -144,14 +153,23 @@ def main():
         bad = []
         seen = {"bridged": 0, "tail": 0, "apart_in_range": 0}
         for (s, vn), row in zip(samples, rows):
-            k, nb, ncon, nplus, nminus, fx, fy, fz = int(row[0]), *map(float, row[1:])
+            k, nb, ncon, nplus, nminus, fx, fy, fz = int(row[0]), *map(float, row[1:8])
+            pvir = list(map(float, row[8:15]))
             f, fs, bridge = expected(case, s, vn, bridge)
-            # force on atom 1 is F n_12, n_12 = -e
-            want = [-f * e[0], -f * e[1], -f * e[2]]
+            # force on atom 1 is F n_12, n_12 = +e
+            want = [f * e[0], f * e[1], f * e[2]]
             got = [fx, fy, fz]
             tol = 1e-9 * max(1.0, abs(f)) + 1e-12
             if any(abs(g - w) > tol for g, w in zip(got, want)):
                 bad.append(f"sample {k} s={s:.5g}: force {got} != {want}")
+            # contact virial: W_ab = r_12,a F_1,b, P = tr W / 3V, order xx yy zz xy xz yz
+            r = (case["d1"] + case["d2"]) / 2 + s
+            vol = 12.0 ** 3
+            comp = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)]
+            want_p = [f * r / (3 * vol)] + [f * r * e[a] * e[b] / vol for a, b in comp]
+            ptol = 1e-9 * max(1.0, abs(f)) / vol + 1e-15
+            if any(abs(g - w) > ptol for g, w in zip(pvir, want_p)):
+                bad.append(f"sample {k} s={s:.5g}: pressure {pvir} != {want_p}")
             if nb != (1.0 if bridge else 0.0):
                 bad.append(f"sample {k} s={s:.5g}: bridges {nb} != {int(bridge)}")
             if ncon != (1.0 if f != 0.0 else 0.0):
