@@ -28,3 +28,12 @@ add_test(NAME protocol_inputs_smoke
 
 set_tests_properties(two_atom_hysteresis bridges_file_roundtrip mpi_np2_vs_serial
   protocol_inputs_smoke PROPERTIES ENVIRONMENT "${WETJAM_TEST_ENV}" TIMEOUT 300)
+
+# python3-lammps (Debian's, for the system interpreter) with the styles registered by ctypes
+find_program(WETJAM_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(WETJAM_SYSTEM_PYTHON)
+  add_test(NAME python_lammps_register
+    COMMAND ${WETJAM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/python_register.py
+            --library $<TARGET_FILE:wetjam_lammps>)
+  set_tests_properties(python_lammps_register PROPERTIES TIMEOUT 120)
+endif()
