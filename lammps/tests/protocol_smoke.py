@@ -3,7 +3,8 @@
 check of the oscillatory-shear equations of motion on a free particle.
 
 relax -> compress (2 affine steps) -> oscillate (nve and sllod integrators) run to
-completion and write what they promise. The free particle under xy wiggle must follow
+completion and write what they promise; evaluate.lmp applies the Lees-Edwards velocity
+jump to the damping of a pair across the y boundary. The free particle under xy wiggle must follow
 SPEC §1 with integrator nve: over one cycle the lab velocity changes by
 gamma_0 omega p_y T (p_y the peculiar y momentum, T the period).
 """
@@ -124,6 +125,33 @@ def main():
         else:
             print(f"info free particle, sllod: lab v_x {v[0]:.6g}, SPEC §1 {want:.6g}, "
                   f"difference {v[0] - want:.3g}")
+    # evaluate.lmp: lab-frame damping across the y boundary sees the jump gammadot L
+    pair = dict(L=10.0, xy=0.0, pos=[[5.0, 0.2, 5.0], [5.5, 9.5, 5.0]],
+                vel=[[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], diam=[1.0, 1.0])
+    write_data(pair, os.path.join(wd, "pair.data"))
+    gd = 0.01
+    r = lmp("evaluate.lmp", ["-var", "data", "pair.data", "-var", "gamma_s", "0", "-var",
+                             "gammadot", str(gd), "-var", "out", "pair_eval"], log="pair_eval")
+    if r.returncode != 0:
+        check(False, "evaluate.lmp runs", r.stdout + r.stderr)
+    else:
+        rows = {}
+        lines = open(os.path.join(wd, "pair_eval.dump")).read().splitlines()
+        k = next(k for k, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
+        for l in lines[k + 1:]:
+            t = l.split()
+            rows[int(t[0])] = [float(v) for v in t[1:]]
+        rij = [5.0 - 5.5, 0.2 - (9.5 - 10.0), 0.0]
+        rr = math.sqrt(sum(c * c for c in rij))
+        n12 = [c / rr for c in rij]
+        # image of atom 2 below the box moves with v_x = -gammadot L
+        vn = (0.0 - (-gd * 10.0)) * n12[0]
+        f = (1.0 - rr) - 1.0 * vn
+        want = [f * c for c in n12]
+        got = rows[1][3:6]
+        check(all(abs(g - w) < 1e-12 for g, w in zip(got, want)),
+              f"evaluate.lmp: damping across the y boundary uses the jump gammadot L "
+              f"(f_1 = {got[0]:.6g}, {got[1]:.6g}; SPEC {want[0]:.6g}, {want[1]:.6g})")
     print(f"{passed} passed, {failed} failed")
     return 0 if failed == 0 else 1
 
