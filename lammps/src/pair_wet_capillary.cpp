@@ -167,6 +167,11 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
     const int jnum = numneigh[i];
     int nnew = 0;
     double fx = 0.0, fy = 0.0, fz = 0.0;
+    // old partner list of i; it was written in neighbour-list order, so the next
+    // partner is usually found at the cursor
+    const int npi = WET ? bridges->npartner[i] : 0;
+    const tagint *pi = WET ? bridges->partner[i] : nullptr;
+    int cursor = 0;
 
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
@@ -185,14 +190,18 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
 
       bool bridge = false;
       if (WET) {
-        const int *np = bridges->npartner;
-        const tagint *pi = bridges->partner[i];
         const tagint tj = tag[j];
-        for (int k = 0; k < np[i]; k++)
-          if (pi[k] == tj) {
-            bridge = true;
-            break;
-          }
+        if (cursor < npi && pi[cursor] == tj) {
+          bridge = true;
+          cursor++;
+        } else {
+          for (int k = 0; k < npi; k++)
+            if (pi[k] == tj) {
+              bridge = true;
+              cursor = k + 1;
+              break;
+            }
+        }
         if (delta < 0.0 && !bridge) continue;    // apart and unbridged: nothing to do
       } else if (delta < 0.0) {
         continue;
@@ -249,8 +258,8 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
 
     if (WET) {
       bridges->npartner[i] = nnew;
-      tagint *pi = bridges->partner[i];
-      for (int k = 0; k < nnew; k++) pi[k] = newp[k];
+      tagint *pout = bridges->partner[i];
+      for (int k = 0; k < nnew; k++) pout[k] = newp[k];
     }
   }
   delete[] newp;
