@@ -20,7 +20,20 @@ if [ "$complete" = 1 ]; then exit 0; fi
 VERSION=$(dpkg-query -W -f='${source:Version}' liblammps-dev 2>/dev/null || true)
 [ -n "$VERSION" ] || { echo "fetch-lammps-headers: liblammps-dev is not installed" >&2; exit 1; }
 SUITE=$(. /etc/os-release && echo "${VERSION_CODENAME:-bookworm}")
-MIRROR=${WETJAM_DEBIAN_MIRROR:-http://deb.debian.org/debian}
+# the mirror the machine already uses for its main suite, else Debian's own
+machine_mirror() {
+  if [ -f /etc/apt/sources.list.d/debian.sources ]; then
+    awk -v suite="$SUITE" '
+      /^URIs:/ { uri = $2 }
+      /^Suites:/ { for (i = 2; i <= NF; i++) if ($i == suite) found = uri }
+      /^$/ { if (found != "") { print found; exit } }
+      END { if (found != "") print found }' /etc/apt/sources.list.d/debian.sources | head -n 1
+  elif [ -f /etc/apt/sources.list ]; then
+    awk -v suite="$SUITE" '$1 == "deb" && $3 == suite { print $2; exit }' /etc/apt/sources.list
+  fi
+}
+MIRROR=${WETJAM_DEBIAN_MIRROR:-$(machine_mirror)}
+MIRROR=${MIRROR:-http://deb.debian.org/debian}
 
 APT="$DEST/.apt"
 mkdir -p "$APT/lists/partial" "$APT/cache/archives/partial" "$APT/src" "$APT/sources.list.d"
@@ -41,7 +54,7 @@ tar -xf "$TARBALL" -C "$DEST/extract" $MEMBERS "$TOP/src/fmt/LICENSE"
 mkdir -p "$DEST/fmt"
 for h in $WANTED; do cp "$DEST/extract/$TOP/src/$h" "$DEST/$h"; done
 cp "$DEST/extract/$TOP/src/fmt/LICENSE" "$DEST/fmt/LICENSE"
-rm -rf "$DEST/extract" "$APT/src"
+rm -rf "$DEST/extract" "$APT"
 # the folder is a build product: keep it out of git
 echo '*' > "$DEST/.gitignore"
 echo "fetch-lammps-headers: headers of LAMMPS $VERSION in $DEST"
