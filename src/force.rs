@@ -4,15 +4,17 @@
 //! scene compiles without bridge bookkeeping, an undamped one without velocities, an
 //! unsheared one without the streaming term, and a plain MD step without measurements.
 //!
-//! Measurements (SPEC §3.4), over pairs `i < j` (the full list counts each pair twice and
-//! the sums are halved, which is exact):
+//! Measurements (SPEC §3.4), over pairs `i < j` (each pair is one list entry):
 //! * `W_ab = sum r_ij,a F_ij,b` — contact virial, symmetric since `F_ij || r_ij`;
 //!   `sigma_xy = -W_xy / L^3` (paper Eq. 9), `P = tr(W) / (3 L^3)` (paper Eq. 10);
 //! * `N_con`: pairs with `F_ij != 0` (bridged pairs apart included);
 //!   `N_+` / `N_-`: pairs with `F_s > 0` / `F_s < 0`; bridge count; elastic energy.
 //!
-//! Reductions run over fixed chunks of [`CHUNK`] particles whose partial sums are added
-//! in chunk order, so every result is bitwise identical for any number of threads.
+//! Two passes make the result bitwise identical for any number of threads: pass 1 computes
+//! each pair's force vector once (parallel over fixed chunks of [`CHUNK`] particles, each
+//! owning its entries) and sums it into the first particle; pass 2 subtracts, for every
+//! particle, the pair forces in which it is second, in the fixed order of the transposed
+//! index. Measurement partial sums are added in chunk order.
 
 use rayon::prelude::*;
 
@@ -48,17 +50,6 @@ impl Measure {
         self.max_overlap = self.max_overlap.max(o.max_overlap);
     }
 
-    fn halve(&mut self) {
-        for w in &mut self.virial {
-            *w *= 0.5;
-        }
-        self.energy *= 0.5;
-        self.n_con /= 2;
-        self.n_plus /= 2;
-        self.n_minus /= 2;
-        self.n_bridges /= 2;
-    }
-
     /// Contact stress tensor component `sigma_xy = -W_xy / V` (paper Eq. 9).
     pub fn sigma_xy(&self, volume: f64) -> f64 {
         -self.virial[3] / volume
@@ -90,57 +81,74 @@ pub struct Inputs<'a> {
 }
 
 /// Compute `force[i]` for every particle; wet laws write the pairs' new bridge flags into
-/// `flags_out` (same layout as the list). Returns the measurements when `MEASURE`.
+/// `flags_out` (same layout as the list). `pair_f` is scratch of one vector per entry.
+/// Returns the measurements when `MEASURE`.
 pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: bool>(
     law: &L,
     inp: &Inputs,
     force: &mut [Vec3],
     flags_out: &mut [bool],
+    pair_f: &mut Vec<Vec3>,
 ) -> Measure {
     let n = inp.pos.len();
     let nl = inp.nlist;
     let offsets = nl.offsets(&inp.bx);
     let flags_in: &[bool] = &nl.bridge;
 
+    pair_f.resize(nl.j.len(), Vec3::zeros());
+
     // split outputs into fixed chunks: particles [i0, i1) own entries [start[i0], start[i1])
     let nchunks = n.div_ceil(CHUNK);
     let mut work = Vec::with_capacity(nchunks);
-    let mut f_rest = force;
+    let mut f_rest = &mut *force;
     let mut b_rest = flags_out;
+    let mut p_rest = pair_f.as_mut_slice();
     for c in 0..nchunks {
         let (i0, i1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
         let (f_here, f_next) = f_rest.split_at_mut(i1 - i0);
         f_rest = f_next;
-        let b_len = if L::WET {
-            (nl.start[i1] - nl.start[i0]) as usize
-        } else {
-            0
-        };
+        let e_len = (nl.start[i1] - nl.start[i0]) as usize;
+        let b_len = if L::WET { e_len } else { 0 };
         let (b_here, b_next) = b_rest.split_at_mut(b_len);
         b_rest = b_next;
-        work.push((i0, f_here, b_here));
+        let (p_here, p_next) = p_rest.split_at_mut(e_len);
+        p_rest = p_next;
+        work.push((i0, f_here, b_here, p_here));
     }
 
+    // pass 1: each pair once; its force into pair_f and onto the first particle
     let partial: Vec<Measure> = work
         .into_par_iter()
-        .map(|(i0, f_chunk, b_chunk)| {
+        .map(|(i0, f_chunk, b_chunk, p_chunk)| {
             let mut m = Measure {
                 max_overlap: f64::NEG_INFINITY,
                 ..Default::default()
             };
             let e_base = nl.start[i0] as usize;
+            let mono = law.single_species();
             for (k, f_out) in f_chunk.iter_mut().enumerate() {
                 let i = i0 + k;
                 let xi = inp.pos[i];
+                let vi = if DAMP { inp.vel[i] } else { Vec3::zeros() };
                 let si = inp.species[i] as usize;
                 let mut fi = Vec3::zeros();
-                for e in nl.start[i] as usize..nl.start[i + 1] as usize {
-                    let j = nl.j[e] as usize;
-                    let r = xi - inp.pos[j] - offsets[nl.img[e] as usize];
+                let (e0, e1) = (nl.start[i] as usize, nl.start[i + 1] as usize);
+                let js = &nl.j[e0..e1];
+                let imgs = &nl.img[e0..e1];
+                let pf = &mut p_chunk[e0 - e_base..e1 - e_base];
+                for (q, (&j, &img)) in js.iter().zip(imgs).enumerate() {
+                    let e = e0 + q;
+                    let j = j as usize;
+                    let r = xi - inp.pos[j] - offsets[img as usize];
                     let r2 = r.norm_squared();
-                    let c = law.coeffs(si, inp.species[j] as usize);
+                    let c = if mono {
+                        law.coeffs(0, 0)
+                    } else {
+                        law.coeffs(si, inp.species[j] as usize)
+                    };
                     // generous early exit: the law itself decides at the range boundary
-                    if r2 > c.range * c.range * (1.0 + 1e-9) {
+                    if r2 > c.range2_guard {
+                        pf[q] = Vec3::zeros();
                         if L::WET {
                             b_chunk[e - e_base] = false; // s > d_c: no bridge survives here
                         }
@@ -156,7 +164,7 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
                     let inv_r = 1.0 / rl;
                     let mut f = f_s;
                     if DAMP && delta >= 0.0 {
-                        let du = inp.vel[i] - inp.vel[j];
+                        let du = vi - inp.vel[j];
                         let dv = if SHEAR {
                             inp.bx.lab_relative_velocity(du, r)
                         } else {
@@ -169,10 +177,11 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
                         m.n_bridges += bridge as u64;
                         m.max_overlap = m.max_overlap.max(delta);
                     }
+                    let fv = r * (f * inv_r);
+                    pf[q] = fv;
                     if f == 0.0 {
                         continue;
                     }
-                    let fv = r * (f * inv_r);
                     fi += fv;
                     if MEASURE {
                         m.virial[0] += r.x * fv.x;
@@ -193,6 +202,22 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
         })
         .collect();
 
+    // pass 2: subtract the pair forces in which each particle is second, in fixed order
+    let pair_f: &[Vec3] = pair_f;
+    force
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(c, f_chunk)| {
+            for (k, f) in f_chunk.iter_mut().enumerate() {
+                let j = c * CHUNK + k;
+                let mut s = Vec3::zeros();
+                for &e in &nl.rentry[nl.rstart[j] as usize..nl.rstart[j + 1] as usize] {
+                    s += pair_f[e as usize];
+                }
+                *f -= s;
+            }
+        });
+
     let mut total = Measure {
         max_overlap: f64::NEG_INFINITY,
         ..Default::default()
@@ -201,7 +226,6 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
         for p in &partial {
             total.add(p);
         }
-        total.halve();
     }
     total
 }

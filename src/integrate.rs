@@ -25,8 +25,8 @@ use crate::system::{EvalOpts, SimError, System};
 /// Largest displacement per step (in `d`) before a run is declared unstable.
 pub const MAX_STEP_DISPLACEMENT: f64 = 0.25;
 
-/// Per-particle work items below this size run on one thread.
-const MIN_LEN: usize = 2048;
+/// Particles per parallel work item of the update loops.
+const UPDATE_CHUNK: usize = 1024;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Integrator {
@@ -232,9 +232,19 @@ impl System {
     }
 }
 
+/// Inverse masses per species.
+fn inv_masses(sys: &System) -> [f64; crate::law::MAX_SPECIES] {
+    let mut m = [1.0; crate::law::MAX_SPECIES];
+    for (k, s) in sys.state.species_table.iter().enumerate() {
+        m[k] = 1.0 / s.mass;
+    }
+    m
+}
+
 /// `u_{n+1} = u_n + dt (3/2 a_n - 1/2 a_{n-1})` (AB2),
 /// `r_{n+1} = r_n + dt/2 (dr/dt|_n + dr/dt|_{n+1})` (AM2, explicit since `u_{n+1}` is known;
 /// `y` is advanced before `x` because the streaming term `gammadot y` needs `y_{n+1}`).
+/// Returns the largest `|u_{n+1}|^2`.
 fn adams_update<const SHEAR: bool>(
     sys: &mut System,
     dt: f64,
@@ -242,84 +252,92 @@ fn adams_update<const SHEAR: bool>(
     gd1: f64,
     first: bool,
 ) -> f64 {
+    let inv_m = inv_masses(sys);
     let st = &mut sys.state;
-    let table = st.species_table.clone();
     st.pos
-        .par_iter_mut()
-        .zip(st.vel.par_iter_mut())
-        .zip(st.history.par_iter_mut())
-        .zip(st.force.par_iter())
-        .zip(st.species.par_iter())
-        .with_min_len(MIN_LEN)
-        .map(|((((r, u), a_prev), f), &s)| {
-            let inv_m = 1.0 / table[s as usize].mass;
-            let mut a = f * inv_m;
-            if SHEAR {
-                a.x -= gd0 * u.y;
+        .par_chunks_mut(UPDATE_CHUNK)
+        .zip(st.vel.par_chunks_mut(UPDATE_CHUNK))
+        .zip(st.history.par_chunks_mut(UPDATE_CHUNK))
+        .zip(st.force.par_chunks(UPDATE_CHUNK))
+        .zip(st.species.par_chunks(UPDATE_CHUNK))
+        .map(|((((pos, vel), hist), force), species)| {
+            let mut umax: f64 = 0.0;
+            for k in 0..pos.len() {
+                let mut a = force[k] * inv_m[species[k] as usize];
+                let u0 = vel[k];
+                if SHEAR {
+                    a.x -= gd0 * u0.y;
+                }
+                let a_old = if first { a } else { hist[k] };
+                let u1 = u0 + (1.5 * a - 0.5 * a_old) * dt;
+                let r = &mut pos[k];
+                let y0 = r.y;
+                r.y += 0.5 * dt * (u0.y + u1.y);
+                r.z += 0.5 * dt * (u0.z + u1.z);
+                r.x += if SHEAR {
+                    0.5 * dt * (u0.x + gd0 * y0 + u1.x + gd1 * r.y)
+                } else {
+                    0.5 * dt * (u0.x + u1.x)
+                };
+                vel[k] = u1;
+                hist[k] = a;
+                umax = umax.max(u1.norm_squared());
             }
-            let a_old = if first { a } else { *a_prev };
-            let u0 = *u;
-            let u1 = u0 + (1.5 * a - 0.5 * a_old) * dt;
-            let y0 = r.y;
-            r.y += 0.5 * dt * (u0.y + u1.y);
-            r.z += 0.5 * dt * (u0.z + u1.z);
-            r.x += if SHEAR {
-                0.5 * dt * (u0.x + gd0 * y0 + u1.x + gd1 * r.y)
-            } else {
-                0.5 * dt * (u0.x + u1.x)
-            };
-            *u = u1;
-            *a_prev = a;
-            u1.norm_squared()
+            umax
         })
         .reduce(|| 0.0, f64::max)
 }
 
 /// Kick `u += dt/2 a(r_n, u)` then drift `r += dt (u + gammadot y e_x)`.
 fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gdh: f64) {
+    let inv_m = inv_masses(sys);
     let st = &mut sys.state;
-    let table = st.species_table.clone();
     st.pos
-        .par_iter_mut()
-        .zip(st.vel.par_iter_mut())
-        .zip(st.force.par_iter())
-        .zip(st.species.par_iter())
-        .with_min_len(MIN_LEN)
-        .for_each(|(((r, u), f), &s)| {
-            let inv_m = 1.0 / table[s as usize].mass;
-            let mut a = f * inv_m;
-            if SHEAR {
-                a.x -= gd0 * u.y;
+        .par_chunks_mut(UPDATE_CHUNK)
+        .zip(st.vel.par_chunks_mut(UPDATE_CHUNK))
+        .zip(st.force.par_chunks(UPDATE_CHUNK))
+        .zip(st.species.par_chunks(UPDATE_CHUNK))
+        .for_each(|(((pos, vel), force), species)| {
+            for k in 0..pos.len() {
+                let mut a = force[k] * inv_m[species[k] as usize];
+                let u = &mut vel[k];
+                if SHEAR {
+                    a.x -= gd0 * u.y;
+                }
+                *u += 0.5 * dt * a;
+                let r = &mut pos[k];
+                let y0 = r.y;
+                r.y += dt * u.y;
+                r.z += dt * u.z;
+                r.x += if SHEAR {
+                    dt * (u.x + gdh * 0.5 * (y0 + r.y))
+                } else {
+                    dt * u.x
+                };
             }
-            *u += 0.5 * dt * a;
-            let y0 = r.y;
-            r.y += dt * u.y;
-            r.z += dt * u.z;
-            r.x += if SHEAR {
-                dt * (u.x + gdh * 0.5 * (y0 + r.y))
-            } else {
-                dt * u.x
-            };
         });
 }
 
-/// Second kick `u += dt/2 a(r_{n+1}, u_{n+1/2})`.
+/// Second kick `u += dt/2 a(r_{n+1}, u_{n+1/2})`. Returns the largest `|u|^2`.
 fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) -> f64 {
+    let inv_m = inv_masses(sys);
     let st = &mut sys.state;
-    let table = st.species_table.clone();
     st.vel
-        .par_iter_mut()
-        .zip(st.force.par_iter())
-        .zip(st.species.par_iter())
-        .with_min_len(MIN_LEN)
-        .map(|((u, f), &s)| {
-            let inv_m = 1.0 / table[s as usize].mass;
-            let mut a: Vec3 = f * inv_m;
-            if SHEAR {
-                a.x -= gd1 * u.y;
+        .par_chunks_mut(UPDATE_CHUNK)
+        .zip(st.force.par_chunks(UPDATE_CHUNK))
+        .zip(st.species.par_chunks(UPDATE_CHUNK))
+        .map(|((vel, force), species)| {
+            let mut umax: f64 = 0.0;
+            for k in 0..vel.len() {
+                let mut a: Vec3 = force[k] * inv_m[species[k] as usize];
+                let u = &mut vel[k];
+                if SHEAR {
+                    a.x -= gd1 * u.y;
+                }
+                *u += 0.5 * dt * a;
+                umax = umax.max(u.norm_squared());
             }
-            *u += 0.5 * dt * a;
-            u.norm_squared()
+            umax
         })
         .reduce(|| 0.0, f64::max)
 }

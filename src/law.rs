@@ -28,6 +28,9 @@ pub struct PairCoeffs {
     pub sigma: f64,
     /// Interaction range: `sigma + d_c` when wet, `sigma` when dry.
     pub range: f64,
+    /// `range^2 (1 + 1e-9)`: pairs beyond it are skipped without evaluating the law (the
+    /// margin leaves the decision at `s = d_c` to the law's own comparison).
+    pub range2_guard: f64,
     /// `f0 = 2 pi Gamma_s ell cos(theta)`.
     pub f0: f64,
     /// `sqrt(ell / V_b)`, so that `sh = s * sh_scale`.
@@ -46,6 +49,8 @@ pub trait ContactLaw: Copy + Send + Sync {
     fn coeffs(&self, si: usize, sj: usize) -> &PairCoeffs;
     /// Largest interaction range over species pairs.
     fn max_range(&self) -> f64;
+    /// One species only (the coefficient lookup needs no species index).
+    fn single_species(&self) -> bool;
 
     /// Static force `F_s = F_e + F_cap` and the pair's bridge flag after this evaluation,
     /// given the overlap `delta` and the flag before it (SPEC §2).
@@ -77,6 +82,7 @@ pub trait ContactLaw: Copy + Send + Sync {
 pub struct PairTable {
     c: [[PairCoeffs; MAX_SPECIES]; MAX_SPECIES],
     max_range: f64,
+    single: bool,
 }
 
 impl PairTable {
@@ -92,6 +98,7 @@ impl PairTable {
                 c[a][b] = PairCoeffs {
                     sigma,
                     range: sigma + d_c,
+                    range2_guard: (sigma + d_c) * (sigma + d_c) * (1.0 + 1e-9),
                     f0: p.f0(da, db),
                     sh_scale: (ell / p.v_b).sqrt(),
                     d_c,
@@ -99,7 +106,11 @@ impl PairTable {
                 max_range = max_range.max(sigma + d_c);
             }
         }
-        Self { c, max_range }
+        Self {
+            c,
+            max_range,
+            single: diameters.len() == 1,
+        }
     }
 }
 
@@ -137,6 +148,10 @@ impl ContactLaw for Dry {
         self.table.max_range
     }
     #[inline(always)]
+    fn single_species(&self) -> bool {
+        self.table.single
+    }
+    #[inline(always)]
     fn static_force(&self, _c: &PairCoeffs, delta: f64, _bridge: bool) -> (f64, bool) {
         // paper Eq. 5 with Gamma_s = 0
         if delta >= 0.0 {
@@ -163,6 +178,10 @@ impl ContactLaw for Wet {
     }
     fn max_range(&self) -> f64 {
         self.table.max_range
+    }
+    #[inline(always)]
+    fn single_species(&self) -> bool {
+        self.table.single
     }
     #[inline(always)]
     fn static_force(&self, c: &PairCoeffs, delta: f64, bridge: bool) -> (f64, bool) {
@@ -345,7 +364,10 @@ mod tests {
             assert!((f_in + f0).abs() < 1e-12);
             // continuous: the change over 2 eps is bounded by the steepest slope on either side
             let slope = p.k_n + p.tail_stiffness(1.0, 1.0);
-            assert!((f_in - f_out).abs() <= 1.01 * slope * 2.0 * eps, "{f_in} vs {f_out}");
+            assert!(
+                (f_in - f_out).abs() <= 1.01 * slope * 2.0 * eps,
+                "{f_in} vs {f_out}"
+            );
             // zero-force overlap delta_0 = f0 / k_n
             let d0 = p.delta_0(1.0, 1.0);
             assert!(law.static_force(0, 0, d0 * (1.0 + 1e-9), true).0 > 0.0);

@@ -1,9 +1,9 @@
 //! Cell list + Verlet list with skin, under Lees–Edwards strain.
 //!
-//! * The list is *full*: each pair appears as `i -> j` and `j -> i`, so every particle sums
-//!   its own force and the result does not depend on the number of threads. Both entries
-//!   see bit-identical inputs (`r_ji = -r_ij` exactly), so they take the same branch of the
-//!   law and keep the same bridge flag.
+//! * The list is a *half* list: each pair once, as `i -> j` with slot `j > i`. A transposed
+//!   index (`rstart`, `rentry`) lists for each particle the entries in which it is `j`, so
+//!   forces are gathered per particle in a fixed order — the result does not depend on the
+//!   number of threads (see [`crate::force`]).
 //! * Each entry stores the periodic image of `j` it refers to. Positions are wrapped only
 //!   at a rebuild, so images stay valid between rebuilds; the image offset is recomputed
 //!   from the current strain every evaluation (the Lees–Edwards shift moves continuously).
@@ -33,6 +33,9 @@ pub struct NeighborList {
     pub start: Vec<u32>,
     pub j: Vec<u32>,
     pub img: Vec<Image>,
+    /// Entries in which particle `j` is the second member: `rentry[rstart[j]..rstart[j+1]]`.
+    pub rstart: Vec<u32>,
+    pub rentry: Vec<u32>,
     /// Committed bridge flag of each entry (wet laws only; empty when dry).
     pub bridge: Vec<bool>,
     /// Flags written by the last force evaluation, committed by [`NeighborList::commit`].
@@ -56,6 +59,8 @@ impl NeighborList {
             start: Vec::new(),
             j: Vec::new(),
             img: Vec::new(),
+            rstart: Vec::new(),
+            rentry: Vec::new(),
             bridge: Vec::new(),
             bridge_next: Vec::new(),
             gamma_ref: 0.0,
@@ -132,9 +137,8 @@ impl NeighborList {
         for i in 0..state.len() {
             let idi = state.id[i];
             for e in self.start[i] as usize..self.start[i + 1] as usize {
-                let idj = state.id[self.j[e] as usize];
-                if self.bridge[e] && idi < idj {
-                    pairs.push((idi, idj));
+                if self.bridge[e] {
+                    pairs.push((idi, state.id[self.j[e] as usize]));
                 }
             }
         }
@@ -212,8 +216,8 @@ impl NeighborList {
                 let mut js = Vec::new();
                 let mut imgs = Vec::new();
                 let scan = |i: usize, j: usize, js: &mut Vec<u32>, imgs: &mut Vec<Image>| {
-                    if i == j {
-                        return;
+                    if j <= i {
+                        return; // each pair once, from its lower slot
                     }
                     let (r, img) = bx.min_image(pos[i] - pos[j], gamma_ref);
                     if r.norm_squared() < rc2 {
@@ -269,6 +273,23 @@ impl NeighborList {
             self.j.extend_from_slice(&js);
             self.img.extend_from_slice(&imgs);
         }
+
+        // transposed index: for each particle, the entries where it is `j`, in entry order
+        let mut rstart = vec![0u32; n + 1];
+        for &j in &self.j {
+            rstart[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            rstart[k + 1] += rstart[k];
+        }
+        let mut fill = rstart.clone();
+        let mut rentry = vec![0u32; self.j.len()];
+        for (e, &j) in self.j.iter().enumerate() {
+            rentry[fill[j as usize] as usize] = e as u32;
+            fill[j as usize] += 1;
+        }
+        self.rstart = rstart;
+        self.rentry = rentry;
 
         self.bridge.clear();
         self.bridge_next.clear();

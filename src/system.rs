@@ -81,6 +81,8 @@ pub struct System {
     /// Does `state.force` hold the forces of the current positions and velocities?
     /// (Velocity Verlet reuses them; anything that moves particles clears it.)
     pub forces_current: bool,
+    /// Scratch: one force vector per list entry.
+    pair_f: Vec<Vec3>,
 }
 
 impl System {
@@ -106,6 +108,7 @@ impl System {
             nlist: NeighborList::new(skin),
             step: 0,
             forces_current: false,
+            pair_f: Vec::new(),
         })
     }
 
@@ -184,9 +187,10 @@ impl System {
             nlist: &self.nlist,
         };
         let force = &mut self.state.force;
+        let pf = &mut self.pair_f;
         let m = match &self.law {
-            Law::Dry(l) => eval_law(l, damp, shear, opts.measure, &inp, force, &mut flags),
-            Law::Wet(l) => eval_law(l, damp, shear, opts.measure, &inp, force, &mut flags),
+            Law::Dry(l) => eval_law(l, damp, shear, opts.measure, &inp, force, &mut flags, pf),
+            Law::Wet(l) => eval_law(l, damp, shear, opts.measure, &inp, force, &mut flags, pf),
         };
         self.nlist.bridge_next = flags;
         Ok(m)
@@ -250,6 +254,7 @@ impl System {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn eval_law<L: ContactLaw>(
     law: &L,
     damp: bool,
@@ -258,15 +263,16 @@ fn eval_law<L: ContactLaw>(
     inp: &Inputs,
     force: &mut [Vec3],
     flags: &mut [bool],
+    pf: &mut Vec<Vec3>,
 ) -> Measure {
     match (damp, shear, measure) {
-        (false, false, false) => evaluate::<L, false, false, false>(law, inp, force, flags),
-        (false, false, true) => evaluate::<L, false, false, true>(law, inp, force, flags),
-        (false, true, false) => evaluate::<L, false, true, false>(law, inp, force, flags),
-        (false, true, true) => evaluate::<L, false, true, true>(law, inp, force, flags),
-        (true, false, false) => evaluate::<L, true, false, false>(law, inp, force, flags),
-        (true, false, true) => evaluate::<L, true, false, true>(law, inp, force, flags),
-        (true, true, false) => evaluate::<L, true, true, false>(law, inp, force, flags),
-        (true, true, true) => evaluate::<L, true, true, true>(law, inp, force, flags),
+        (false, false, false) => evaluate::<L, false, false, false>(law, inp, force, flags, pf),
+        (false, false, true) => evaluate::<L, false, false, true>(law, inp, force, flags, pf),
+        (false, true, false) => evaluate::<L, false, true, false>(law, inp, force, flags, pf),
+        (false, true, true) => evaluate::<L, false, true, true>(law, inp, force, flags, pf),
+        (true, false, false) => evaluate::<L, true, false, false>(law, inp, force, flags, pf),
+        (true, false, true) => evaluate::<L, true, false, true>(law, inp, force, flags, pf),
+        (true, true, false) => evaluate::<L, true, true, false>(law, inp, force, flags, pf),
+        (true, true, true) => evaluate::<L, true, true, true>(law, inp, force, flags, pf),
     }
 }

@@ -94,10 +94,7 @@ fn check_list_against_brute_force(sys: &System) {
                 (j, st.pos[i] - st.pos[j] - offs[nl.img[e] as usize])
             })
             .collect();
-        for j in 0..st.len() {
-            if i == j {
-                continue;
-            }
+        for j in i + 1..st.len() {
             let (r, _) = le_image(st.pos[i], st.pos[j], bx.l, bx.gamma);
             if r.norm() < range {
                 // within interaction range now: must be listed with this displacement

@@ -42,6 +42,8 @@ def main():
     ap.add_argument("--wetlmp", required=True)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--styles", default="granhooke,wetdry,wet")
+    ap.add_argument("--ranks", default="1,2")
     a = ap.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.2f} (other work on the cores skews -np 2)")
     with tempfile.TemporaryDirectory() as wd:
@@ -50,7 +52,9 @@ def main():
         for style, label in [("granhooke", "gran/hooke (dry, built-in)"),
                              ("wetdry", "wet/capillary Gamma_s = 0"),
                              ("wet", "wet/capillary Gamma_s = 3e-3")]:
-            for np in (1, 2):
+            if style not in a.styles.split(","):
+                continue
+            for np in [int(r) for r in a.ranks.split(",")]:
                 rates = []
                 for _ in range(a.repeats):
                     r, n = one(a.wetlmp, data, style, np, a.steps, wd)
