@@ -229,3 +229,46 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
     }
     total
 }
+
+/// One interacting pair (`F_ij != 0`), by slot, with `i < j`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    pub i: u32,
+    pub j: u32,
+    /// Static force `F_s` (positive repulsive).
+    pub f_static: f64,
+    /// Overlap `D` (negative for a stretched bridge).
+    pub delta: f64,
+    /// `r_ij = r_i - r_j` (minimum image).
+    pub r: Vec3,
+}
+
+/// All pairs with a non-zero static force, from the committed bridge flags (no damping:
+/// the list is for the analysis of states at rest). Serial; for analysis, not for MD.
+pub fn contact_list<L: ContactLaw>(law: &L, inp: &Inputs) -> Vec<Contact> {
+    let nl = inp.nlist;
+    let offsets = nl.offsets(&inp.bx);
+    let mut out = Vec::new();
+    for i in 0..inp.pos.len() {
+        for e in nl.start[i] as usize..nl.start[i + 1] as usize {
+            let j = nl.j[e] as usize;
+            let r = inp.pos[i] - inp.pos[j] - offsets[nl.img[e] as usize];
+            let c = law.coeffs(inp.species[i] as usize, inp.species[j] as usize);
+            let delta = c.sigma - r.norm();
+            let bridge = L::WET && nl.bridge[e];
+            let (f_s, _) = law.static_force(c, delta, bridge);
+            if f_s != 0.0 {
+                let (a, b) = (i.min(j) as u32, i.max(j) as u32);
+                let r = if i < j { r } else { -r };
+                out.push(Contact {
+                    i: a,
+                    j: b,
+                    f_static: f_s,
+                    delta,
+                    r,
+                });
+            }
+        }
+    }
+    out
+}

@@ -14,11 +14,13 @@
 //! * [`prepare`] — random initial states; [`bench`] — the engine benchmark.
 
 pub mod bench;
+pub mod figures;
 pub mod fire;
 pub mod force;
 pub mod integrate;
 pub mod law;
 pub mod neighbor;
+pub mod observe;
 pub mod params;
 pub mod prepare;
 pub mod rng;

@@ -238,6 +238,23 @@ impl System {
         self.touch();
     }
 
+    /// Pairs with a non-zero static force at the current configuration, by slot, from the
+    /// committed bridges (evaluate and commit first so that bridges are up to date).
+    pub fn contacts(&mut self) -> Result<Vec<crate::force::Contact>, SimError> {
+        self.ensure_neighbors()?;
+        let inp = Inputs {
+            pos: &self.state.pos,
+            vel: &self.state.vel,
+            species: &self.state.species,
+            bx: self.state.bx,
+            nlist: &self.nlist,
+        };
+        Ok(match &self.law {
+            Law::Dry(l) => crate::force::contact_list(l, &inp),
+            Law::Wet(l) => crate::force::contact_list(l, &inp),
+        })
+    }
+
     /// Largest `|F_i|` of the last evaluation.
     pub fn max_force(&self) -> f64 {
         self.state

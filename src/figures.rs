@@ -1,0 +1,1 @@
+//! Figures (PNG, SVG) for the paper's plots, drawn from the output tables.
