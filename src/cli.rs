@@ -4,15 +4,98 @@ use std::io::Write;
 
 use clap::{Args, Subcommand};
 
+use std::path::PathBuf;
+
 use wetjam::bench::{self, BenchConfig};
+use wetjam::io::{lammps, state_file};
+use wetjam::protocol::run::{finalize, observe_state, run as run_scene, RunOptions};
+use wetjam::scene::{Scene, DEFAULT_SCENE};
 use wetjam::{ContactParams, Convention, Integrator, Law};
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// Run a scene (the embedded default when no file is given): compression, oscillatory
+    /// shear and every observable, into DIR/summary.csv, tables and figures.
+    Run(RunArgs),
+    /// Print the embedded default scene (every key documented).
+    Scene,
+    /// Observables of a saved state (contacts, Z, Psi, g(r), Voronoi), as CSV on stdout.
+    Analyze(AnalyzeArgs),
+    /// Write a saved state as LAMMPS data + dump + bridges files.
+    ExportLammps(ExportArgs),
+    /// Join the shards of a run into summary.csv, phi_c.csv, inflections.csv and figures.
+    Merge(MergeArgs),
     /// Time full MD steps on a jammed state, dry and wet, per thread count (CSV on stdout).
     Bench(BenchArgs),
     /// The two-particle static force along approach then separation (paper Fig. 1), CSV.
     ForceCurve(ContactArgs),
+}
+
+#[derive(Args)]
+pub struct RunArgs {
+    /// Scene file (TOML); default: the embedded scene (`wetjam scene`).
+    scene: Option<PathBuf>,
+    /// Output folder (default: the scene's output.dir).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Continue a run in --out, skipping finished states.
+    #[arg(long)]
+    resume: bool,
+    /// Run one share of the (gamma_s, seed) units, e.g. 2/4.
+    #[arg(long)]
+    shard: Option<String>,
+    /// No progress bars.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+pub struct AnalyzeArgs {
+    /// A saved state (states/<unit>/<phi>.state).
+    state: PathBuf,
+    /// Scene whose observe settings to use (default: the embedded scene's).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Also write g(r) and Voronoi tables to this folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct ExportArgs {
+    /// A saved state.
+    state: PathBuf,
+    /// Output stem (default: the state's path without extension).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The run's output folder (holding scene.toml and units/).
+    dir: PathBuf,
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("invalid --shard `{s}`: expected i/n with 1 <= i <= n");
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if i == 0 || n == 0 || i > n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+fn load_scene(path: &Option<PathBuf>) -> Result<Scene, Box<dyn std::error::Error>> {
+    Ok(match path {
+        Some(p) => Scene::from_file(p)?,
+        None => Scene::default_scene(),
+    })
 }
 
 #[derive(Args)]
@@ -75,6 +158,92 @@ impl ContactArgs {
 
 pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
     match cmd {
+        Command::Run(a) => {
+            let scene = load_scene(&a.scene)?;
+            let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+            let out = a.out.unwrap_or_else(|| PathBuf::from(&scene.output.dir));
+            let opts = RunOptions {
+                out: out.clone(),
+                resume: a.resume,
+                shard,
+                quiet: a.quiet,
+            };
+            let t = std::time::Instant::now();
+            run_scene(&scene, &opts)?;
+            if !a.quiet {
+                eprintln!(
+                    "done in {:.1} s: {}",
+                    t.elapsed().as_secs_f64(),
+                    if shard.is_some() {
+                        format!(
+                            "shard written to {} (join with `wetjam merge {}`)",
+                            out.display(),
+                            out.display()
+                        )
+                    } else {
+                        format!("{}/summary.csv", out.display())
+                    }
+                );
+            }
+        }
+        Command::Scene => print!("{DEFAULT_SCENE}"),
+        Command::Merge(a) => {
+            let scene = Scene::from_file(&a.dir.join("scene.toml"))?;
+            finalize(&a.dir, &scene, a.quiet)?;
+        }
+        Command::ExportLammps(a) => {
+            let saved = state_file::load(&a.state, wetjam::system::DEFAULT_SKIN)?;
+            let stem = a.out.unwrap_or_else(|| a.state.with_extension(""));
+            for p in lammps::export(&saved.system, &stem)? {
+                println!("{}", p.display());
+            }
+        }
+        Command::Analyze(a) => {
+            let scene = load_scene(&a.scene)?;
+            let mut saved = state_file::load(&a.state, scene.system.skin)?;
+            let files = a.out.map(|d| (d.join("gr.csv"), d.join("voronoi.csv")));
+            let sys = &mut saved.system;
+            let o = observe_state(sys, &scene, files)?;
+            let m = sys.evaluate_committed(wetjam::EvalOpts::STATIC_MEASURE)?;
+            let v = sys.state.bx.volume();
+            let mut w = csv::Writer::from_writer(std::io::stdout());
+            w.write_record([
+                "phi",
+                "gamma_s",
+                "seed",
+                "P",
+                "sigma_xy",
+                "Z",
+                "Z_no_rattlers",
+                "n_rattlers",
+                "n_con",
+                "n_plus",
+                "n_minus",
+                "psi_plus",
+                "psi_minus",
+                "bridges",
+                "voronoi_var",
+            ])?;
+            let c = &o.contacts;
+            w.write_record([
+                format!("{:e}", sys.state.phi()),
+                format!("{:e}", sys.params.gamma_s),
+                saved.seed.to_string(),
+                format!("{:e}", m.pressure(v)),
+                format!("{:e}", m.sigma_xy(v)),
+                format!("{:e}", c.z),
+                format!("{:e}", c.z_no_rattlers),
+                c.n_rattlers.to_string(),
+                c.n_con.to_string(),
+                c.n_plus.to_string(),
+                c.n_minus.to_string(),
+                format!("{:e}", c.psi_plus),
+                format!("{:e}", c.psi_minus),
+                o.bridges.to_string(),
+                o.voronoi_var.map_or(String::new(), |x| format!("{x:e}")),
+            ])?;
+            w.flush()?;
+        }
         Command::Bench(a) => {
             let cfg = BenchConfig {
                 n: a.n,

@@ -11,19 +11,23 @@
 //! * [`neighbor`] — cell + Verlet lists carrying bridge flags; [`force`] — the force loop;
 //! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
 //!   [`fire`] — FIRE 2.0 minimisation;
-//! * [`prepare`] — random initial states; [`bench`] — the engine benchmark.
+//! * [`scene`] — scene files; [`protocol`] — prepare, compress, oscillate, the whole run;
+//! * [`observe`] — observables; [`io`] — saved states, LAMMPS files, tables; [`figures`];
+//! * [`bench`] — the engine benchmark.
 
 pub mod bench;
 pub mod figures;
 pub mod fire;
 pub mod force;
 pub mod integrate;
+pub mod io;
 pub mod law;
 pub mod neighbor;
 pub mod observe;
 pub mod params;
-pub mod prepare;
+pub mod protocol;
 pub mod rng;
+pub mod scene;
 pub mod space;
 pub mod state;
 pub mod system;
@@ -32,6 +36,7 @@ pub use force::Measure;
 pub use integrate::{Drive, Integrator};
 pub use law::{ContactLaw, Law};
 pub use params::{ContactParams, Convention, ParamError};
+pub use protocol::prepare;
 pub use space::{LeBox, Vec3};
 pub use state::{BridgeSet, Species, State};
 pub use system::{EvalOpts, SimError, System};

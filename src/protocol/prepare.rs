@@ -15,18 +15,55 @@ pub fn box_side(n: usize, d: f64, phi: f64) -> f64 {
 
 /// `n` unit spheres placed uniformly at random at packing fraction `phi` (overlaps allowed).
 pub fn random_state(n: usize, phi: f64, seed: u64) -> Result<State, ParamError> {
+    random_mixture(n, phi, seed, &[1.0], &[1.0])
+}
+
+/// `n` spheres of the given species (diameters, number fractions) placed uniformly at
+/// random at packing fraction `phi`; species are assigned in blocks by the fractions.
+pub fn random_mixture(
+    n: usize,
+    phi: f64,
+    seed: u64,
+    diameters: &[f64],
+    fractions: &[f64],
+) -> Result<State, ParamError> {
     if !(phi.is_finite() && phi > 0.0 && phi < 1.0) {
         return Err(ParamError::new("phi", phi, "0 < phi < 1"));
     }
     if n < 2 {
         return Err(ParamError::new("n", n, "n >= 2"));
     }
-    let l = box_side(n, 1.0, phi);
+    if diameters.len() != fractions.len() || diameters.is_empty() {
+        return Err(ParamError::new(
+            "fractions",
+            fractions.len(),
+            "one fraction per diameter",
+        ));
+    }
+    let mut species = Vec::with_capacity(n);
+    let mut acc = 0.0;
+    for (k, f) in fractions.iter().enumerate() {
+        acc += f;
+        let upto = if k + 1 == fractions.len() {
+            n
+        } else {
+            (acc * n as f64).round() as usize
+        };
+        while species.len() < upto.min(n) {
+            species.push(k as u8);
+        }
+    }
+    let table: Vec<Species> = diameters.iter().map(|&d| Species::sphere(d)).collect();
+    let vol: f64 = species
+        .iter()
+        .map(|&s| std::f64::consts::PI * diameters[s as usize].powi(3) / 6.0)
+        .sum();
+    let l = (vol / phi).cbrt();
     let mut rng = Rng::new(seed);
     let pos = (0..n)
         .map(|_| Vec3::new(rng.uniform() * l, rng.uniform() * l, rng.uniform() * l))
         .collect();
-    State::new(pos, LeBox::cubic(l), Species::sphere(1.0))
+    State::with_species(pos, species, table, LeBox::cubic(l))
 }
 
 /// Remove all overlaps (SPEC §3.1): FIRE on the dry repulsive law, then clear bridges and

@@ -1,0 +1,90 @@
+//! Stepwise compression (SPEC §3.2): raise `phi` by `dphi` with an affine rescaling of
+//! positions and box, relax, repeat. One pass visits every requested `phi` (each reached
+//! exactly: the last step before a target is shortened to land on it).
+
+use crate::force::Measure;
+use crate::integrate::Integrator;
+use crate::scene::Relaxation;
+use crate::system::{EvalOpts, SimError, System};
+
+use super::{relax_fire, relax_md, RelaxReport};
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompressSpec {
+    pub dphi: f64,
+    pub relaxation: Relaxation,
+    pub integrator: Integrator,
+    pub dt: f64,
+    pub t_th: f64,
+    pub f_tol: f64,
+    pub max_relax_steps: u64,
+}
+
+/// One relaxed point of the compression branch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BranchPoint {
+    pub phi: f64,
+    pub pressure: f64,
+    pub z: f64,
+    pub n_con: u64,
+    pub bridges: u64,
+    pub relax: RelaxReport,
+}
+
+/// Relative tolerance for "at the target packing fraction".
+const PHI_TOL: f64 = 1e-9;
+
+/// Relax once at the current packing fraction.
+pub fn relax(sys: &mut System, spec: &CompressSpec) -> Result<RelaxReport, SimError> {
+    match spec.relaxation {
+        Relaxation::Md => relax_md(
+            sys,
+            spec.integrator,
+            spec.dt,
+            spec.t_th,
+            spec.max_relax_steps,
+        ),
+        Relaxation::Fire => relax_fire(sys, spec.dt, spec.f_tol, spec.max_relax_steps),
+    }
+}
+
+fn branch_point(sys: &mut System, relax: RelaxReport) -> Result<BranchPoint, SimError> {
+    let m: Measure = sys.evaluate_committed(EvalOpts::MD_MEASURE)?;
+    Ok(BranchPoint {
+        phi: sys.state.phi(),
+        pressure: m.pressure(sys.state.bx.volume()),
+        z: m.z(sys.n()),
+        n_con: m.n_con,
+        bridges: m.n_bridges,
+        relax,
+    })
+}
+
+/// Compress through `targets` (ascending). `on_point` sees every relaxed point;
+/// `on_target` is called with the system at each target reached (to save it).
+pub fn compress(
+    sys: &mut System,
+    spec: &CompressSpec,
+    targets: &[f64],
+    mut on_point: impl FnMut(&BranchPoint),
+    mut on_target: impl FnMut(&mut System, f64) -> Result<(), Box<dyn std::error::Error>>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    for &target in targets {
+        if sys.state.phi() > target * (1.0 + PHI_TOL) {
+            continue; // already beyond (a resumed run)
+        }
+        loop {
+            let phi = sys.state.phi();
+            if phi >= target * (1.0 - PHI_TOL) {
+                break;
+            }
+            let next = (phi + spec.dphi).min(target);
+            sys.rescale((phi / next).cbrt());
+            let rep = relax(sys, spec)?;
+            let p = branch_point(sys, rep)?;
+            on_point(&p);
+        }
+        on_target(sys, target)?;
+    }
+    Ok(())
+}

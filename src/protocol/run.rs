@@ -1,0 +1,618 @@
+//! A whole run of a scene: for every (`Gamma_s`, seed) unit, prepare, compress through all
+//! requested `phi` (saving each state), then measure each saved state (oscillatory shear
+//! and the observables); finally join all units into the tables and figures.
+//!
+//! Output folder:
+//! ```text
+//! scene.toml                         the scene that produced it
+//! summary.csv                        one row per (gamma_s, phi, seed)
+//! phi_c.csv, inflections.csv         per gamma_s (seed mean) and per seed
+//! units/<unit>/compression.csv       the relaxed compression branch
+//! units/<unit>/rows/<phi>.csv        the measured row of one state (summary without B)
+//! units/<unit>/done                  the unit is complete
+//! states/<unit>/<phi>.state          saved states (reload with `wetjam analyze`)
+//! states/<unit>/<phi>.{data,dump,bridges}   LAMMPS/OVITO/MDAnalysis files
+//! gr/gr_<unit>_<phi>.csv, voronoi/voronoi_<unit>_<phi>.csv
+//! figures/*.png, *.svg
+//! ```
+//! Every file is written atomically; `--resume` skips every finished state, and a killed
+//! compression continues from its last saved state (bit-identically: saves are checkpoints).
+//! `--shard i/n` runs units `k` with `k mod n = i - 1`; `wetjam merge` joins the shards.
+
+use std::collections::BTreeMap;
+use std::error::Error;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::io::table::{f, Table};
+use crate::io::{atomic_write, lammps, state_file};
+use crate::observe;
+use crate::protocol::compress::{compress, BranchPoint, CompressSpec};
+use crate::protocol::oscillate::{oscillate, ShearSpec};
+use crate::protocol::prepare::{random_mixture, remove_overlaps};
+use crate::scene::Scene;
+use crate::system::{EvalOpts, System};
+
+type Res<T> = Result<T, Box<dyn Error>>;
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub out: PathBuf,
+    pub resume: bool,
+    /// `(i, n)`: run the i-th of n shares (1-based).
+    pub shard: Option<(usize, usize)>,
+    pub quiet: bool,
+}
+
+/// One independent run: a surface tension and a seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unit {
+    pub gamma_s: f64,
+    pub seed: u64,
+}
+
+impl Unit {
+    pub fn tag(&self) -> String {
+        format!("gs{:e}_seed{}", self.gamma_s, self.seed)
+    }
+}
+
+pub fn phi_tag(phi: f64) -> String {
+    format!("phi{phi:.5}")
+}
+
+/// All units of a scene, `Gamma_s` outer, seeds inner.
+pub fn units(scene: &Scene) -> Vec<Unit> {
+    let mut v = Vec::new();
+    for &gamma_s in &scene.contact.gamma_s {
+        for &seed in &scene.system.seeds {
+            v.push(Unit { gamma_s, seed });
+        }
+    }
+    v
+}
+
+/// The columns of `summary.csv`.
+pub const SUMMARY_COLUMNS: &[&str] = &[
+    "gamma_s",
+    "phi",
+    "seed",
+    "G",
+    "G_loss",
+    "P",
+    "B",
+    "Z",
+    "Z_no_rattlers",
+    "n_rattlers",
+    "n_con",
+    "n_plus",
+    "n_minus",
+    "psi_plus",
+    "psi_minus",
+    "voronoi_var",
+    "bridges",
+    "bridges_formed_last_cycle",
+    "bridges_broken_last_cycle",
+    "g_method",
+    "convention",
+    "integrator",
+    "dt",
+    "omega",
+    "gamma_0",
+    "n_cyc",
+    "shear_steps",
+    "run_seconds",
+];
+
+fn bar(quiet: bool, len: u64, msg: String) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(len);
+    b.set_style(
+        ProgressStyle::with_template("{msg:40} [{bar:30}] {percent:>3}% eta {eta}")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    b.set_message(msg);
+    b
+}
+
+struct Paths {
+    out: PathBuf,
+}
+
+impl Paths {
+    fn unit(&self, u: &Unit) -> PathBuf {
+        self.out.join("units").join(u.tag())
+    }
+    fn row(&self, u: &Unit, phi: f64) -> PathBuf {
+        self.unit(u)
+            .join("rows")
+            .join(format!("{}.csv", phi_tag(phi)))
+    }
+    fn state(&self, u: &Unit, phi: f64) -> PathBuf {
+        self.out
+            .join("states")
+            .join(u.tag())
+            .join(format!("{}.state", phi_tag(phi)))
+    }
+    fn done(&self, u: &Unit) -> PathBuf {
+        self.unit(u).join("done")
+    }
+    fn gr(&self, u: &Unit, phi: f64) -> PathBuf {
+        self.out
+            .join("gr")
+            .join(format!("gr_{}_{}.csv", u.tag(), phi_tag(phi)))
+    }
+    fn voronoi(&self, u: &Unit, phi: f64) -> PathBuf {
+        self.out
+            .join("voronoi")
+            .join(format!("voronoi_{}_{}.csv", u.tag(), phi_tag(phi)))
+    }
+}
+
+/// Run (a share of) a scene into `opts.out`. Without `--shard`, the tables and figures are
+/// written at the end.
+pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
+    let paths = Paths {
+        out: opts.out.clone(),
+    };
+    let scene_path = opts.out.join("scene.toml");
+    let scene_text = toml::to_string(scene)?;
+    if scene_path.exists() {
+        let old = Scene::from_file(&scene_path)?;
+        if !opts.resume && opts.shard.is_none() {
+            return Err(format!(
+                "{} already holds a run; pass --resume to continue it, or choose another --out",
+                opts.out.display()
+            )
+            .into());
+        }
+        if &old != scene {
+            return Err(format!(
+                "{} holds a run of a different scene; choose another --out",
+                opts.out.display()
+            )
+            .into());
+        }
+    } else {
+        atomic_write(&scene_path, scene_text.as_bytes())?;
+    }
+    let all = units(scene);
+    for (k, u) in all.iter().enumerate() {
+        if let Some((i, n)) = opts.shard {
+            if k % n != i - 1 {
+                continue;
+            }
+        }
+        run_unit(scene, u, &paths, opts)?;
+    }
+    if opts.shard.is_none() {
+        finalize(&opts.out, scene, opts.quiet)?;
+    }
+    Ok(())
+}
+
+fn compress_spec(scene: &Scene) -> Res<CompressSpec> {
+    let p = &scene.protocol;
+    Ok(CompressSpec {
+        dphi: p.dphi,
+        relaxation: scene.relaxation()?,
+        integrator: scene.integrator()?,
+        dt: p.dt,
+        t_th: p.t_th,
+        f_tol: p.f_tol,
+        max_relax_steps: p.max_relax_steps,
+    })
+}
+
+/// The initial state of SPEC §3.1 for one unit.
+pub fn prepare(scene: &Scene, u: &Unit) -> Res<System> {
+    let s = &scene.system;
+    let st = random_mixture(
+        s.n,
+        scene.protocol.phi_ini,
+        u.seed,
+        &s.diameters,
+        &s.fractions,
+    )?;
+    let mut sys = System::new(st, scene.contact_params(u.gamma_s)?, s.skin)?;
+    remove_overlaps(&mut sys, 0.05)?;
+    Ok(sys)
+}
+
+fn branch_table() -> Table {
+    Table::new(&["phi", "P", "Z", "n_con", "bridges", "relax_steps", "T"])
+}
+
+fn branch_row(p: &BranchPoint) -> Vec<String> {
+    vec![
+        f(p.phi),
+        f(p.pressure),
+        f(p.z),
+        p.n_con.to_string(),
+        p.bridges.to_string(),
+        p.relax.steps.to_string(),
+        f(p.relax.temperature),
+    ]
+}
+
+fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()> {
+    if paths.done(u).exists() {
+        return Ok(());
+    }
+    let targets = scene.protocol.phi.values();
+    let skin = scene.system.skin;
+    let t_unit = Instant::now();
+
+    // compression: continue from the last saved state, if any
+    let missing: Vec<f64> = targets
+        .iter()
+        .copied()
+        .filter(|&phi| !paths.state(u, phi).exists())
+        .collect();
+    if !missing.is_empty() {
+        let last_saved = targets
+            .iter()
+            .copied()
+            .rfind(|&phi| paths.state(u, phi).exists());
+        let mut sys = match last_saved {
+            Some(phi) => state_file::load(&paths.state(u, phi), skin)?.system,
+            None => prepare(scene, u)?,
+        };
+        let branch_path = paths.unit(u).join("compression.csv");
+        let branch = if last_saved.is_some() && branch_path.exists() {
+            let mut t = Table::read(&branch_path)?;
+            // drop rows past the state we continue from (they will be recomputed)
+            let phi0 = sys.state.phi();
+            t.rows
+                .retain(|r| r[0].parse::<f64>().is_ok_and(|p| p <= phi0 * (1.0 + 1e-9)));
+            t
+        } else {
+            branch_table()
+        };
+        let branch = std::cell::RefCell::new(branch);
+        let spec = compress_spec(scene)?;
+        let phi_start = sys.state.phi();
+        let phi_end = *targets.last().expect("validated: at least one phi");
+        let nsteps = ((phi_end - phi_start) / spec.dphi).ceil().max(1.0) as u64;
+        let pb = bar(opts.quiet, nsteps, format!("compress {}", u.tag()));
+        let configs = scene.observe.configs;
+        compress(
+            &mut sys,
+            &spec,
+            &missing,
+            |p| {
+                branch.borrow_mut().push(branch_row(p));
+                pb.set_position(((p.phi - phi_start) / spec.dphi).round() as u64);
+            },
+            |sys, phi| {
+                let path = paths.state(u, phi);
+                state_file::save(sys, u.seed, &path)?;
+                if configs {
+                    lammps::export(sys, &path.with_extension(""))?;
+                }
+                branch.borrow().write(&branch_path)?;
+                Ok(())
+            },
+        )?;
+        pb.finish_and_clear();
+    }
+
+    // measurement of each saved state
+    for &phi in &targets {
+        if paths.row(u, phi).exists() {
+            continue;
+        }
+        let t0 = Instant::now();
+        let mut sys = state_file::load(&paths.state(u, phi), skin)?.system;
+        let row = measure(scene, u, &mut sys, paths, opts, phi)?;
+        let mut t = Table::new(&row_columns());
+        let mut row = row;
+        row.push(format!("{:.3}", t0.elapsed().as_secs_f64()));
+        t.push(row);
+        t.write(&paths.row(u, phi))?;
+    }
+    atomic_write(
+        &paths.done(u),
+        format!("{:.3} s\n", t_unit.elapsed().as_secs_f64()).as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// Columns of a unit's row files: the summary without `B`.
+fn row_columns() -> Vec<&'static str> {
+    SUMMARY_COLUMNS
+        .iter()
+        .copied()
+        .filter(|c| *c != "B")
+        .collect()
+}
+
+/// Shear one saved state and compute its observables; returns the row (without run time).
+fn measure(
+    scene: &Scene,
+    u: &Unit,
+    sys: &mut System,
+    paths: &Paths,
+    opts: &RunOptions,
+    phi: f64,
+) -> Res<Vec<String>> {
+    let sh = &scene.shear;
+    let spec = ShearSpec {
+        gamma_0: sh.gamma_0,
+        omega: sh.omega,
+        n_cyc: sh.n_cyc,
+        dt: scene.protocol.dt,
+        integrator: scene.integrator()?,
+    };
+    let total = spec.steps_per_cycle() * sh.n_cyc as u64;
+    let pb = bar(
+        opts.quiet,
+        total,
+        format!("shear {} {}", u.tag(), phi_tag(phi)),
+    );
+    let res = oscillate(sys, &spec, |k| {
+        if k % 256 == 0 {
+            pb.set_position(k)
+        }
+    })?;
+    pb.finish_and_clear();
+
+    let obs = observe_state(sys, scene, Some((paths.gr(u, phi), paths.voronoi(u, phi))))?;
+    let last = |v: &Vec<usize>| v.last().copied().unwrap_or(0).to_string();
+    Ok(vec![
+        f(u.gamma_s),
+        f(phi),
+        u.seed.to_string(),
+        f(res.g),
+        f(res.g_loss),
+        f(res.pressure),
+        f(obs.contacts.z),
+        f(obs.contacts.z_no_rattlers),
+        obs.contacts.n_rattlers.to_string(),
+        obs.contacts.n_con.to_string(),
+        obs.contacts.n_plus.to_string(),
+        obs.contacts.n_minus.to_string(),
+        f(obs.contacts.psi_plus),
+        f(obs.contacts.psi_minus),
+        obs.voronoi_var.map_or(String::new(), f),
+        obs.bridges.to_string(),
+        last(&res.formed),
+        last(&res.broken),
+        sh.g_method.clone(),
+        sys.params.convention.name().to_string(),
+        spec.integrator.name().to_string(),
+        f(spec.effective_dt()),
+        f(spec.omega),
+        f(spec.gamma_0),
+        spec.n_cyc.to_string(),
+        res.steps.to_string(),
+    ])
+}
+
+/// Observables of one state at rest.
+pub struct Observed {
+    pub contacts: observe::contacts::ContactStats,
+    pub bridges: u64,
+    pub voronoi_var: Option<f64>,
+}
+
+/// Contacts always; g(r) and Voronoi only when the scene asks, written to `files`.
+pub fn observe_state(
+    sys: &mut System,
+    scene: &Scene,
+    files: Option<(PathBuf, PathBuf)>,
+) -> Res<Observed> {
+    let m = sys.evaluate_committed(EvalOpts::STATIC_MEASURE)?;
+    let contacts = sys.contacts()?;
+    let stats = observe::contacts::contact_stats(sys.n(), &contacts);
+    let o = &scene.observe;
+    if o.gr {
+        let r_max = o.gr_r_max.min(0.499 * sys.state.bx.l);
+        let gr = observe::gr::pair_correlation(&sys.state.pos, &sys.state.bx, r_max, o.gr_bins)?;
+        if let Some((p, _)) = &files {
+            let mut t = Table::new(&["r_lo", "r_hi", "r", "count", "g"]);
+            let mid = gr.r_mid();
+            for (k, r) in mid.iter().enumerate() {
+                t.push(vec![
+                    f(gr.r_lo[k]),
+                    f(gr.r_hi[k]),
+                    f(*r),
+                    gr.counts[k].to_string(),
+                    f(gr.g[k]),
+                ]);
+            }
+            t.write(p)?;
+        }
+    }
+    let mut voronoi_var = None;
+    if o.voronoi {
+        let vols = observe::voronoi::cell_volumes(&sys.state.pos, &sys.state.bx)?;
+        let stats = observe::voronoi::reduced_volume_stats(&vols, sys.state.bx.l, o.voronoi_bins)?;
+        voronoi_var = Some(stats.var);
+        if let Some((_, p)) = &files {
+            let mut t = Table::new(&["id", "volume", "v_star"]);
+            let vbar = sys.state.bx.volume() / sys.n() as f64;
+            let mut by_id: Vec<(u32, f64)> = sys.state.id.iter().copied().zip(vols).collect();
+            by_id.sort_by_key(|x| x.0);
+            for (id, v) in by_id {
+                t.push(vec![id.to_string(), f(v), f(v / vbar)]);
+            }
+            t.write(p)?;
+            let mut h = Table::new(&["v_star", "pdf"]);
+            for (c, p) in stats.v_star_bin_centres.iter().zip(&stats.pdf) {
+                h.push(vec![f(*c), f(*p)]);
+            }
+            h.write(
+                &p.with_file_name(
+                    p.file_name()
+                        .map(|n| n.to_string_lossy().replace("voronoi_", "pdf_"))
+                        .unwrap_or_default(),
+                ),
+            )?;
+        }
+    }
+    Ok(Observed {
+        contacts: stats,
+        bridges: m.n_bridges,
+        voronoi_var,
+    })
+}
+
+/// One unit and its summary rows in `phi` order.
+type UnitRows = (Unit, Vec<Vec<String>>);
+
+/// The lowest `phi` from which `G > g_th` holds at every higher `phi` of the sweep: the
+/// SPEC §3.4 definition made robust to the noisy `G` of unjammed states, whose stress
+/// fluctuations divided by a small `gamma_0` can exceed `g_th` by chance.
+pub fn phi_c_stable(phi: &[f64], g: &[f64], g_th: f64) -> Option<f64> {
+    let mut best = None;
+    for k in (0..phi.len()).rev() {
+        if g[k] > g_th {
+            best = Some(phi[k]);
+        } else {
+            break;
+        }
+    }
+    best
+}
+
+/// Join all units' rows into `summary.csv` (with `B`), `phi_c.csv`, `inflections.csv`
+/// and the figures. Fails, naming them, if some units are unfinished.
+pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
+    let paths = Paths {
+        out: out.to_path_buf(),
+    };
+    let all = units(scene);
+    let unfinished: Vec<String> = all
+        .iter()
+        .filter(|u| !paths.done(u).exists())
+        .map(|u| u.tag())
+        .collect();
+    if !unfinished.is_empty() {
+        return Err(format!(
+            "cannot merge {}: unfinished units {}",
+            out.display(),
+            unfinished.join(", ")
+        )
+        .into());
+    }
+    let targets = scene.protocol.phi.values();
+    let cols = row_columns();
+    let mut summary = Table::new(SUMMARY_COLUMNS);
+    // per unit: rows in phi order, with B from P along the branch
+    let mut curves: BTreeMap<String, Vec<UnitRows>> = BTreeMap::new();
+    for u in &all {
+        let mut rows = Vec::new();
+        for &phi in &targets {
+            let t = Table::read(&paths.row(u, phi))?;
+            if t.header != cols {
+                return Err(format!("{}: unexpected columns", paths.row(u, phi).display()).into());
+            }
+            rows.extend(t.rows);
+        }
+        let num = |r: &Vec<String>, c: &str| -> f64 {
+            r[cols.iter().position(|x| *x == c).expect("known column")]
+                .parse()
+                .unwrap_or(f64::NAN)
+        };
+        let phis: Vec<f64> = rows.iter().map(|r| num(r, "phi")).collect();
+        let ps: Vec<f64> = rows.iter().map(|r| num(r, "P")).collect();
+        // B needs at least two states along the branch
+        let b = observe::curves::bulk_modulus(&phis, &ps)
+            .unwrap_or_else(|_| vec![f64::NAN; phis.len()]);
+        let mut full = Vec::new();
+        for (k, r) in rows.iter().enumerate() {
+            let mut row = Vec::with_capacity(SUMMARY_COLUMNS.len());
+            for c in SUMMARY_COLUMNS {
+                if *c == "B" {
+                    row.push(f(b[k]));
+                } else {
+                    row.push(r[cols.iter().position(|x| x == c).expect("known column")].clone());
+                }
+            }
+            summary.push(row.clone());
+            full.push(row);
+        }
+        curves.entry(f(u.gamma_s)).or_default().push((*u, full));
+    }
+    summary.write(&out.join("summary.csv"))?;
+
+    // phi_c and inflections per gamma_s from the seed mean, and per seed
+    let col = |c: &str| {
+        SUMMARY_COLUMNS
+            .iter()
+            .position(|x| *x == c)
+            .expect("known column")
+    };
+    let val = |r: &Vec<String>, c: &str| -> f64 { r[col(c)].parse().unwrap_or(f64::NAN) };
+    let mut phic = Table::new(&["gamma_s", "seed", "phi_c", "phi_c_stable", "g_th"]);
+    let mut infl = Table::new(&["gamma_s", "quantity", "phi_inflection", "bandwidth"]);
+    let o = &scene.observe;
+    for (gs, group) in &curves {
+        let phis: Vec<f64> = group[0].1.iter().map(|r| val(r, "phi")).collect();
+        let mean_of = |c: &str| -> Vec<f64> {
+            (0..phis.len())
+                .map(|k| {
+                    let v: Vec<f64> = group.iter().map(|(_, rows)| val(&rows[k], c)).collect();
+                    observe::curves::mean_stderr(&v).0
+                })
+                .collect()
+        };
+        for (u, rows) in group {
+            let g: Vec<f64> = rows.iter().map(|r| val(r, "G")).collect();
+            let pc = observe::curves::phi_c(&phis, &g, o.g_th);
+            let ps = phi_c_stable(&phis, &g, o.g_th);
+            phic.push(vec![
+                gs.clone(),
+                u.seed.to_string(),
+                pc.map_or("".into(), f),
+                ps.map_or("".into(), f),
+                f(o.g_th),
+            ]);
+        }
+        let g = mean_of("G");
+        let pc = observe::curves::phi_c(&phis, &g, o.g_th);
+        let ps = phi_c_stable(&phis, &g, o.g_th);
+        phic.push(vec![
+            gs.clone(),
+            "mean".into(),
+            pc.map_or("".into(), f),
+            ps.map_or("".into(), f),
+            f(o.g_th),
+        ]);
+        let pc = ps.or(pc);
+        let z: Vec<f64> = mean_of("Z").iter().map(|z| z - 6.0).collect();
+        // inflections above phi_c only (below it G ~ 0)
+        let above: Vec<usize> = (0..phis.len())
+            .filter(|&k| pc.is_some_and(|p| phis[k] >= p))
+            .collect();
+        let sel =
+            |y: &[f64]| -> (Vec<f64>, Vec<f64>) { above.iter().map(|&k| (phis[k], y[k])).unzip() };
+        for (name, y) in [("G", &g), ("Z_minus_Z_iso", &z)] {
+            let (x, yy) = sel(y);
+            // too few states above phi_c for the smoothing fit: no inflection is reported
+            if let Ok(points) = observe::curves::inflections(&x, &yy, o.inflection_bandwidth) {
+                for p in points {
+                    infl.push(vec![
+                        gs.clone(),
+                        name.into(),
+                        f(p),
+                        f(o.inflection_bandwidth),
+                    ]);
+                }
+            }
+        }
+    }
+    phic.write(&out.join("phi_c.csv"))?;
+    infl.write(&out.join("inflections.csv"))?;
+    if o.figures {
+        crate::protocol::report::figures(out, scene, &summary, &phic, &infl, quiet)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,457 @@
+//! Scene files (TOML): what to simulate, which protocol, what to measure, where to write.
+//!
+//! Unknown keys are rejected with the key named; every value is checked against its
+//! allowed range before anything runs. `wetjam scene` prints the embedded default scene,
+//! which documents every key.
+
+use serde::{Deserialize, Serialize};
+
+use crate::integrate::Integrator;
+use crate::params::{check_min, ContactParams, Convention, ParamError};
+
+/// The embedded default scene: every table and figure at small N in a few minutes.
+pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
+
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("cannot read scene file {path}: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("scene {path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("scene {path}: {source}")]
+    Invalid { path: String, source: ParamError },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A name for the outputs.
+    #[serde(default = "default_name")]
+    pub name: String,
+    pub system: SystemSpec,
+    pub contact: ContactSpec,
+    pub protocol: ProtocolSpec,
+    pub shear: ShearSpec,
+    #[serde(default)]
+    pub observe: ObserveSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+fn default_name() -> String {
+    "wetjam".into()
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SystemSpec {
+    /// Number of particles.
+    pub n: usize,
+    /// One independent run per seed.
+    pub seeds: Vec<u64>,
+    /// Species diameters (one: monodisperse; two: bidisperse).
+    #[serde(default = "one")]
+    pub diameters: Vec<f64>,
+    /// Number fraction of each species.
+    #[serde(default = "one")]
+    pub fractions: Vec<f64>,
+    /// Verlet skin.
+    #[serde(default = "default_skin")]
+    pub skin: f64,
+}
+
+fn one() -> Vec<f64> {
+    vec![1.0]
+}
+fn default_skin() -> f64 {
+    crate::system::DEFAULT_SKIN
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    #[serde(default = "unit")]
+    pub k_n: f64,
+    #[serde(default = "unit")]
+    pub xi_n: f64,
+    /// Surface tensions to sweep; 0 is dry.
+    pub gamma_s: Vec<f64>,
+    pub theta: f64,
+    pub v_b: f64,
+    /// Rupture distance override (default `(1 + theta/2) V_b^(1/3)`).
+    #[serde(default)]
+    pub d_c: Option<f64>,
+    /// "paper" or "willett".
+    #[serde(default = "paper")]
+    pub convention: String,
+}
+
+fn unit() -> f64 {
+    1.0
+}
+fn paper() -> String {
+    "paper".into()
+}
+
+/// Packing fractions at which to save and measure: a list or a range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PhiSpec {
+    List(Vec<f64>),
+    Range { from: f64, to: f64, step: f64 },
+}
+
+impl PhiSpec {
+    pub fn values(&self) -> Vec<f64> {
+        let mut v = match self {
+            PhiSpec::List(v) => v.clone(),
+            PhiSpec::Range { from, to, step } => {
+                let k = ((to - from) / step + 1e-9).floor().max(0.0) as usize;
+                // rounded to 1e-12 so that 0.58 + 6 * 0.01 prints as 0.64
+                (0..=k)
+                    .map(|i| ((from + i as f64 * step) * 1e12).round() / 1e12)
+                    .collect()
+            }
+        };
+        v.sort_by(|a, b| a.total_cmp(b));
+        v.dedup();
+        v
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProtocolSpec {
+    pub phi_ini: f64,
+    pub dphi: f64,
+    /// Kinetic-temperature threshold ending each relaxation (`md`).
+    pub t_th: f64,
+    /// "md" (the paper's: damped dynamics until T < t_th) or "fire".
+    #[serde(default = "md")]
+    pub relaxation: String,
+    /// Force tolerance of `fire` relaxation.
+    #[serde(default = "default_f_tol")]
+    pub f_tol: f64,
+    pub dt: f64,
+    /// "adams" (the paper's) or "verlet".
+    #[serde(default = "adams")]
+    pub integrator: String,
+    /// Packing fractions to save and measure.
+    pub phi: PhiSpec,
+    /// Largest number of MD steps (or FIRE iterations) of one relaxation.
+    #[serde(default = "default_max_relax")]
+    pub max_relax_steps: u64,
+}
+
+fn md() -> String {
+    "md".into()
+}
+fn adams() -> String {
+    "adams".into()
+}
+fn default_f_tol() -> f64 {
+    1e-9
+}
+fn default_max_relax() -> u64 {
+    2_000_000
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShearSpec {
+    /// "oscillatory" (the paper's protocol).
+    #[serde(default = "oscillatory")]
+    pub g_method: String,
+    pub gamma_0: f64,
+    pub omega: f64,
+    pub n_cyc: u32,
+}
+
+fn oscillatory() -> String {
+    "oscillatory".into()
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObserveSpec {
+    /// Pair correlation g(r) per state.
+    #[serde(default = "yes")]
+    pub gr: bool,
+    #[serde(default = "default_gr_r_max")]
+    pub gr_r_max: f64,
+    #[serde(default = "default_gr_bins")]
+    pub gr_bins: usize,
+    /// Voronoi cell volumes per state.
+    #[serde(default = "yes")]
+    pub voronoi: bool,
+    #[serde(default = "default_vor_bins")]
+    pub voronoi_bins: usize,
+    /// Threshold defining phi_c: the lowest phi with G > g_th.
+    #[serde(default = "default_g_th")]
+    pub g_th: f64,
+    /// Bandwidth (in phi) of the smoothing fit used for inflection points.
+    #[serde(default = "default_bandwidth")]
+    pub inflection_bandwidth: f64,
+    /// LAMMPS data/dump and bridges files per state.
+    #[serde(default = "yes")]
+    pub configs: bool,
+    /// PNG/SVG figures.
+    #[serde(default = "yes")]
+    pub figures: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_gr_r_max() -> f64 {
+    2.5
+}
+fn default_gr_bins() -> usize {
+    250
+}
+fn default_vor_bins() -> usize {
+    40
+}
+fn default_g_th() -> f64 {
+    1e-4
+}
+fn default_bandwidth() -> f64 {
+    0.01
+}
+
+impl Default for ObserveSpec {
+    fn default() -> Self {
+        Self {
+            gr: true,
+            gr_r_max: default_gr_r_max(),
+            gr_bins: default_gr_bins(),
+            voronoi: true,
+            voronoi_bins: default_vor_bins(),
+            g_th: default_g_th(),
+            inflection_bandwidth: default_bandwidth(),
+            configs: true,
+            figures: true,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    #[serde(default = "default_dir")]
+    pub dir: String,
+}
+
+fn default_dir() -> String {
+    "wetjam-out".into()
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self { dir: default_dir() }
+    }
+}
+
+/// Relaxation after each compression step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Relaxation {
+    Md,
+    Fire,
+}
+
+impl Scene {
+    /// Parse and validate a scene; `path` names it in messages.
+    pub fn from_toml(text: &str, path: &str) -> Result<Scene, SceneError> {
+        let scene: Scene = toml::from_str(text).map_err(|e| SceneError::Parse {
+            path: path.to_string(),
+            message: e.message().to_string(),
+        })?;
+        scene.validate().map_err(|source| SceneError::Invalid {
+            path: path.to_string(),
+            source,
+        })?;
+        Ok(scene)
+    }
+
+    pub fn from_file(path: &std::path::Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Scene::from_toml(&text, &path.display().to_string())
+    }
+
+    pub fn default_scene() -> Scene {
+        Scene::from_toml(DEFAULT_SCENE, "<default scene>").expect("the embedded scene is valid")
+    }
+
+    /// Contact parameters for one surface tension of the sweep.
+    pub fn contact_params(&self, gamma_s: f64) -> Result<ContactParams, ParamError> {
+        let c = &self.contact;
+        let p = ContactParams {
+            k_n: c.k_n,
+            xi_n: c.xi_n,
+            gamma_s,
+            theta: c.theta,
+            v_b: c.v_b,
+            d_c: c.d_c,
+            convention: c.convention.parse::<Convention>()?,
+        };
+        p.validate()?;
+        Ok(p)
+    }
+
+    pub fn integrator(&self) -> Result<Integrator, ParamError> {
+        self.protocol.integrator.parse()
+    }
+
+    pub fn relaxation(&self) -> Result<Relaxation, ParamError> {
+        match self.protocol.relaxation.as_str() {
+            "md" => Ok(Relaxation::Md),
+            "fire" => Ok(Relaxation::Fire),
+            o => Err(ParamError::new(
+                "protocol.relaxation",
+                o,
+                "one of \"md\", \"fire\"",
+            )),
+        }
+    }
+
+    /// Every range check, naming the scene key.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let s = &self.system;
+        if s.n < 2 {
+            return Err(ParamError::new("system.n", s.n, "n >= 2"));
+        }
+        if s.seeds.is_empty() {
+            return Err(ParamError::new("system.seeds", "[]", "at least one seed"));
+        }
+        if s.diameters.is_empty() || s.diameters.len() > crate::law::MAX_SPECIES {
+            return Err(ParamError::new(
+                "system.diameters",
+                s.diameters.len(),
+                "1 or 2 diameters",
+            ));
+        }
+        for &d in &s.diameters {
+            check_min("system.diameters", d, 0.0, false, "d > 0")?;
+        }
+        if s.fractions.len() != s.diameters.len()
+            || s.fractions.iter().any(|f| !(f.is_finite() && *f >= 0.0))
+            || (s.fractions.iter().sum::<f64>() - 1.0).abs() > 1e-9
+        {
+            return Err(ParamError::new(
+                "system.fractions",
+                format!("{:?}", s.fractions),
+                "one non-negative fraction per diameter, summing to 1",
+            ));
+        }
+        check_min("system.skin", s.skin, 0.0, false, "skin > 0")?;
+        if self.contact.gamma_s.is_empty() {
+            return Err(ParamError::new(
+                "contact.gamma_s",
+                "[]",
+                "at least one value",
+            ));
+        }
+        for &g in &self.contact.gamma_s {
+            self.contact_params(g)?;
+        }
+        let p = &self.protocol;
+        let phis = p.phi.values();
+        if !(p.phi_ini.is_finite() && p.phi_ini > 0.0 && p.phi_ini < 0.6) {
+            return Err(ParamError::new(
+                "protocol.phi_ini",
+                p.phi_ini,
+                "0 < phi_ini < 0.6 (overlaps must be removable)",
+            ));
+        }
+        if phis.is_empty() {
+            return Err(ParamError::new("protocol.phi", "[]", "at least one value"));
+        }
+        for &phi in &phis {
+            if !(phi.is_finite() && phi > p.phi_ini && phi < 1.0) {
+                return Err(ParamError::new("protocol.phi", phi, "phi_ini < phi < 1"));
+            }
+        }
+        if !(p.dphi.is_finite() && p.dphi > 0.0 && p.dphi <= 0.05) {
+            return Err(ParamError::new("protocol.dphi", p.dphi, "0 < dphi <= 0.05"));
+        }
+        check_min("protocol.t_th", p.t_th, 0.0, false, "t_th > 0")?;
+        check_min("protocol.f_tol", p.f_tol, 0.0, false, "f_tol > 0")?;
+        check_min("protocol.dt", p.dt, 0.0, false, "dt > 0")?;
+        if p.max_relax_steps == 0 {
+            return Err(ParamError::new(
+                "protocol.max_relax_steps",
+                0,
+                "max_relax_steps >= 1",
+            ));
+        }
+        self.integrator()?;
+        self.relaxation()?;
+        let sh = &self.shear;
+        if sh.g_method != "oscillatory" {
+            return Err(ParamError::new(
+                "shear.g_method",
+                &sh.g_method,
+                "\"oscillatory\"",
+            ));
+        }
+        check_min("shear.gamma_0", sh.gamma_0, 0.0, false, "gamma_0 > 0")?;
+        check_min("shear.omega", sh.omega, 0.0, false, "omega > 0")?;
+        if sh.n_cyc == 0 {
+            return Err(ParamError::new("shear.n_cyc", 0, "n_cyc >= 1"));
+        }
+        let o = &self.observe;
+        check_min("observe.gr_r_max", o.gr_r_max, 0.0, false, "gr_r_max > 0")?;
+        if o.gr_bins == 0 {
+            return Err(ParamError::new("observe.gr_bins", 0, "gr_bins >= 1"));
+        }
+        if o.voronoi_bins == 0 {
+            return Err(ParamError::new(
+                "observe.voronoi_bins",
+                0,
+                "voronoi_bins >= 1",
+            ));
+        }
+        check_min("observe.g_th", o.g_th, 0.0, false, "g_th > 0")?;
+        check_min(
+            "observe.inflection_bandwidth",
+            o.inflection_bandwidth,
+            0.0,
+            false,
+            "inflection_bandwidth > 0",
+        )?;
+        if self.output.dir.is_empty() {
+            return Err(ParamError::new("output.dir", "\"\"", "a folder path"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_scene_parses_and_validates() {
+        let s = Scene::default_scene();
+        assert!(s.protocol.phi.values().len() >= 5);
+        assert!(s.contact.gamma_s.contains(&0.0));
+    }
+
+    #[test]
+    fn phi_range_includes_the_end() {
+        let r = PhiSpec::Range {
+            from: 0.60,
+            to: 0.70,
+            step: 0.02,
+        };
+        let v = r.values();
+        assert_eq!(v.len(), 6);
+        assert!((v[5] - 0.70).abs() < 1e-12);
+    }
+}
