@@ -155,7 +155,10 @@ pub fn export(sys: &System, stem: &Path) -> Result<Vec<std::path::PathBuf>, IoEr
         ("dump", dump_text(sys, sys.step)),
         ("bridges", bridges_text(sys)),
     ] {
-        let p = stem.with_extension(ext);
+        // append (not replace): stems such as `phi0.64000` contain a dot
+        let mut name = stem.as_os_str().to_owned();
+        name.push(format!(".{ext}"));
+        let p = std::path::PathBuf::from(name);
         atomic_write(&p, text.as_bytes())?;
         out.push(p);
     }

@@ -1,0 +1,223 @@
+//! The protocol end to end: scene parsing, a tiny run, bit-identical save/reload,
+//! resume after a kill, and shards + merge equal to one whole run.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use wetjam::io::state_file;
+use wetjam::io::table::Table;
+use wetjam::protocol::run::{run, RunOptions};
+use wetjam::scene::Scene;
+use wetjam::{Drive, Integrator};
+
+const TINY: &str = r#"
+name = "tiny"
+[system]
+n = 40
+seeds = [1, 2]
+[contact]
+gamma_s = [0.0, 3e-3]
+theta = 0.3490658503988659
+v_b = 7.5e-11
+[protocol]
+phi_ini = 0.45
+dphi = 0.01
+t_th = 1e-7
+dt = 0.01
+phi = [0.60, 0.62, 0.64, 0.66, 0.68, 0.70]
+[shear]
+gamma_0 = 1e-5
+omega = 0.2
+n_cyc = 1
+[observe]
+gr_bins = 50
+voronoi_bins = 10
+figures = false
+"#;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("wetjam-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn opts(out: &Path) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        resume: false,
+        shard: None,
+        quiet: true,
+    }
+}
+
+/// A table without its timing column, for exact comparison.
+fn without_timing(path: &Path) -> Table {
+    let mut t = Table::read(path).unwrap();
+    if let Some(c) = t.col("run_seconds") {
+        t.header.remove(c);
+        for r in &mut t.rows {
+            r.remove(c);
+        }
+    }
+    t
+}
+
+fn tiny() -> Scene {
+    Scene::from_toml(TINY, "tiny.toml").unwrap()
+}
+
+#[test]
+fn scene_errors_name_the_key() {
+    let bad_key = TINY.replace("n_cyc = 1", "n_cyc = 1\nncyc = 2");
+    let e = Scene::from_toml(&bad_key, "s.toml").unwrap_err().to_string();
+    assert!(e.starts_with("scene s.toml: unknown field `ncyc`"), "{e}");
+    let bad_value = TINY.replace("omega = 0.2", "omega = -0.2");
+    let e = Scene::from_toml(&bad_value, "s.toml").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "scene s.toml: invalid parameter `shear.omega` = -0.2: allowed range is omega > 0"
+    );
+    let bad_gamma = TINY.replace("gamma_s = [0.0, 3e-3]", "gamma_s = [0.0, -1e-3]");
+    let e = Scene::from_toml(&bad_gamma, "s.toml").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "scene s.toml: invalid parameter `gamma_s` = -0.001: allowed range is gamma_s >= 0"
+    );
+    let bad_phi = TINY.replace("0.70]", "1.2]");
+    let e = Scene::from_toml(&bad_phi, "s.toml").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "scene s.toml: invalid parameter `protocol.phi` = 1.2: allowed range is phi_ini < phi < 1"
+    );
+    let bad_relax = TINY.replace("t_th = 1e-7", "t_th = 1e-7\nrelaxation = \"slow\"");
+    let e = Scene::from_toml(&bad_relax, "s.toml").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "scene s.toml: invalid parameter `protocol.relaxation` = slow: allowed range is one of \"md\", \"fire\""
+    );
+    let e = Scene::from_toml("[system]\nn = 3", "s.toml").unwrap_err().to_string();
+    assert!(e.contains("missing field"), "{e}");
+}
+
+#[test]
+fn save_and_reload_continue_bit_identically() {
+    let scene = tiny();
+    let u = wetjam::protocol::run::Unit {
+        gamma_s: 3e-3,
+        seed: 5,
+    };
+    let mut sys = wetjam::protocol::run::prepare(&scene, &u).unwrap();
+    sys.rescale(0.8); // phi 0.45 -> 0.88: overlaps, bridges, dynamics
+    sys.run(Integrator::Adams, 0.01, &Drive::Fixed, 200).unwrap();
+    let dir = tmp("reload");
+    let path = dir.join("s.state");
+    state_file::save(&mut sys, 5, &path).unwrap();
+    let drive = Drive::Oscillatory {
+        gamma_0: 1e-3,
+        omega: 0.1,
+        t0: 0.0,
+    };
+    sys.run(Integrator::Adams, 0.01, &drive, 300).unwrap();
+    let mut back = state_file::load(&path, scene.system.skin).unwrap();
+    assert_eq!(back.seed, 5);
+    let b = &mut back.system;
+    b.run(Integrator::Adams, 0.01, &drive, 300).unwrap();
+    assert!(b.bridges().len() > 10);
+    assert_eq!(b.state.id, sys.state.id);
+    assert!(b.state.pos == sys.state.pos, "positions differ after reload");
+    assert!(b.state.vel == sys.state.vel, "velocities differ after reload");
+    assert_eq!(b.bridges(), sys.bridges());
+    assert_eq!(b.state.bx, sys.state.bx);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
+    let scene = tiny();
+    let whole = tmp("whole");
+    run(&scene, &opts(&whole)).unwrap();
+
+    // summary: one row per (gamma_s, phi, seed), with the documented columns
+    let s = Table::read(&whole.join("summary.csv")).unwrap();
+    assert_eq!(s.rows.len(), 2 * 2 * 6);
+    for c in ["gamma_s", "phi", "seed", "G", "G_loss", "P", "B", "Z", "Z_no_rattlers", "n_con", "n_plus", "n_minus", "psi_plus", "psi_minus", "voronoi_var", "bridges", "g_method", "run_seconds"] {
+        assert!(s.col(c).is_some(), "summary lacks {c}");
+    }
+    let get = |r: &Vec<String>, c: &str| -> f64 { r[s.col(c).unwrap()].parse().unwrap() };
+    for r in &s.rows {
+        for c in ["G", "P", "Z", "voronoi_var", "psi_plus"] {
+            assert!(get(r, c).is_finite(), "{c} not finite in {r:?}");
+        }
+        // dry contacts are all repulsive
+        if get(r, "gamma_s") == 0.0 {
+            assert_eq!(get(r, "n_minus"), 0.0);
+        }
+    }
+    // at phi = 0.70 every run is jammed and rigid
+    for r in s.rows.iter().filter(|r| (get(r, "phi") - 0.70).abs() < 1e-9) {
+        assert!(get(r, "G") > 1e-3 && get(r, "P") > 0.0 && get(r, "Z") > 6.0, "{r:?}");
+    }
+    for f in ["phi_c.csv", "inflections.csv"] {
+        assert!(whole.join(f).exists(), "{f}");
+    }
+    let tag = "gs3e-3_seed1_phi0.64000";
+    let gr = Table::read(&whole.join("gr").join(format!("gr_{tag}.csv"))).unwrap();
+    assert_eq!(gr.rows.len(), 50);
+    let vor = Table::read(&whole.join("voronoi").join(format!("voronoi_{tag}.csv"))).unwrap();
+    assert_eq!(vor.rows.len(), 40);
+    for ext in ["state", "data", "dump", "bridges"] {
+        let p = whole.join(format!("states/gs3e-3_seed1/phi0.64000.{ext}"));
+        assert!(p.exists(), "{}", p.display());
+    }
+    // a second run into the same folder is refused, earlier output untouched
+    let before = std::fs::read(whole.join("summary.csv")).unwrap();
+    let e = run(&scene, &opts(&whole)).unwrap_err().to_string();
+    assert!(e.contains("already holds a run"), "{e}");
+    assert_eq!(std::fs::read(whole.join("summary.csv")).unwrap(), before);
+
+    // shards, then merge
+    let sharded = tmp("sharded");
+    for i in 1..=3 {
+        let mut o = opts(&sharded);
+        o.shard = Some((i, 3));
+        run(&scene, &o).unwrap();
+    }
+    wetjam::protocol::run::finalize(&sharded, &scene, true).unwrap();
+    assert_eq!(
+        without_timing(&sharded.join("summary.csv")),
+        without_timing(&whole.join("summary.csv"))
+    );
+
+    // a killed run, resumed, gives the same tables
+    let killed = tmp("killed");
+    let scene_file = killed.with_extension("toml");
+    std::fs::write(&scene_file, TINY).unwrap();
+    let exe = env!("CARGO_BIN_EXE_wetjam");
+    let mut child = Command::new(exe)
+        .args(["run", scene_file.to_str().unwrap(), "--out", killed.to_str().unwrap(), "--quiet"])
+        .spawn()
+        .unwrap();
+    let mark = killed.join("states/gs0e0_seed2/phi0.64000.state");
+    let t = Instant::now();
+    while !mark.exists() && t.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(mark.exists(), "the run did not get far enough to be killed midway");
+    assert!(!killed.join("summary.csv").exists(), "killed before the end");
+    let status = Command::new(exe)
+        .args(["run", scene_file.to_str().unwrap(), "--out", killed.to_str().unwrap(), "--quiet", "--resume"])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_eq!(
+        without_timing(&killed.join("summary.csv")),
+        without_timing(&whole.join("summary.csv"))
+    );
+    for d in [whole, sharded, killed] {
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+    std::fs::remove_file(&scene_file).unwrap();
+}
