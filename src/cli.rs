@@ -7,6 +7,7 @@ use clap::{Args, Subcommand};
 use std::path::PathBuf;
 
 use wetjam::bench::{self, BenchConfig};
+use wetjam::io::table::Table;
 use wetjam::io::{lammps, state_file};
 use wetjam::protocol::run::{finalize, observe_state, run as run_scene, RunOptions};
 use wetjam::scene::{Scene, DEFAULT_SCENE};
@@ -25,6 +26,13 @@ pub enum Command {
     ExportLammps(ExportArgs),
     /// Join the shards of a run into summary.csv, phi_c.csv, inflections.csv and figures.
     Merge(MergeArgs),
+    /// Forces, stress tensor and contact counts of a saved state (for cross-checks):
+    /// per-particle forces as CSV to --forces, totals as CSV on stdout.
+    Evaluate(EvaluateArgs),
+    /// Run plain MD from a saved state (gammadot = 0) and save the final state.
+    Md(MdArgs),
+    /// Oscillatory shear of a saved state: G, G'', P as CSV on stdout.
+    Shear(ShearArgs),
     /// Time full MD steps on a jammed state, dry and wet, per thread count (CSV on stdout).
     Bench(BenchArgs),
     /// The two-particle static force along approach then separation (paper Fig. 1), CSV.
@@ -68,6 +76,55 @@ pub struct ExportArgs {
     /// Output stem (default: the state's path without extension).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct EvaluateArgs {
+    /// A saved state.
+    state: PathBuf,
+    /// Per-particle forces: id,fx,fy,fz (ids 0-based), static + damping forces.
+    #[arg(long)]
+    forces: Option<PathBuf>,
+    /// Bridges after the evaluation, in the LAMMPS bridges format.
+    #[arg(long)]
+    bridges: Option<PathBuf>,
+    /// Leave out the damping force.
+    #[arg(long = "static")]
+    static_only: bool,
+}
+
+#[derive(Args)]
+pub struct MdArgs {
+    state: PathBuf,
+    #[arg(long)]
+    steps: u64,
+    #[arg(long, default_value_t = 0.005)]
+    dt: f64,
+    /// adams | verlet
+    #[arg(long, default_value = "verlet")]
+    integrator: String,
+    /// Where to save the final state.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+pub struct ShearArgs {
+    state: PathBuf,
+    #[arg(long = "gamma-0", default_value_t = 1e-5)]
+    gamma_0: f64,
+    #[arg(long, default_value_t = 0.02)]
+    omega: f64,
+    #[arg(long = "n-cyc", default_value_t = 2)]
+    n_cyc: u32,
+    #[arg(long, default_value_t = 0.005)]
+    dt: f64,
+    /// adams | verlet
+    #[arg(long, default_value = "adams")]
+    integrator: String,
+    /// Write the last cycle's (t, sigma_xy) series here.
+    #[arg(long)]
+    series: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -187,6 +244,100 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         Command::Scene => print!("{DEFAULT_SCENE}"),
+        Command::Evaluate(a) => {
+            let mut saved = state_file::load(&a.state, wetjam::system::DEFAULT_SKIN)?;
+            let sys = &mut saved.system;
+            let opts = if a.static_only {
+                wetjam::EvalOpts::STATIC_MEASURE
+            } else {
+                wetjam::EvalOpts::MD_MEASURE
+            };
+            let m = sys.evaluate_committed(opts)?;
+            if let Some(p) = &a.forces {
+                let mut t = Table::new(&["id", "fx", "fy", "fz"]);
+                let slot = sys.state.slots_by_id();
+                for (id, &s) in slot.iter().enumerate() {
+                    let fv = sys.state.force[s as usize];
+                    t.push(vec![
+                        id.to_string(),
+                        format!("{:e}", fv.x),
+                        format!("{:e}", fv.y),
+                        format!("{:e}", fv.z),
+                    ]);
+                }
+                t.write(p)?;
+            }
+            if let Some(p) = &a.bridges {
+                wetjam::io::atomic_write(p, lammps::bridges_text(sys).as_bytes())?;
+            }
+            let v = sys.state.bx.volume();
+            let st = m.stress(v);
+            let mut w = csv::Writer::from_writer(std::io::stdout());
+            w.write_record([
+                "n", "phi", "P", "sxx", "syy", "szz", "sxy", "sxz", "syz", "n_con", "n_plus",
+                "n_minus", "bridges", "energy",
+            ])?;
+            let mut row = vec![
+                sys.n().to_string(),
+                format!("{:e}", sys.state.phi()),
+                format!("{:e}", m.pressure(v)),
+            ];
+            row.extend(st.iter().map(|x| format!("{x:e}")));
+            row.extend(
+                [m.n_con, m.n_plus, m.n_minus, m.n_bridges]
+                    .iter()
+                    .map(|x| x.to_string()),
+            );
+            row.push(format!("{:e}", m.energy));
+            w.write_record(row)?;
+            w.flush()?;
+        }
+        Command::Md(a) => {
+            let mut saved = state_file::load(&a.state, wetjam::system::DEFAULT_SKIN)?;
+            let integ = a.integrator.parse::<Integrator>()?;
+            saved
+                .system
+                .run(integ, a.dt, &wetjam::Drive::Fixed, a.steps)?;
+            state_file::save(&mut saved.system, saved.seed, &a.out)?;
+        }
+        Command::Shear(a) => {
+            let mut saved = state_file::load(&a.state, wetjam::system::DEFAULT_SKIN)?;
+            let spec = wetjam::protocol::oscillate::ShearSpec {
+                gamma_0: a.gamma_0,
+                omega: a.omega,
+                n_cyc: a.n_cyc,
+                dt: a.dt,
+                integrator: a.integrator.parse::<Integrator>()?,
+            };
+            let res = wetjam::protocol::oscillate::oscillate(&mut saved.system, &spec, |_| {})?;
+            if let Some(p) = &a.series {
+                let mut t = Table::new(&["t", "sigma_xy"]);
+                for (tt, s) in &res.sigma {
+                    t.push(vec![format!("{tt:e}"), format!("{s:e}")]);
+                }
+                t.write(p)?;
+            }
+            let mut w = csv::Writer::from_writer(std::io::stdout());
+            w.write_record([
+                "G",
+                "G_loss",
+                "P",
+                "dt_effective",
+                "steps",
+                "bridges_formed_last",
+                "bridges_broken_last",
+            ])?;
+            w.write_record([
+                format!("{:e}", res.g),
+                format!("{:e}", res.g_loss),
+                format!("{:e}", res.pressure),
+                format!("{:e}", spec.effective_dt()),
+                res.steps.to_string(),
+                res.formed.last().copied().unwrap_or(0).to_string(),
+                res.broken.last().copied().unwrap_or(0).to_string(),
+            ])?;
+            w.flush()?;
+        }
         Command::Merge(a) => {
             let scene = Scene::from_file(&a.dir.join("scene.toml"))?;
             finalize(&a.dir, &scene, a.quiet)?;
