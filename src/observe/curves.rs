@@ -89,8 +89,12 @@ pub fn bulk_modulus(phi: &[f64], p: &[f64]) -> Result<Vec<f64>, ParamError> {
 }
 
 /// Significance, in standard errors of the fitted `y''`, that a stretch of one sign of `y''`
-/// must reach somewhere to count (see [`inflections`]).
-pub const INFLECTION_SIGMAS: f64 = 3.0;
+/// must reach somewhere to count (see [`inflections`]). Noise alone makes `y''` change sign
+/// about once per bandwidth, and any two counted stretches of opposite sign yield an
+/// inflection however far apart, so the level must keep the chance of a stretch counting by
+/// accident small over the tens of bandwidths a curve spans: two-sided `P(|z| > 4) = 6e-5`
+/// per stretch (3 sigma, 3e-3, gave false inflections in about 5% of pure-noise curves).
+pub const INFLECTION_SIGMAS: f64 = 4.0;
 
 /// Kernel cut-off in bandwidths: points beyond it weigh less than `exp(-12.5) = 4e-6`.
 const KERNEL_CUTOFF: f64 = 5.0;
@@ -103,8 +107,10 @@ struct LocalFit {
     d2: f64,
     /// `Var(d2) / sigma^2` for independent noise of variance `sigma^2` on every sample.
     d2_var: f64,
-    /// Weight of the sample at `x0` in `y0` (the diagonal of the smoother matrix).
+    /// Weight of the sample at `x0` in `y0` (the diagonal of the smoother matrix `S`).
     leverage: f64,
+    /// Sum of the squared weights of all samples in `y0` (the diagonal of `S S^T`).
+    weight2: f64,
 }
 
 /// Fit `y ≈ b0 + b1 u + b2 u^2 + b3 u^3`, `u = (x - x0)/h`, with weights `exp(-u^2/2)`.
@@ -125,6 +131,15 @@ fn local_cubic(x: &[f64], y: &[f64], x0: f64, h: f64) -> Option<LocalFit> {
         rhs += (w * yj) * v;
     }
     let ai = a.try_inverse()?;
+    let e0 = ai.row(0).transpose();
+    let mut weight2 = 0.0;
+    for &xj in x {
+        let u = (xj - x0) / h;
+        if u.abs() <= KERNEL_CUTOFF {
+            let v = Vector4::new(1.0, u, u * u, u * u * u);
+            weight2 += ((-0.5 * u * u).exp() * e0.dot(&v)).powi(2);
+        }
+    }
     let coef = ai * rhs;
     let cov = ai * b2m * ai;
     let h2 = h * h;
@@ -133,6 +148,7 @@ fn local_cubic(x: &[f64], y: &[f64], x0: f64, h: f64) -> Option<LocalFit> {
         d2: 2.0 * coef[2] / h2,
         d2_var: 4.0 * cov[(2, 2)] / (h2 * h2),
         leverage: ai[(0, 0)],
+        weight2,
     };
     (fit.d2.is_finite() && fit.d2_var.is_finite()).then_some(fit)
 }
@@ -145,8 +161,8 @@ fn local_cubic(x: &[f64], y: &[f64], x0: f64, h: f64) -> Option<LocalFit> {
 /// Gaussian of width `h`. Only samples at least `h` from both ends of the data are used (the
 /// fit is one-sided there), so inflections within `h` of the ends are not reported.
 ///
-/// Noise floor: the noise variance `sigma^2` of `y` is estimated from the residuals of the
-/// fit, `sum r_i^2 / (n - nu)` with `nu` the trace of the smoother (Cleveland's estimate);
+/// Noise floor: the noise variance `sigma^2` of `y` is estimated from the residuals `r` of
+/// the fit, `sum r_i^2 / (n - 2 tr S + tr S^T S)` with `S` the smoother matrix (Cleveland);
 /// each `y''(phi_i)` then has a standard error `e_i` from the weighted least squares. A
 /// maximal stretch of samples where `y''` keeps one sign counts only if somewhere in it
 /// `|y''| > INFLECTION_SIGMAS * e_i + 1e-9 max|y| / h^2` (the last term absorbs round-off of
@@ -178,18 +194,15 @@ pub fn inflections(phi: &[f64], y: &[f64], bandwidth: f64) -> Result<Vec<f64>, P
     }
     let h = bandwidth;
     let fits: Vec<Option<LocalFit>> = phi.iter().map(|&x0| local_cubic(phi, y, x0, h)).collect();
-    let (mut rss, mut nu) = (0.0, 0.0);
+    // E[RSS] = sigma^2 (n - 2 tr S + tr S^T S) for independent noise
+    let (mut rss, mut dof) = (0.0, 0.0);
     for (f, &yi) in fits.iter().zip(y) {
         if let Some(f) = f {
             rss += (yi - f.y0).powi(2);
-            nu += f.leverage;
+            dof += 1.0 - 2.0 * f.leverage + f.weight2;
         }
     }
-    let sigma2 = if n as f64 - nu > 0.5 {
-        rss / (n as f64 - nu)
-    } else {
-        0.0
-    };
+    let sigma2 = if dof > 0.5 { rss / dof } else { 0.0 };
     let y_scale = y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let abs_floor = 1e-9 * y_scale / (h * h);
 
