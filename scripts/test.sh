@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# The project's test command: format, lints, then every Rust test.
+# The project's test command: setup (idempotent), format, lints, every Rust test, then the
+# LAMMPS side's ctests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+bash scripts/setup.sh
 cargo fmt --all -- --check
 cargo clippy --all-targets --release -- -D warnings
 cargo test --release
+WETJAM_SKIP_SETUP=1 sh scripts/test-lammps.sh
