@@ -625,8 +625,8 @@ fn y_range(plot: &Plot, (x0, x1): (f64, f64)) -> (f64, f64) {
     fit(ys.into_iter(), plot.log_y)
 }
 
-/// A padded range covering `values`; on a log axis, widened to whole decades so that the axis
-/// always carries labelled ticks.
+/// A padded range covering `values`; on a log axis, widened to whole decades when it would
+/// hold no power of ten, so that the axis always carries labelled ticks.
 fn fit(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     let (mut lo, mut hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
         (a.min(v), b.max(v))
@@ -635,11 +635,15 @@ fn fit(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
         if !(lo.is_finite() && hi.is_finite()) {
             return (1.0, 10.0);
         }
-        let (a, mut b) = (lo.log10().floor(), hi.log10().ceil());
-        if b <= a {
-            b = a + 1.0;
+        let (a, b) = (lo.log10(), hi.log10());
+        let pad = 0.05 * (b - a).max(1.0);
+        let (mut a, mut b) = (a - pad, b + pad);
+        if b.floor() < a.ceil() {
+            // No power of ten inside: widen to the enclosing decades.
+            (a, b) = (a.floor(), b.ceil());
         }
-        return (10f64.powf(a), 10f64.powf(b));
+        // A hair wider, so that rounding never drops the end ticks.
+        return (10f64.powf(a) * (1.0 - 1e-9), 10f64.powf(b) * (1.0 + 1e-9));
     }
     if !(lo.is_finite() && hi.is_finite()) {
         return (0.0, 1.0);
@@ -654,13 +658,14 @@ fn fit(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     (lo, hi)
 }
 
-/// Tick label on a log axis: powers of ten as `10⁻³`, others compactly.
+/// Tick label on a log axis: powers of ten as `10⁻³` (but `1`, `10`, `100`), others
+/// compactly.
 fn log_tick(v: &f64) -> String {
     let e = v.log10();
-    if (e - e.round()).abs() < 1e-9 {
+    if (e - e.round()).abs() < 1e-6 {
         let e = e.round() as i32;
-        if (-2..=3).contains(&e) {
-            return compact(*v);
+        if (0..=2).contains(&e) {
+            return compact(10f64.powi(e));
         }
         return format!("10{}", superscript(e));
     }
@@ -687,6 +692,9 @@ fn superscript(e: i32) -> String {
 }
 
 fn compact(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e5).contains(&v.abs()) {
+        return sci(v);
+    }
     let s = format!("{v:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "0" || s == "-0" {
@@ -802,6 +810,12 @@ where
         mesh.draw()?;
     }
 
+    let frame = Frame {
+        x: (xr.start, xr.end),
+        y: (y_lo, y_hi),
+        log_x: plot.log_x,
+        log_y: plot.log_y,
+    };
     // Legend entries, in drawing order.
     let mut keys: Vec<(&str, Key)> = Vec::new();
 
@@ -811,11 +825,7 @@ where
             continue;
         }
         let (a, z) = (b.from.min(b.to), b.from.max(b.to));
-        let (a, z) = if plot.log_x {
-            (a.max(x_lo), z.max(x_lo))
-        } else {
-            (a, z)
-        };
+        let (a, z) = (a.clamp(x_lo, xr.end), z.clamp(x_lo, xr.end));
         let color = b.color.rgb().mix(0.18);
         chart.draw_series(std::iter::once(Rectangle::new(
             [(a, y_lo), (z, y_hi)],
@@ -829,7 +839,7 @@ where
     let grey = Rgb::GREY.rgb();
     let dash = ShapeStyle::from(&grey).stroke_width(px(1.5));
     for (i, (x, label)) in plot.vlines.iter().enumerate() {
-        if !usable(*x, plot.log_x) {
+        if !frame.inside(*x, y_lo) {
             continue;
         }
         chart.draw_series(DashedLineSeries::new(
@@ -852,7 +862,7 @@ where
         }
     }
     for (y, label) in &plot.hlines {
-        if !usable(*y, plot.log_y) {
+        if !frame.inside(x_lo, *y) {
             continue;
         }
         let (x_lo, x_hi) = (xr.start, xr.end);
@@ -878,7 +888,9 @@ where
             continue;
         }
         let style = ShapeStyle::from(&BLACK).stroke_width(px(1.5));
-        chart.draw_series(DashedLineSeries::new(pts, px(9.0), px(6.0), style))?;
+        for run in frame.clip(&pts) {
+            chart.draw_series(DashedLineSeries::new(run, px(9.0), px(6.0), style))?;
+        }
         if !g.label.is_empty() {
             keys.push((g.label.as_str(), Key::Glyph(Some((true, style)), None)));
         }
@@ -927,11 +939,13 @@ where
         chart.draw_series(bars)?;
 
         if has_line && pts.len() >= 2 {
-            let xy = pts.iter().map(|p| (p.0, p.1));
-            if dashed {
-                chart.draw_series(DashedLineSeries::new(xy, px(8.0), px(5.0), line_style))?;
-            } else {
-                chart.draw_series(LineSeries::new(xy, line_style))?;
+            let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
+            for run in frame.clip(&xy) {
+                if dashed {
+                    chart.draw_series(DashedLineSeries::new(run, px(8.0), px(5.0), line_style))?;
+                } else {
+                    chart.draw_series(LineSeries::new(run, line_style))?;
+                }
             }
         }
         // A lone point of a line series is still shown, as a marker.
@@ -943,11 +957,14 @@ where
             width: px(2.0),
         });
         if mark.is_some() {
-            let glyphs = pts.iter().map(|p| Glyph {
-                pos: (p.0, p.1),
-                line: None,
-                mark,
-            });
+            let glyphs = pts
+                .iter()
+                .filter(|p| frame.inside(p.0, p.1))
+                .map(|p| Glyph {
+                    pos: (p.0, p.1),
+                    line: None,
+                    mark,
+                });
             chart.draw_series(glyphs)?;
         }
         if !s.label.is_empty() {
@@ -988,6 +1005,68 @@ where
         draw_plot(&sub, &inset.plot, scale * 0.75)?;
     }
     Ok(())
+}
+
+/// The visible axis ranges. Plotters clamps coordinates outside the chart to its border;
+/// lines are clipped here instead, and markers outside are left out.
+struct Frame {
+    x: (f64, f64),
+    y: (f64, f64),
+    log_x: bool,
+    log_y: bool,
+}
+
+impl Frame {
+    fn inside(&self, x: f64, y: f64) -> bool {
+        usable(x, self.log_x)
+            && usable(y, self.log_y)
+            && (self.x.0..=self.x.1).contains(&x)
+            && (self.y.0..=self.y.1).contains(&y)
+    }
+
+    /// The parts of a polyline inside the frame (Liang–Barsky per segment, in axis space).
+    fn clip(&self, pts: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+        let fwd = |v: f64, log: bool| if log { v.log10() } else { v };
+        let back = |v: f64, log: bool| if log { 10f64.powf(v) } else { v };
+        let (x0, x1) = (fwd(self.x.0, self.log_x), fwd(self.x.1, self.log_x));
+        let (y0, y1) = (fwd(self.y.0, self.log_y), fwd(self.y.1, self.log_y));
+        let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
+        let mut open = false;
+        for w in pts.windows(2) {
+            let (ax, ay) = (fwd(w[0].0, self.log_x), fwd(w[0].1, self.log_y));
+            let (bx, by) = (fwd(w[1].0, self.log_x), fwd(w[1].1, self.log_y));
+            let (dx, dy) = (bx - ax, by - ay);
+            let (mut t0, mut t1) = (0.0f64, 1.0f64);
+            let mut visible = true;
+            for (p, q) in [(-dx, ax - x0), (dx, x1 - ax), (-dy, ay - y0), (dy, y1 - ay)] {
+                if p == 0.0 {
+                    if q < 0.0 {
+                        visible = false;
+                    }
+                } else {
+                    let r = q / p;
+                    if p < 0.0 {
+                        t0 = t0.max(r);
+                    } else {
+                        t1 = t1.min(r);
+                    }
+                }
+            }
+            if !visible || t0 > t1 {
+                open = false;
+                continue;
+            }
+            let at = |t: f64| (back(ax + t * dx, self.log_x), back(ay + t * dy, self.log_y));
+            if !(open && t0 == 0.0) {
+                runs.push(vec![at(t0)]);
+            }
+            if let Some(run) = runs.last_mut() {
+                run.push(if t1 == 1.0 { w[1] } else { at(t1) });
+            }
+            open = t1 == 1.0;
+        }
+        runs
+    }
 }
 
 /// Converts an absolute backend coordinate to one relative to `area`.

@@ -165,6 +165,59 @@ fn plot_png_and_svg() {
 }
 
 #[test]
+fn log_log_with_power_law_guide() {
+    let dir = out_dir();
+    let p: Vec<f64> = (0..15).map(|i| 1e-5 * 10f64.powf(i as f64 / 4.0)).collect();
+    let g: Vec<f64> = p
+        .iter()
+        .map(|p| 0.4 * p.sqrt() * (1.0 + 0.1 * (p * 1e4).ln().sin()))
+        .collect();
+    let mut plot = Plot::new("G against P", "P", "G");
+    plot.log_x = true;
+    plot.log_y = true;
+    plot.series =
+        vec![Series::markers("Γₛ = 0", p.clone(), g).with_style(SeriesStyle::LineMarkers)];
+    plot.guides = vec![PowerLaw {
+        label: "G ∝ P^(1/2)".into(),
+        exponent: 0.5,
+        anchor: (1e-4, 1e-2),
+        x_span: (1e-5, 1e-2),
+    }];
+    plot.legend = Some(Corner::UpperLeft);
+    let paths = write_plot(&plot, &dir.path().join("g_p")).unwrap();
+    let img = decode(&paths[0]);
+    assert!(img.count(Rgb::BLACK) > 300, "guide or axes missing");
+    assert!(img.count(wetjam::figures::PALETTE[0]) > 300);
+    let svg = std::fs::read_to_string(&paths[1]).unwrap();
+    for label in ["G ∝ P^(1/2)", "10⁻⁴", "10⁻²"] {
+        assert!(svg.contains(label), "SVG lacks {label:?}");
+    }
+}
+
+#[test]
+fn lines_are_clipped_to_fixed_ranges() {
+    let dir = out_dir();
+    let mut plot = Plot::new("", "", "");
+    plot.x_range = Some((0.0, 1.0));
+    plot.y_range = Some((0.0, 1.0));
+    plot.series = vec![
+        Series::line("", vec![-10.0, 10.0], vec![-10.0, 10.0]).with_color(Rgb::RED),
+        Series::markers("", vec![5.0, 0.5], vec![0.5, 5.0]).with_color(Rgb::BLUE),
+    ];
+    plot.vlines = vec![(3.0, "outside".into())];
+    let paths = write_plot(&plot, &dir.path().join("clip")).unwrap();
+    let img = decode(&paths[0]);
+    assert!(img.count(Rgb::RED) > 500, "diagonal missing");
+    assert_eq!(img.count(Rgb::BLUE), 0, "markers outside the ranges drawn");
+    // Nothing red in the top rows or the right margin, where a clamped line would run.
+    let red = |x: u32, y: u32| img.pixel(x, y) == (Rgb::RED.0, Rgb::RED.1, Rgb::RED.2);
+    assert!((0..img.width).all(|x| (0..8).all(|y| !red(x, y))));
+    assert!((0..img.height).all(|y| (img.width - 8..img.width).all(|x| !red(x, y))));
+    let svg = std::fs::read_to_string(&paths[1]).unwrap();
+    assert!(!svg.contains("outside"));
+}
+
+#[test]
 fn text_is_drawn_when_a_font_is_available() {
     let dejavu = Path::new("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf");
     if std::env::var_os("WETJAM_FONT").is_none() && dejavu.exists() {
