@@ -264,6 +264,29 @@ fn ideal_gas_has_g_of_n_minus_one_over_n_within_its_statistical_error() {
 }
 
 #[test]
+fn fcc_lattice_has_its_neighbour_shells_in_the_right_bins() {
+    // shells of an FCC lattice: 12 at a/sqrt2, 6 at a, 24 at a sqrt(3/2); at strain 1 the
+    // Lees-Edwards box is the same lattice, so nothing may change (a puts every shell at
+    // least 0.05 bin widths from a bin edge)
+    let a = 1.433;
+    let pos = fcc(3, a, Vec3::new(0.05, 0.1, 0.15));
+    for gamma in [0.0, 1.0] {
+        let bx = LeBox {
+            l: 3.0 * a,
+            gamma,
+            gammadot: 0.0,
+        };
+        let gr = pair_correlation(&pos, &bx, 1.8, 180).unwrap();
+        let bin = |r: f64| (r / 0.01) as usize;
+        let mut expect = vec![0u64; 180];
+        for (r, z) in [(a / 2f64.sqrt(), 12), (a, 6), (a * 1.5f64.sqrt(), 24)] {
+            expect[bin(r)] += 108 * z;
+        }
+        assert_eq!(gr.counts, expect, "gamma {gamma}");
+    }
+}
+
+#[test]
 fn gr_rejects_r_max_beyond_half_the_box() {
     let pos = random_positions(10, 4.0, 1);
     let bx = LeBox::cubic(4.0);
