@@ -15,6 +15,8 @@
 //!   zero is cut at the bottom of the axis;
 //! * an empty plot (or one whose points were all skipped) is drawn with axes on a default
 //!   range; a single point gets a range around it;
+//! * lines are clipped to the axis ranges and markers outside them are left out (ranges
+//!   are fitted to the data unless [`Plot::x_range`] / [`Plot::y_range`] fix them);
 //! * `x` and `y` (and `yerr`, when given) of a series must have the same length, otherwise
 //!   the call fails with [`FigureError::Data`] naming the file and the series.
 //!
