@@ -1,0 +1,77 @@
+"""An independent float64 evaluation of the contact law (SPEC §1-2) on all pairs, O(N^2).
+
+Used for the normalisation of per-particle force differences (the sum of the magnitudes
+of the pair forces on a particle: a relaxed packing has net forces many orders below its
+contact forces, so a difference relative to the net force measures only cancellation) and
+as a third opinion beside the two codes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import wj
+
+
+def le_pairs(pos: np.ndarray, L: float, gamma: float, cutoff: float):
+    """All pairs i < j within `cutoff` under Lees–Edwards minimum image.
+    Returns i, j, r_ij (vectors, r_i - r_j), crossings ny (image index in y)."""
+    n = len(pos)
+    i, j = np.triu_indices(n, 1)
+    d = pos[i] - pos[j]
+    ny = np.round(d[:, 1] / L)
+    d[:, 1] -= ny * L
+    d[:, 0] -= ny * gamma * L
+    d[:, 0] -= np.round(d[:, 0] / L) * L
+    d[:, 2] -= np.round(d[:, 2] / L) * L
+    r = np.sqrt((d * d).sum(axis=1))
+    keep = r < cutoff
+    return i[keep], j[keep], d[keep], ny[keep]
+
+
+def evaluate(st: wj.State, damping=True) -> dict:
+    """Forces (by id order of `st`), stress -W/V, counts and the updated bridge set."""
+    st = st.sorted_by_id()
+    cp = st.contact_params
+    c = wj.law_constants(cp)
+    L, gamma = st.L, st.gamma
+    gammadot = float(st.get("gammadot"))
+    wet = cp["gamma_s"] > 0
+    cutoff = 1.0 + (c["d_c"] if wet else 0.0)
+    i, j, d, ny = le_pairs(st.pos, L, gamma, cutoff + 1e-12)
+    r = np.sqrt((d * d).sum(axis=1))
+    n_ij = d / r[:, None]
+    delta = 1.0 - r
+    old = np.array([(a, b) in st.bridges for a, b in zip(i, j)], dtype=bool)
+    if wet:
+        new = (delta >= 0.0) | (old & (-delta <= c["d_c"]))
+    else:
+        new = np.zeros_like(old)
+    fs = wj.static_force(delta, new, cp)
+    # lab-frame relative velocity: peculiar difference plus the streaming difference
+    dv = st.vel[i] - st.vel[j]
+    dv[:, 0] += gammadot * d[:, 1]
+    vn = (dv * n_ij).sum(axis=1)
+    fd = np.where(delta >= 0.0, -cp["xi_n"] * vn, 0.0) if damping else np.zeros_like(fs)
+    f = fs + fd
+    fv = f[:, None] * n_ij
+    n = st.n
+    force = np.zeros((n, 3))
+    np.add.at(force, i, fv)
+    np.add.at(force, j, -fv)
+    mag = np.zeros(n)
+    np.add.at(mag, i, np.abs(f))
+    np.add.at(mag, j, np.abs(f))
+    V = L ** 3
+    W = np.einsum("ka,kb->ab", d, fv)
+    sigma = -W / V
+    nz = (fs != 0.0) | (fd != 0.0)
+    return dict(
+        force=force, scale=mag, sigma=sigma, P=np.trace(W) / (3 * V),
+        n_con=int(nz.sum()), n_plus=int((fs > 0).sum()), n_minus=int((fs < 0).sum()),
+        bridges={(int(a), int(b)) for a, b, k in zip(i, j, new) if k},
+        crossing=int(((ny != 0) & nz).sum()),
+        stretched=int((new & (delta < 0)).sum()),
+        stretched_crossing=int((new & (delta < 0) & (ny != 0)).sum()),
+        ruptured=len(st.bridges) - int((old & new).sum()),
+    )

@@ -1,0 +1,103 @@
+"""Forces, stress tensor, contact counts and bridges of one evaluation: Rust against LAMMPS
+(and both against the float64 oracle of oracle.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import oracle
+import wj
+from conftest import export
+
+TOL = 1e-10
+NAMES = ["dry_phi0.655", "dry_phi0.700", "wet_phi0.655", "wet_phi0.700",
+         "wet_phi0.655_sheared", "dry_phi0.700_sheared"]
+
+
+def law_vars(st: wj.State) -> dict:
+    cp = st.contact_params
+    v = dict(gamma_s=wj.fmt(cp["gamma_s"]), xi_n=wj.fmt(cp["xi_n"]), theta=wj.fmt(cp["theta"]),
+             v_b=wj.fmt(cp["v_b"]), convention=cp["convention"])
+    assert cp["k_n"] == 1.0 and cp["d_c"] is None
+    return v
+
+
+def rust_eval(state, d):
+    out = wj.csv_rows(wj.wetjam("evaluate", state, "--forces", d / "rust_forces.csv",
+                                "--bridges", d / "rust.bridges"))[0]
+    f = np.loadtxt(d / "rust_forces.csv", delimiter=",", skiprows=1)
+    f = f[np.argsort(f[:, 0])]
+    sig = np.array([[out["sxx"], out["sxy"], out["sxz"]],
+                    [out["sxy"], out["syy"], out["syz"]],
+                    [out["sxz"], out["syz"], out["szz"]]], dtype=float)
+    return dict(force=f[:, 1:4], sigma=sig, P=float(out["P"]), n_con=int(out["n_con"]),
+                n_plus=int(out["n_plus"]), n_minus=int(out["n_minus"]),
+                n_bridges=int(out["bridges"]), energy=float(out["energy"]),
+                bridges=wj.read_bridges(d / "rust.bridges"))
+
+
+def lammps_eval(state, d, st):
+    data, bridges = export(state, d / "export")
+    wj.lammps(wj.OWN_INPUTS / "evaluate_full.lmp", d, data=data, bridges=bridges,
+              gammadot=st.get("gammadot"), out="lmp", **law_vars(st))
+    v = (d / "lmp.txt").read_text().split()
+    p = np.array(v[1:7], dtype=float)  # pxx pyy pzz pxy pxz pyz = W/V
+    sig = -np.array([[p[0], p[3], p[4]], [p[3], p[1], p[5]], [p[4], p[5], p[2]]])
+    dump = wj.read_dump(d / "lmp.dump")
+    return dict(force=np.stack([dump["fx"], dump["fy"], dump["fz"]], axis=1), sigma=sig,
+                P=float(v[0]), n_bridges=int(v[7]), n_con=int(v[8]), n_plus=int(v[9]),
+                n_minus=int(v[10]), energy=float(v[11]),
+                bridges=wj.read_bridges(d / "lmp.bridges"))
+
+
+@pytest.fixture(scope="module")
+def all_states(base_states, derived_states):
+    return {**base_states, **derived_states}
+
+
+def compare(group, name, a, b, scale, la, lb):
+    """Rows comparing evaluation `a` against `b`; returns the failures."""
+    fails = []
+
+    def row(q, tol, reached, ok, **kw):
+        wj.record(group, f"{name}: {q}", tol, reached, ok, state=name, quantity=q, **kw)
+        if not ok:
+            fails.append(f"{name} {q}: {reached}")
+
+    dF = np.sqrt(((a["force"] - b["force"]) ** 2).sum(axis=1))
+    rel_i = float(np.max(dF / np.where(scale > 0, scale, 1.0)))
+    fmax = float(np.max(np.sqrt((b["force"] ** 2).sum(axis=1))))
+    row("forces, max_i |dF_i| / sum_j |F_ij|", f"<= {TOL:.0e}", wj.e(rel_i), rel_i <= TOL,
+        value=rel_i, abs_max=float(dF.max()), rel_to_max=float(dF.max() / fmax))
+    rs = float(np.max(np.abs(a["sigma"] - b["sigma"])) / np.max(np.abs(b["sigma"])))
+    row("stress tensor (6 comp.), max |d sigma_ab| / max |sigma_ab|", f"<= {TOL:.0e}",
+        wj.e(rs), rs <= TOL, value=rs)
+    rp = abs(a["P"] - b["P"]) / abs(b["P"])
+    row("pressure P", f"<= {TOL:.0e}", wj.e(rp), rp <= TOL, value=rp)
+    for k in ("n_con", "n_plus", "n_minus"):
+        row(k, "equal", f"{a[k]} / {b[k]}", a[k] == b[k])
+    same = a["bridges"] == b["bridges"]
+    sym = len(a["bridges"] ^ b["bridges"])
+    row("bridge set", "identical", f"{len(a['bridges'])} / {len(b['bridges'])} pairs, "
+        f"{sym} differ", same)
+    return fails
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_forces_rust_vs_lammps(name, all_states):
+    state = all_states[name]
+    d = wj.fresh_dir(wj.WORK / "forces" / name)
+    st = wj.read_state(state)
+    r = rust_eval(state, d)
+    lm = lammps_eval(state, d, st)
+    o = oracle.evaluate(st)
+    assert r["n_bridges"] == len(r["bridges"]) and lm["n_bridges"] == len(lm["bridges"])
+    wj.record("forces_info", name, "", "", True, state=name, n=st.n, gamma=st.gamma,
+              gammadot=float(st.get("gammadot")), gamma_s=st.contact_params["gamma_s"],
+              n_con=o["n_con"], crossing=o["crossing"], stretched=o["stretched"],
+              stretched_crossing=o["stretched_crossing"],
+              ruptured=o["ruptured"], bridges=len(o["bridges"]), P=o["P"])
+    fails = compare("forces", name, r, lm, o["scale"], "Rust", "LAMMPS")
+    fails += compare("forces_oracle", name, r, o, o["scale"], "Rust", "float64 oracle")
+    assert not fails, "\n".join(fails)
