@@ -33,7 +33,6 @@ n_cyc = 1
 [observe]
 gr_bins = 50
 voronoi_bins = 10
-figures = false
 "#;
 
 fn tmp(name: &str) -> PathBuf {
@@ -70,33 +69,45 @@ fn tiny() -> Scene {
 #[test]
 fn scene_errors_name_the_key() {
     let bad_key = TINY.replace("n_cyc = 1", "n_cyc = 1\nncyc = 2");
-    let e = Scene::from_toml(&bad_key, "s.toml").unwrap_err().to_string();
+    let e = Scene::from_toml(&bad_key, "s.toml")
+        .unwrap_err()
+        .to_string();
     assert!(e.starts_with("scene s.toml: unknown field `ncyc`"), "{e}");
     let bad_value = TINY.replace("omega = 0.2", "omega = -0.2");
-    let e = Scene::from_toml(&bad_value, "s.toml").unwrap_err().to_string();
+    let e = Scene::from_toml(&bad_value, "s.toml")
+        .unwrap_err()
+        .to_string();
     assert_eq!(
         e,
         "scene s.toml: invalid parameter `shear.omega` = -0.2: allowed range is omega > 0"
     );
     let bad_gamma = TINY.replace("gamma_s = [0.0, 3e-3]", "gamma_s = [0.0, -1e-3]");
-    let e = Scene::from_toml(&bad_gamma, "s.toml").unwrap_err().to_string();
+    let e = Scene::from_toml(&bad_gamma, "s.toml")
+        .unwrap_err()
+        .to_string();
     assert_eq!(
         e,
         "scene s.toml: invalid parameter `gamma_s` = -0.001: allowed range is gamma_s >= 0"
     );
     let bad_phi = TINY.replace("0.70]", "1.2]");
-    let e = Scene::from_toml(&bad_phi, "s.toml").unwrap_err().to_string();
+    let e = Scene::from_toml(&bad_phi, "s.toml")
+        .unwrap_err()
+        .to_string();
     assert_eq!(
         e,
         "scene s.toml: invalid parameter `protocol.phi` = 1.2: allowed range is phi_ini < phi < 1"
     );
     let bad_relax = TINY.replace("t_th = 1e-7", "t_th = 1e-7\nrelaxation = \"slow\"");
-    let e = Scene::from_toml(&bad_relax, "s.toml").unwrap_err().to_string();
+    let e = Scene::from_toml(&bad_relax, "s.toml")
+        .unwrap_err()
+        .to_string();
     assert_eq!(
         e,
         "scene s.toml: invalid parameter `protocol.relaxation` = slow: allowed range is one of \"md\", \"fire\""
     );
-    let e = Scene::from_toml("[system]\nn = 3", "s.toml").unwrap_err().to_string();
+    let e = Scene::from_toml("[system]\nn = 3", "s.toml")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("missing field"), "{e}");
 }
 
@@ -109,7 +120,8 @@ fn save_and_reload_continue_bit_identically() {
     };
     let mut sys = wetjam::protocol::run::prepare(&scene, &u).unwrap();
     sys.rescale(0.8); // phi 0.45 -> 0.88: overlaps, bridges, dynamics
-    sys.run(Integrator::Adams, 0.01, &Drive::Fixed, 200).unwrap();
+    sys.run(Integrator::Adams, 0.01, &Drive::Fixed, 200)
+        .unwrap();
     let dir = tmp("reload");
     let path = dir.join("s.state");
     state_file::save(&mut sys, 5, &path).unwrap();
@@ -125,8 +137,14 @@ fn save_and_reload_continue_bit_identically() {
     b.run(Integrator::Adams, 0.01, &drive, 300).unwrap();
     assert!(b.bridges().len() > 10);
     assert_eq!(b.state.id, sys.state.id);
-    assert!(b.state.pos == sys.state.pos, "positions differ after reload");
-    assert!(b.state.vel == sys.state.vel, "velocities differ after reload");
+    assert!(
+        b.state.pos == sys.state.pos,
+        "positions differ after reload"
+    );
+    assert!(
+        b.state.vel == sys.state.vel,
+        "velocities differ after reload"
+    );
     assert_eq!(b.bridges(), sys.bridges());
     assert_eq!(b.state.bx, sys.state.bx);
     std::fs::remove_dir_all(&dir).unwrap();
@@ -141,7 +159,26 @@ fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
     // summary: one row per (gamma_s, phi, seed), with the documented columns
     let s = Table::read(&whole.join("summary.csv")).unwrap();
     assert_eq!(s.rows.len(), 2 * 2 * 6);
-    for c in ["gamma_s", "phi", "seed", "G", "G_loss", "P", "B", "Z", "Z_no_rattlers", "n_con", "n_plus", "n_minus", "psi_plus", "psi_minus", "voronoi_var", "bridges", "g_method", "run_seconds"] {
+    for c in [
+        "gamma_s",
+        "phi",
+        "seed",
+        "G",
+        "G_loss",
+        "P",
+        "B",
+        "Z",
+        "Z_no_rattlers",
+        "n_con",
+        "n_plus",
+        "n_minus",
+        "psi_plus",
+        "psi_minus",
+        "voronoi_var",
+        "bridges",
+        "g_method",
+        "run_seconds",
+    ] {
         assert!(s.col(c).is_some(), "summary lacks {c}");
     }
     let get = |r: &Vec<String>, c: &str| -> f64 { r[s.col(c).unwrap()].parse().unwrap() };
@@ -155,11 +192,43 @@ fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
         }
     }
     // at phi = 0.70 every run is jammed and rigid
-    for r in s.rows.iter().filter(|r| (get(r, "phi") - 0.70).abs() < 1e-9) {
-        assert!(get(r, "G") > 1e-3 && get(r, "P") > 0.0 && get(r, "Z") > 6.0, "{r:?}");
+    for r in s
+        .rows
+        .iter()
+        .filter(|r| (get(r, "phi") - 0.70).abs() < 1e-9)
+    {
+        assert!(
+            get(r, "G") > 1e-3 && get(r, "P") > 0.0 && get(r, "Z") > 6.0,
+            "{r:?}"
+        );
     }
     for f in ["phi_c.csv", "inflections.csv"] {
         assert!(whole.join(f).exists(), "{f}");
+    }
+    for fig in [
+        "force_curve",
+        "G_phi",
+        "P_phi",
+        "B_phi",
+        "Z_phi",
+        "psi_phi",
+        "gr_panels",
+        "voronoi_pdf",
+        "voronoi_var",
+        "phi_c",
+        "G_P",
+        "G_Z",
+    ] {
+        for ext in ["png", "svg"] {
+            let p = whole.join(format!("figures/{fig}.{ext}"));
+            assert!(
+                std::fs::metadata(&p)
+                    .map(|m| m.len() > 1000)
+                    .unwrap_or(false),
+                "{}",
+                p.display()
+            );
+        }
     }
     let tag = "gs3e-3_seed1_phi0.64000";
     let gr = Table::read(&whole.join("gr").join(format!("gr_{tag}.csv"))).unwrap();
@@ -195,7 +264,13 @@ fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
     std::fs::write(&scene_file, TINY).unwrap();
     let exe = env!("CARGO_BIN_EXE_wetjam");
     let mut child = Command::new(exe)
-        .args(["run", scene_file.to_str().unwrap(), "--out", killed.to_str().unwrap(), "--quiet"])
+        .args([
+            "run",
+            scene_file.to_str().unwrap(),
+            "--out",
+            killed.to_str().unwrap(),
+            "--quiet",
+        ])
         .spawn()
         .unwrap();
     let mark = killed.join("states/gs0e0_seed2/phi0.64000.state");
@@ -205,10 +280,23 @@ fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    assert!(mark.exists(), "the run did not get far enough to be killed midway");
-    assert!(!killed.join("summary.csv").exists(), "killed before the end");
+    assert!(
+        mark.exists(),
+        "the run did not get far enough to be killed midway"
+    );
+    assert!(
+        !killed.join("summary.csv").exists(),
+        "killed before the end"
+    );
     let status = Command::new(exe)
-        .args(["run", scene_file.to_str().unwrap(), "--out", killed.to_str().unwrap(), "--quiet", "--resume"])
+        .args([
+            "run",
+            scene_file.to_str().unwrap(),
+            "--out",
+            killed.to_str().unwrap(),
+            "--quiet",
+            "--resume",
+        ])
         .status()
         .unwrap();
     assert!(status.success());

@@ -588,10 +588,14 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
         ]);
         let pc = ps.or(pc);
         let z: Vec<f64> = mean_of("Z").iter().map(|z| z - 6.0).collect();
-        // inflections above phi_c only (below it G ~ 0)
-        let above: Vec<usize> = (0..phis.len())
-            .filter(|&k| pc.is_some_and(|p| phis[k] >= p))
-            .collect();
+        // inflections from phi_c on (below it G ~ 0), with one state below phi_c so that the
+        // smoothing fit, which reports nothing within a bandwidth of the ends, can see a
+        // lower inflection close to phi_c
+        let k_c = pc.and_then(|p| phis.iter().position(|&x| x >= p));
+        let above: Vec<usize> = match k_c {
+            Some(k) => (k.saturating_sub(1)..phis.len()).collect(),
+            None => Vec::new(),
+        };
         let sel =
             |y: &[f64]| -> (Vec<f64>, Vec<f64>) { above.iter().map(|&k| (phis[k], y[k])).unzip() };
         for (name, y) in [("G", &g), ("Z_minus_Z_iso", &z)] {
