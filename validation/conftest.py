@@ -20,6 +20,13 @@ import wj  # noqa: E402
 SCENE = wj.VALIDATION / "scene_ci.toml"
 
 
+def pytest_sessionstart(session):
+    """Each session reports afresh: drop the rows of an earlier one."""
+    import shutil
+
+    shutil.rmtree(wj.RESULTS, ignore_errors=True)
+
+
 def _run_scene() -> Path:
     out = wj.WORK / "run"
     stamp = out / "scene.used"
