@@ -195,6 +195,9 @@ pub struct ContactArgs {
     /// Samples per branch.
     #[arg(long, default_value_t = 400)]
     samples: usize,
+    /// Also draw the curve (paper Fig. 1) to this PNG (and the SVG beside it).
+    #[arg(long)]
+    png: Option<PathBuf>,
 }
 
 impl ContactArgs {
@@ -436,26 +439,48 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             let mut w = csv::Writer::from_writer(out.lock());
             w.write_record(["D", "F_static", "branch"])?;
             let mut bridge = false;
+            let mut approach = Vec::with_capacity(n);
+            let mut separation = Vec::with_capacity(n);
             // approach from apart to overlap, then separate: the hysteresis loop of Fig. 1
-            for k in 0..n {
-                let delta = lo + (hi - lo) * (k as f64 + 0.5) / n as f64;
+            // half the samples on the bridge tail [lo, 0), half on the contact branch [0, hi)
+            let grid: Vec<f64> = (0..n)
+                .map(|k| {
+                    let h = n / 2;
+                    if k < h {
+                        lo * (1.0 - (k as f64 + 0.5) / h as f64)
+                    } else {
+                        hi * ((k - h) as f64 + 0.5) / (n - h) as f64
+                    }
+                })
+                .collect();
+            for &delta in &grid {
                 let (f, b) = law.static_force(0, 0, delta, bridge);
                 bridge = b;
+                approach.push((delta, f));
                 w.write_record([
                     format!("{delta:.9e}"),
                     format!("{f:.9e}"),
                     "approach".into(),
                 ])?;
             }
-            for k in 0..n {
-                let delta = hi - (hi - lo) * (k as f64 + 0.5) / n as f64;
+            for &delta in grid.iter().rev() {
                 let (f, b) = law.static_force(0, 0, delta, bridge);
                 bridge = b;
+                separation.push((delta, f));
                 w.write_record([
                     format!("{delta:.9e}"),
                     format!("{f:.9e}"),
                     "separation".into(),
                 ])?;
+            }
+            if let Some(png) = &a.png {
+                let plot = wetjam::figures::force_curve_plot(
+                    &approach,
+                    &separation,
+                    p.delta_0(1.0, 1.0),
+                    dc,
+                );
+                wetjam::figures::write_plot(&plot, &png.with_extension(""))?;
             }
             w.flush()?;
             std::io::stdout().flush()?;

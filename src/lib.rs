@@ -13,7 +13,7 @@
 //!   [`fire`] — FIRE 2.0 minimisation;
 //! * [`scene`] — scene files; [`protocol`] — prepare, compress, oscillate, the whole run;
 //! * [`observe`] — observables; [`io`] — saved states, LAMMPS files, tables; [`figures`];
-//! * [`bench`] — the engine benchmark.
+//! * [`mod@bench`] — the engine benchmark.
 
 pub mod bench;
 pub mod figures;
