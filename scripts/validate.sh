@@ -1,0 +1,45 @@
+#!/bin/sh
+# wetjam — cross-validation of the Rust code against LAMMPS, freud, MDAnalysis and scipy.
+#   scripts/validate.sh [--ci]
+# Builds what is missing (the Rust release binary, build/lammps/wetlmp), makes the Python
+# environment (scripts/setup-python.sh), runs the harness in validation/ (pytest) and
+# regenerates validation/REPORT.md and validation/plots/*.png. Exits non-zero when any
+# comparison misses its tolerance.
+#   WETJAM=path/to/wetjam   use this binary (default target/release/wetjam, built if missing)
+#   WETLMP=path/to/wetlmp   use this LAMMPS driver (default build/lammps/wetlmp)
+# --ci is the CI size (the only size so far; about 2-3 minutes on 2 cores once built).
+set -eu
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+cd "$ROOT"
+MODE=ci
+for a in "$@"; do
+  case "$a" in
+    --ci) MODE=ci ;;
+    *) echo "usage: scripts/validate.sh [--ci]" >&2; exit 2 ;;
+  esac
+done
+start=$(date +%s)
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+
+if [ -z "${WETJAM:-}" ]; then
+  WETJAM="$ROOT/target/release/wetjam"
+  [ -x "$WETJAM" ] || cargo build --release --quiet
+fi
+export WETJAM
+WETLMP=${WETLMP:-"$ROOT/build/lammps/wetlmp"}
+if [ ! -x "$WETLMP" ]; then
+  sh scripts/setup-lammps.sh
+  cmake -S lammps -B build/lammps -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build build/lammps -j "$(nproc 2>/dev/null || echo 2)" >/dev/null
+fi
+export WETLMP
+sh scripts/setup-python.sh
+
+PY="$ROOT/validation/.venv/bin/python"
+rm -rf validation/work
+set +e
+(cd validation && "$PY" -m pytest -q -p no:cacheprovider)
+status=$?
+set -e
+end=$(date +%s)
+"$PY" validation/report.py --seconds "$((end - start))" --pytest-exit "$status" --mode "$MODE"

@@ -1,0 +1,269 @@
+"""Write validation/REPORT.md and the PNG plots from the rows the harness recorded.
+
+    python validation/report.py --seconds S --pytest-exit C
+Exit status: 1 when any recorded comparison failed or pytest failed, else 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import wj  # noqa: E402
+
+PLOTS = wj.VALIDATION / "plots"
+
+SECTIONS = [
+    ("forces", "1. Forces, stress, counts, bridges: Rust vs LAMMPS",
+     "One force evaluation (`wetjam evaluate` vs `validation/lammps/evaluate_full.lmp`), "
+     "damping included. Per-particle differences are taken relative to the sum of the "
+     "magnitudes of the pair forces on that particle (a relaxed packing has net forces "
+     "~1e-11, far below its contact forces, so a difference relative to the net force would "
+     "measure only cancellation); the stress tensor relative to its largest component."),
+    ("forces_oracle", "1b. The same, Rust vs an independent float64 evaluation (Python, all pairs)",
+     "`validation/oracle.py`: SPEC §1-2 written again in numpy, O(N²) Lees–Edwards minimum image."),
+    ("trajectory", "2. Trajectories: velocity Verlet, 10⁴ steps, damping, bridges forming and breaking",
+     "`wetjam md --integrator verlet` vs `validation/lammps/md.lmp` (fix nve), dt = 0.005, "
+     "from a relaxed state at phi = 0.655 given random velocities (rms 0.02 per component)."),
+    ("shear", "3. Oscillatory shear: G, G'', P, Rust vs LAMMPS",
+     "`wetjam shear --integrator verlet` vs `lammps/inputs/oscillate.lmp` (fix deform wiggle, "
+     "fix nve, the d(gammadot)/dt force), same time step; G and G'' of LAMMPS from its "
+     "sigma_xy series by the trapezoid rule of src/observe/modulus.rs over the last cycle."),
+    ("shear_self", "3b. The Python Fourier projection on Rust's own series vs Rust's G, G''",
+     "A check that the projection applied to the LAMMPS series is Rust's. G agrees to "
+     "~1e-12; G'' to ~1e-8, because the residual shear stress of a jammed state (~50 times "
+     "the oscillating part) meets the round-off of the sample times (~1e-13) in the cos "
+     "projection; the LAMMPS series is projected on exact uniform times k dt."),
+    ("structure", "4. Structure: freud, MDAnalysis, scipy", ""),
+    ("force_curve", "5. Two-particle force curve: `wetjam force-curve` vs LAMMPS pairs", ""),
+]
+
+
+def load_rows():
+    rows = []
+    for p in sorted(wj.RESULTS.glob("*.json")):
+        rows.append(json.loads(p.read_text()))
+    return rows
+
+
+def sh(cmd):
+    try:
+        return subprocess.run(cmd, shell=True, capture_output=True, text=True).stdout.strip()
+    except Exception:  # noqa: BLE001
+        return ""
+
+
+def versions():
+    import freud
+    import MDAnalysis
+    import scipy
+
+    lmp = ""
+    logs = sorted(wj.WORK.rglob("log.lammps"))
+    if logs:
+        m = re.search(r"LAMMPS \((.*?)\)", logs[0].read_text())
+        lmp = m.group(1) if m else ""
+    deb = sh("dpkg-query -W -f='${Version}' liblammps-dev")
+    cpu = sh("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2").strip()
+    mem = sh("awk '/MemTotal/ {printf \"%.0f GiB\", $2/1048576}' /proc/meminfo")
+    return [
+        ("LAMMPS", f"{lmp} (Debian liblammps-dev {deb})"),
+        ("freud", freud.__version__),
+        ("MDAnalysis", MDAnalysis.__version__),
+        ("numpy / scipy", f"{np.__version__} / {scipy.__version__}"),
+        ("Python", platform.python_version()),
+        ("Rust", sh("rustc --version") or "?"),
+        ("wetjam", f"{sh(f'{wj.wetjam_bin()} --version') or 'wetjam'} at commit "
+                   f"{sh(f'git -C {wj.ROOT} rev-parse --short HEAD')}"),
+        ("machine", f"{platform.system()} {platform.release()} {platform.machine()}, {cpu}, "
+                    f"{os.cpu_count()} cores, {mem}"),
+    ]
+
+
+def plot_g(info):
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    for gs, col in ((0.0, "C0"), (3e-3, "C3")):
+        r = sorted((x for x in info if x["gamma_s"] == gs), key=lambda x: x["phi"])
+        if not r:
+            continue
+        phi = [x["phi"] for x in r]
+        lab = "dry" if gs == 0 else f"Γs = {gs:g}"
+        ax.plot(phi, [x["G_rust"] for x in r], "o-", color=col, label=f"Rust, {lab}")
+        ax.plot(phi, [x["G_lammps"] for x in r], "x--", color=col, ms=9,
+                label=f"LAMMPS, {lab}")
+    if info:
+        ax.set_title(f"G(φ), N = 500, γ0 = 1e-5, ω = {info[0]['omega']:g}, "
+                     f"{info[0]['n_cyc']} cycles", fontsize=9)
+    ax.set_xlabel("φ")
+    ax.set_ylabel("G")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(PLOTS / "g_phi.png", dpi=120)
+    plt.close(fig)
+
+
+def plot_force_curve():
+    fa, fs = wj.WORK / "force_curve_approach.csv", wj.WORK / "force_curve_separation.csv"
+    if not (fa.exists() and fs.exists()):
+        return False
+    a = np.genfromtxt(fa, delimiter=",", names=True)
+    s = np.genfromtxt(fs, delimiter=",", names=True)
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6))
+    for ax, zoom in zip(axs, (False, True)):
+        for t, col in ((a, "C0"), (s, "C3")):
+            o = np.argsort(t["D"])
+            name = "approach" if t is a else "separation"
+            ax.plot(t["D"][o], t["F_lammps"][o], "-", color=col, lw=1, label=f"LAMMPS, {name}")
+            ok = ~np.isnan(t["F_rust"])
+            ax.plot(t["D"][ok], t["F_rust"][ok], ".", color=col, ms=3, label=f"Rust, {name}")
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_xlabel("overlap D")
+        ax.set_ylabel("static force F_s")
+        if zoom:
+            ax.set_xlim(-8e-4, 2e-4)
+            ax.set_ylim(-0.02, 0.002)
+            ax.set_title("bridge tail (zoom)", fontsize=9)
+        else:
+            ax.set_title("Γs = 3e-3, V_b = 7.5e-11, paper convention", fontsize=9)
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(PLOTS / "force_curve.png", dpi=120)
+    plt.close(fig)
+    return True
+
+
+def plot_gr():
+    files = sorted(wj.WORK.glob("gr_overlay_*.csv"))
+    if not files:
+        return False
+    fig, axs = plt.subplots(1, len(files), figsize=(4.5 * len(files), 3.6), squeeze=False)
+    for ax, f in zip(axs[0], files):
+        t = np.genfromtxt(f, delimiter=",", names=True)
+        ax.plot(t["r"], t["g_rust"], "-", color="k", lw=1.5, label="Rust")
+        ax.plot(t["r"], t["g_freud"], "--", color="C1", lw=1, label="freud")
+        ax.plot(t["r"], t["g_mdanalysis_lammps"] , ":", color="C2", lw=2,
+                label="MDAnalysis on the LAMMPS dump × (N−1)/N")
+        ax.set_xlabel("r")
+        ax.set_ylabel("g(r)")
+        ax.set_title(f.stem.replace("gr_overlay_", ""), fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(PLOTS / "gr.png", dpi=120)
+    plt.close(fig)
+    return True
+
+
+def table(rows):
+    out = ["| comparison | tolerance | reached | result |", "| --- | --- | --- | --- |"]
+    for r in rows:
+        out.append(f"| {r['name']} | {r['tolerance']} | {r['reached']} | "
+                   f"{'pass' if r['passed'] else '**FAIL**'} |")
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seconds", type=float, default=float("nan"))
+    ap.add_argument("--pytest-exit", type=int, default=0)
+    ap.add_argument("--mode", default="ci")
+    a = ap.parse_args()
+    PLOTS.mkdir(exist_ok=True)
+    rows = load_rows()
+    by = {}
+    for r in rows:
+        by.setdefault(r["group"], []).append(r)
+    checks = [r for r in rows if not r["group"].endswith("_info")]
+    n_fail = sum(not r["passed"] for r in checks)
+    info = by.get("shear_info", [])
+    plot_g(info)
+    plot_force_curve()
+    plot_gr()
+    L = ["# wetjam validation report", "",
+         "Generated by `scripts/validate.sh` (the harness in `validation/`); do not edit by hand.",
+         "", f"**{len(checks) - n_fail} of {len(checks)} comparisons pass**"
+         + (f", **{n_fail} fail**." if n_fail else ".")
+         + f" pytest exit status {a.pytest_exit}. Mode: {a.mode}. "
+         f"Run time of the whole command: {a.seconds:.0f} s.", "",
+         "## Set-up", "",
+         "States: `wetjam run validation/scene_ci.toml` — N = 500 monodisperse spheres, "
+         "compression from phi = 0.45 with dphi = 5e-3 and FIRE relaxation, saved at phi = "
+         "0.655 and 0.70, dry (Γs = 0) and wet (Γs = 3e-3, θ = π/9, V_b = 7.5e-11, paper "
+         "convention, ξn = 1). Derived states (written in the state format of "
+         "`src/io/state_file.rs`): `wet_phi0.655_sheared` (affine strain γ = 0.02, dilation "
+         "1.5 %, γ̇ = 0.01, random velocities) and `dry_phi0.700_sheared` (γ = 0.3, "
+         "γ̇ = 0.05, random velocities).", ""]
+    fi = by.get("forces_info", [])
+    if fi:
+        L += ["| state | γ | γ̇ | N_con | pairs across the y boundary | stretched bridges (of "
+              "which across) | bridges ruptured by the evaluation | P |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for r in sorted(fi, key=lambda r: r["state"]):
+            L.append(f"| {r['state']} | {r['gamma']:g} | {r['gammadot']:g} | {r['n_con']} | "
+                     f"{r['crossing']} | {r['stretched']} ({r.get('stretched_crossing', 0)}) | "
+                     f"{r['ruptured']} | {r['P']:.4e} |")
+        L.append("")
+    for g, title, text in SECTIONS:
+        if g not in by:
+            continue
+        L += [f"## {title}", ""]
+        if text:
+            L += [text, ""]
+        L += table(sorted(by[g], key=lambda r: r["name"])) + [""]
+        if g == "shear" and info:
+            L += ["| state | G Rust | G LAMMPS | G'' Rust | G'' LAMMPS | P Rust | P LAMMPS | "
+                  "max |Δσxy(t)| / (γ0 |G*|), last cycle |", "| --- " * 8 + "|"]
+            for r in sorted(info, key=lambda r: r["state"]):
+                L.append(f"| {r['state']} | {r['G_rust']:.6e} | {r['G_lammps']:.6e} | "
+                         f"{r['Gl_rust']:.6e} | {r['Gl_lammps']:.6e} | {r['P_rust']:.8e} | "
+                         f"{r['P_lammps']:.8e} | {r['series_rel']:.2e} |")
+            r0 = info[0]
+            L += ["", f"ω = {r0['omega']:g}, γ0 = 1e-5, {r0['n_cyc']} cycles, "
+                  f"dt = {r0['dt']:.10g} ({r0['spc']} steps per cycle).", "",
+                  "G agrees to about 1e-4 relative and P to about 1e-6. G'' differs by about "
+                  "G·ω·dt, a phase of about one time step between the two drives "
+                  "(lammps/README.md: `fix deform` updates the box and its rate at the end of "
+                  "each step), i.e. 1e-3 to 4e-3 relative here, within the 1 % asked; "
+                  "a difference of order dt.", "", "![G(phi)](plots/g_phi.png)", ""]
+        if g == "trajectory":
+            L += ["Both codes stay together to round-off over the whole run "
+                  "(the first divergence is searched for only when they part).", ""]
+        if g == "structure":
+            L += ["freud: box centred at the origin, float32 positions; its RDF counts are "
+                  "ordered pairs, as Rust's. MDAnalysis reads the dump written by LAMMPS "
+                  "(`format=\"LAMMPSDUMP\"`) and keeps float32 coordinates: its "
+                  "minimum-image distances are good to a few 1e-6, so a pair that close to a "
+                  "bin edge can land in the neighbouring bin; such moves are listed and each "
+                  "is checked to be a pair within 1e-5 of an edge (in float64). Bins "
+                  "(130 on [0, 2.99)) avoid edges at r = 1 and r = 1 - δ0.", "",
+                  "![g(r)](plots/gr.png)", ""]
+        if g == "force_curve":
+            L += ["`wetjam force-curve` prints D and F with 10 significant digits, so "
+                  "LAMMPS is evaluated at the printed D (hence 1e-6). In the bridge tail "
+                  "the slope is about 2150 k_n, so the round-off of the atom positions "
+                  "(~1e-15) gives ~1e-10 f0.", "", "![force curve](plots/force_curve.png)",
+                  ""]
+    L += ["## Versions and machine", "", "| | |", "| --- | --- |"]
+    L += [f"| {k} | {v} |" for k, v in versions()]
+    L += ["", "Reproduce: `bash scripts/validate.sh --ci` (needs root once for the apt "
+          "packages of `scripts/setup-lammps.sh` and `scripts/setup-python.sh`).", ""]
+    (wj.VALIDATION / "REPORT.md").write_text("\n".join(L))
+    print(f"validation: {len(checks) - n_fail} passed, {n_fail} failed "
+          f"(report: validation/REPORT.md)")
+    return 1 if (n_fail or a.pytest_exit != 0) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
