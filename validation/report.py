@@ -169,7 +169,8 @@ def plot_gr():
 def table(rows):
     out = ["| comparison | tolerance | reached | result |", "| --- | --- | --- | --- |"]
     for r in rows:
-        out.append(f"| {r['name']} | {r['tolerance']} | {r['reached']} | "
+        esc = lambda x: str(x).replace("|", "\\|")  # noqa: E731
+        out.append(f"| {esc(r['name'])} | {esc(r['tolerance'])} | {esc(r['reached'])} | "
                    f"{'pass' if r['passed'] else '**FAIL**'} |")
     return out
 
@@ -224,7 +225,7 @@ def main():
         L += table(sorted(by[g], key=lambda r: r["name"])) + [""]
         if g == "shear" and info:
             L += ["| state | G Rust | G LAMMPS | G'' Rust | G'' LAMMPS | P Rust | P LAMMPS | "
-                  "max |Δσxy(t)| / (γ0 |G*|), last cycle |", "| --- " * 8 + "|"]
+                  "max \\|Δσxy(t)\\| / (γ0 \\|G*\\|), last cycle |", "| --- " * 8 + "|"]
             for r in sorted(info, key=lambda r: r["state"]):
                 L.append(f"| {r['state']} | {r['G_rust']:.6e} | {r['G_lammps']:.6e} | "
                          f"{r['Gl_rust']:.6e} | {r['Gl_lammps']:.6e} | {r['P_rust']:.8e} | "
@@ -260,8 +261,8 @@ def main():
     L += ["", "Reproduce: `bash scripts/validate.sh --ci` (needs root once for the apt "
           "packages of `scripts/setup-lammps.sh` and `scripts/setup-python.sh`).", ""]
     (wj.VALIDATION / "REPORT.md").write_text("\n".join(L))
-    print(f"validation: {len(checks) - n_fail} passed, {n_fail} failed "
-          f"(report: validation/REPORT.md)")
+    print("validation: report written to validation/REPORT.md, plots to validation/plots/")
+    print(f"validation: {len(checks) - n_fail} passed, {n_fail} failed")
     return 1 if (n_fail or a.pytest_exit != 0) else 0
 
 
