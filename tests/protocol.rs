@@ -205,6 +205,20 @@ fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
     for f in ["phi_c.csv", "inflections.csv"] {
         assert!(whole.join(f).exists(), "{f}");
     }
+    // seed means: two seeds per (gamma_s, phi), mean of G equals the average of the rows
+    let m = Table::read(&whole.join("summary_mean.csv")).unwrap();
+    assert_eq!(m.rows.len(), 2 * 6);
+    let r0 = &m.rows[0];
+    assert_eq!(r0[m.col("n_seeds").unwrap()], "2");
+    let g_rows: Vec<f64> = s
+        .rows
+        .iter()
+        .filter(|r| r[s.col("gamma_s").unwrap()] == r0[0] && r[s.col("phi").unwrap()] == r0[1])
+        .map(|r| get(r, "G"))
+        .collect();
+    let g_mean: f64 = r0[m.col("G").unwrap()].parse().unwrap();
+    assert!((g_mean - 0.5 * (g_rows[0] + g_rows[1])).abs() <= 1e-15 * g_mean.abs());
+    assert!(!r0[m.col("G_stderr").unwrap()].is_empty());
     for fig in [
         "force_curve",
         "G_phi",

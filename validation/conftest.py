@@ -118,24 +118,9 @@ def derived_states(base_states) -> dict[str, Path]:
     }
 
 
-def fix_data_velocities(data: Path) -> None:
-    """LAMMPS atom_style sphere reads `id vx vy vz wx wy wz` in Velocities; add a zero
-    angular part to lines that have only `id vx vy vz`."""
-    lines = data.read_text().split("\n")
-    k = lines.index("Velocities")
-    changed = False
-    for i in range(k + 1, len(lines)):
-        if len(lines[i].split()) == 4:
-            lines[i] += " 0 0 0"
-            changed = True
-    if changed:
-        data.write_text("\n".join(lines))
-
-
 def export(state: Path, stem: Path) -> tuple[Path, Path]:
     """`wetjam export-lammps`; returns (data, bridges)."""
     stem.parent.mkdir(parents=True, exist_ok=True)
     wj.wetjam("export-lammps", state, "--out", stem)
     data = stem.with_suffix(".data")
-    fix_data_velocities(data)
     return data, stem.with_suffix(".bridges")

@@ -6,7 +6,8 @@
 //! * `atom_style sphere`: `id type diameter density x y z`, ids 1-based, types = species + 1,
 //!   density such that the mass is the species mass. Positions are mapped into the
 //!   triclinic cell.
-//! * Velocities are lab-frame: `v = u + gammadot y e_x` (`u` peculiar, `y` from `ylo = 0`).
+//! * Velocities are lab-frame: `v = u + gammadot y e_x` (`u` peculiar, `y` from `ylo = 0`),
+//!   with zero angular velocities (`id vx vy vz wx wy wz`).
 //! * Bridges file: `id_i id_j` per line (LAMMPS ids, `id_i < id_j`), `#` comments; read by
 //!   the `wet/bridges` fix of `lammps/`.
 
@@ -94,7 +95,8 @@ pub fn data_text(sys: &System) -> String {
     let _ = writeln!(s, "\nVelocities\n");
     for (k, &i) in order.iter().enumerate() {
         let v = lab_velocity(sys, i, cell[k].y);
-        let _ = writeln!(s, "{} {:e} {:e} {:e}", st.id[i] + 1, v.x, v.y, v.z);
+        // atom_style sphere: id vx vy vz wx wy wz (frictionless spheres do not spin)
+        let _ = writeln!(s, "{} {:e} {:e} {:e} 0 0 0", st.id[i] + 1, v.x, v.y, v.z);
     }
     s
 }

@@ -6,6 +6,7 @@
 //! ```text
 //! scene.toml                         the scene that produced it
 //! summary.csv                        one row per (gamma_s, phi, seed)
+//! summary_mean.csv                   mean and standard error over seeds per (gamma_s, phi)
 //! phi_c.csv, inflections.csv         per gamma_s (seed mean) and per seed
 //! units/<unit>/compression.csv       the relaxed compression branch
 //! units/<unit>/rows/<phi>.csv        the measured row of one state (summary without B)
@@ -464,6 +465,64 @@ pub fn observe_state(
     })
 }
 
+/// Columns averaged over seeds in `summary_mean.csv`.
+pub const MEAN_COLUMNS: &[&str] = &[
+    "G",
+    "G_loss",
+    "P",
+    "B",
+    "Z",
+    "Z_no_rattlers",
+    "psi_plus",
+    "psi_minus",
+    "voronoi_var",
+    "bridges",
+];
+
+/// Mean and standard error over seeds per (`gamma_s`, `phi`): `X` and `X_stderr` columns
+/// (the standard error is empty for a single seed).
+pub fn seed_means(summary: &Table) -> Res<Table> {
+    let mut header = vec![
+        "gamma_s".to_string(),
+        "phi".to_string(),
+        "n_seeds".to_string(),
+    ];
+    for c in MEAN_COLUMNS {
+        header.push(c.to_string());
+        header.push(format!("{c}_stderr"));
+    }
+    let (cg, cp) = (
+        summary.col("gamma_s").ok_or("summary has no gamma_s")?,
+        summary.col("phi").ok_or("summary has no phi")?,
+    );
+    // (gamma_s, phi) in order of first appearance, with the rows of each
+    type Group<'a> = ((String, String), Vec<&'a Vec<String>>);
+    let mut groups: Vec<Group> = Vec::new();
+    for r in &summary.rows {
+        let key = (r[cg].clone(), r[cp].clone());
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, v)) => v.push(r),
+            None => groups.push((key, vec![r])),
+        }
+    }
+    let mut t = Table {
+        header,
+        rows: Vec::new(),
+    };
+    for ((g, p), rows) in groups {
+        let mut row = vec![g, p, rows.len().to_string()];
+        for c in MEAN_COLUMNS {
+            let k = summary.col(c).ok_or("summary lacks a mean column")?;
+            let v: Vec<f64> = rows.iter().filter_map(|r| r[k].parse().ok()).collect();
+            let (m, se) = observe::curves::mean_stderr(&v);
+            row.push(f(m));
+            row.push(if se.is_finite() { f(se) } else { String::new() });
+        }
+        t.rows.push(row);
+    }
+    Ok(t)
+}
+
 /// One unit and its summary rows in `phi` order.
 type UnitRows = (Unit, Vec<Vec<String>>);
 
@@ -542,6 +601,7 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
         curves.entry(f(u.gamma_s)).or_default().push((*u, full));
     }
     summary.write(&out.join("summary.csv"))?;
+    seed_means(&summary)?.write(&out.join("summary_mean.csv"))?;
 
     // phi_c and inflections per gamma_s from the seed mean, and per seed
     let col = |c: &str| {
