@@ -55,6 +55,9 @@ pub struct RunArgs {
     /// No progress bars.
     #[arg(long)]
     quiet: bool,
+    /// Run even if the preflight check refuses the time step.
+    #[arg(long = "force-dt")]
+    force_dt: bool,
 }
 
 #[derive(Args)]
@@ -227,6 +230,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 resume: a.resume,
                 shard,
                 quiet: a.quiet,
+                force_dt: a.force_dt,
             };
             let t = std::time::Instant::now();
             run_scene(&scene, &opts)?;

@@ -29,6 +29,7 @@ pub mod protocol;
 pub mod rng;
 pub mod scene;
 pub mod space;
+pub mod stability;
 pub mod state;
 pub mod system;
 

@@ -47,6 +47,7 @@ fn opts(out: &Path) -> RunOptions {
         resume: false,
         shard: None,
         quiet: true,
+        force_dt: false,
     }
 }
 

@@ -46,6 +46,8 @@ pub struct RunOptions {
     /// `(i, n)`: run the i-th of n shares (1-based).
     pub shard: Option<(usize, usize)>,
     pub quiet: bool,
+    /// Run even when the preflight check refuses the time step.
+    pub force_dt: bool,
 }
 
 /// One independent run: a surface tension and a seed.
@@ -162,6 +164,29 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
     let paths = Paths {
         out: opts.out.clone(),
     };
+    // preflight: the time step against the stiffest force of the sweep
+    let laws: Vec<_> = scene
+        .contact
+        .gamma_s
+        .iter()
+        .map(|&g| scene.contact_params(g))
+        .collect::<Result<_, _>>()?;
+    let pf = crate::stability::preflight(
+        &laws,
+        &scene.system.diameters,
+        scene.integrator()?,
+        scene.protocol.dt,
+    );
+    for w in &pf.warnings {
+        eprintln!("warning: {w}");
+    }
+    if opts.force_dt {
+        for e in &pf.errors {
+            eprintln!("warning (--force-dt): {e}");
+        }
+    } else {
+        pf.check()?;
+    }
     let scene_path = opts.out.join("scene.toml");
     let scene_text = toml::to_string(scene)?;
     if scene_path.exists() {
