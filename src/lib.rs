@@ -22,6 +22,7 @@ pub mod force;
 pub mod integrate;
 pub mod io;
 pub mod law;
+pub mod linear;
 pub mod neighbor;
 pub mod observe;
 pub mod params;
