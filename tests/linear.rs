@@ -438,43 +438,46 @@ fn rattler_removal_is_iterative() {
 #[test]
 fn frequency_domain_matches_the_oscillatory_protocol() {
     // Dry jammed state, N = 256, phi = 0.68; gamma_0 = 1e-6 (nonlinearity ~ gamma_0 / the
-    // smallest overlap, and no contact opens or closes: the check below), omega = 0.1.
-    // The drive starts at rest, so the transient of the slowest relaxation mode must decay
-    // before the last cycle: 30 cycles (t = 1885). dt = 0.01: integrator error
-    // O((omega_max dt)^2) ~ 1e-3 at omega_max ~ 3. Agreement required within 1% (SPEC §4
-    // target of the linear-response method).
-    let mut sys = jammed_state(256, 0.68, 2, 1e-12, 200_000).unwrap();
-    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
-    let omega = 0.1;
-    let lin = shear_response(&mut sys, &[omega], &LinearOpts { min_bonds: 1 }).unwrap()[0];
-    let lin_r = shear_response(&mut sys, &[omega], &LinearOpts::default()).unwrap()[0];
-    let n_before = sys.contacts().unwrap().len();
-    let spec = ShearSpec {
-        gamma_0: 1e-6,
-        omega,
-        n_cyc: 30,
-        dt: 0.01,
-        integrator: Integrator::Adams,
-    };
-    let res = oscillate(&mut sys, &spec, |_| {}).unwrap();
-    let n_after = sys.contacts().unwrap().len();
-    eprintln!(
-        "omega {omega}: time domain G' = {:.6e} G'' = {:.6e}; frequency domain (all bonded) \
-         G' = {:.6e} G'' = {:.6e}; (rattlers removed) G' = {:.6e} G'' = {:.6e}; contacts \
-         {n_before} -> {n_after}",
-        res.g, res.g_loss, lin.storage, lin.loss, lin_r.storage, lin_r.loss
-    );
-    assert_eq!(n_before, n_after, "a contact formed or broke");
-    assert!(
-        (res.g - lin.storage).abs() < 0.01 * lin.storage,
-        "G': time {} vs frequency {}",
-        res.g,
-        lin.storage
-    );
-    assert!(
-        (res.g_loss - lin.loss).abs() < 0.01 * lin.loss,
-        "G'': time {} vs frequency {}",
-        res.g_loss,
-        lin.loss
-    );
+    // smallest overlap, and no contact opens or closes: checked below), omega = 0.1 and
+    // 0.05. The drive starts at rest, so the transient of the slowest relaxation mode must
+    // decay before the last cycle: 30 and 20 cycles (t = 1885 and 2513). dt = 0.01:
+    // integrator error O((omega_max dt)^2) ~ 1e-3 at omega_max ~ 3. Agreement required
+    // within 1% (the target of the linear-response method); the observed difference is
+    // ~1e-7 relative.
+    let state = jammed_state(256, 0.68, 2, 1e-12, 200_000).unwrap();
+    for (omega, n_cyc) in [(0.1, 30), (0.05, 20)] {
+        let mut sys = state.clone();
+        sys.evaluate_committed(EvalOpts::STATIC).unwrap();
+        let lin = shear_response(&mut sys, &[omega], &LinearOpts { min_bonds: 1 }).unwrap()[0];
+        let lin_r = shear_response(&mut sys, &[omega], &LinearOpts::default()).unwrap()[0];
+        let n_before = sys.contacts().unwrap().len();
+        let spec = ShearSpec {
+            gamma_0: 1e-6,
+            omega,
+            n_cyc,
+            dt: 0.01,
+            integrator: Integrator::Adams,
+        };
+        let res = oscillate(&mut sys, &spec, |_| {}).unwrap();
+        let n_after = sys.contacts().unwrap().len();
+        eprintln!(
+            "omega {omega}: time domain G' = {:.6e} G'' = {:.6e}; frequency domain (all \
+             bonded) G' = {:.6e} G'' = {:.6e}; (rattlers removed) G' = {:.6e} G'' = {:.6e}; \
+             contacts {n_before} -> {n_after}",
+            res.g, res.g_loss, lin.storage, lin.loss, lin_r.storage, lin_r.loss
+        );
+        assert_eq!(n_before, n_after, "a contact formed or broke");
+        assert!(
+            (res.g - lin.storage).abs() < 0.01 * lin.storage,
+            "omega {omega}: G' time {} vs frequency {}",
+            res.g,
+            lin.storage
+        );
+        assert!(
+            (res.g_loss - lin.loss).abs() < 0.01 * lin.loss,
+            "omega {omega}: G'' time {} vs frequency {}",
+            res.g_loss,
+            lin.loss
+        );
+    }
 }
