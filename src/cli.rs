@@ -328,6 +328,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             w.write_record([
                 "G",
                 "G_loss",
+                "sigma_drift",
                 "P",
                 "dt_effective",
                 "steps",
@@ -337,6 +338,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             w.write_record([
                 format!("{:e}", res.g),
                 format!("{:e}", res.g_loss),
+                format!("{:e}", res.drift),
                 format!("{:e}", res.pressure),
                 format!("{:e}", spec.effective_dt()),
                 res.steps.to_string(),
