@@ -162,9 +162,14 @@ fn default_max_relax() -> u64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShearSpec {
-    /// "oscillatory" (the paper's protocol).
+    /// "oscillatory" (the paper's protocol, time stepping) or "linear" (frequency-domain
+    /// linear response of the state's contact and bridge network at `omega`, no stepping).
     #[serde(default = "oscillatory")]
     pub g_method: String,
+    /// "branch" (`B = phi dP/dphi` along the compression branch) or "linear" (the static
+    /// linear-response bulk modulus of each state).
+    #[serde(default = "branch")]
+    pub b_method: String,
     pub gamma_0: f64,
     pub omega: f64,
     pub n_cyc: u32,
@@ -172,6 +177,9 @@ pub struct ShearSpec {
 
 fn oscillatory() -> String {
     "oscillatory".into()
+}
+fn branch() -> String {
+    "branch".into()
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -393,11 +401,18 @@ impl Scene {
         self.integrator()?;
         self.relaxation()?;
         let sh = &self.shear;
-        if sh.g_method != "oscillatory" {
+        if sh.g_method != "oscillatory" && sh.g_method != "linear" {
             return Err(ParamError::new(
                 "shear.g_method",
                 &sh.g_method,
-                "\"oscillatory\"",
+                "one of \"oscillatory\", \"linear\"",
+            ));
+        }
+        if sh.b_method != "branch" && sh.b_method != "linear" {
+            return Err(ParamError::new(
+                "shear.b_method",
+                &sh.b_method,
+                "one of \"branch\", \"linear\"",
             ));
         }
         check_min("shear.gamma_0", sh.gamma_0, 0.0, false, "gamma_0 > 0")?;

@@ -324,3 +324,53 @@ fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
     }
     std::fs::remove_file(&scene_file).unwrap();
 }
+
+#[test]
+fn linear_response_method_fills_the_same_tables_without_time_stepping() {
+    let text = TINY
+        .replace("seeds = [1, 2]", "seeds = [1]")
+        .replace(
+            "n_cyc = 1",
+            "n_cyc = 1\ng_method = \"linear\"\nb_method = \"linear\"",
+        )
+        .replace(
+            "[observe]",
+            "[observe]\ngr = false\nvoronoi = false\nfigures = false\nconfigs = false",
+        );
+    let scene = Scene::from_toml(&text, "linear.toml").unwrap();
+    let out = tmp("linear");
+    run(&scene, &opts(&out)).unwrap();
+    let s = Table::read(&out.join("summary.csv")).unwrap();
+    assert_eq!(s.rows.len(), 2 * 6);
+    let col = |c: &str| s.col(c).unwrap();
+    for r in &s.rows {
+        assert_eq!(r[col("g_method")], "linear");
+        assert_eq!(r[col("shear_steps")], "0");
+        assert_eq!(
+            r[col("B")],
+            r[col("B_linear")],
+            "b_method = linear reports the linear B"
+        );
+        assert!(
+            r[col("voronoi_var")].is_empty(),
+            "Voronoi not asked, not computed"
+        );
+    }
+    assert!(!out.join("gr").exists() && !out.join("figures").exists());
+    // the value in the table is the linear response of the saved state at the scene's omega
+    let r = s
+        .rows
+        .iter()
+        .find(|r| r[col("gamma_s")] == "3e-3" && r[col("phi")] == "7e-1")
+        .unwrap();
+    let mut saved =
+        state_file::load(&out.join("states/gs3e-3_seed1/phi0.70000.state"), 0.15).unwrap();
+    let g = wetjam::linear::shear_response(&mut saved.system, &[0.2], &Default::default()).unwrap();
+    let g_table: f64 = r[col("G")].parse().unwrap();
+    assert_eq!(g_table, g[0].storage);
+    assert!(
+        g_table > 1e-3,
+        "a jammed state at phi = 0.70 is rigid: G = {g_table}"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}

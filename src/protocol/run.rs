@@ -88,6 +88,7 @@ pub const SUMMARY_COLUMNS: &[&str] = &[
     "sigma_drift",
     "P",
     "B",
+    "B_linear",
     "Z",
     "Z_no_rattlers",
     "n_rattlers",
@@ -101,6 +102,7 @@ pub const SUMMARY_COLUMNS: &[&str] = &[
     "bridges_formed_last_cycle",
     "bridges_broken_last_cycle",
     "g_method",
+    "b_method",
     "convention",
     "integrator",
     "dt",
@@ -377,18 +379,33 @@ fn measure(
         dt: scene.protocol.dt,
         integrator: scene.integrator()?,
     };
-    let total = spec.steps_per_cycle() * sh.n_cyc as u64;
-    let pb = bar(
-        opts.quiet,
-        total,
-        format!("shear {} {}", u.tag(), phi_tag(phi)),
-    );
-    let res = oscillate(sys, &spec, |k| {
-        if k % 256 == 0 {
-            pb.set_position(k)
+    let res = if sh.g_method == "linear" {
+        linear_moduli(sys, sh.omega)?
+    } else {
+        let total = spec.steps_per_cycle() * sh.n_cyc as u64;
+        let pb = bar(
+            opts.quiet,
+            total,
+            format!("shear {} {}", u.tag(), phi_tag(phi)),
+        );
+        let res = oscillate(sys, &spec, |k| {
+            if k % 256 == 0 {
+                pb.set_position(k)
+            }
+        })?;
+        pb.finish_and_clear();
+        res
+    };
+    // static linear-response bulk modulus of the state after the shear (at rest, gamma = 0)
+    let b_linear = if sh.b_method == "linear" {
+        match crate::linear::static_moduli(sys, &crate::linear::LinearOpts::default()) {
+            Ok(m) => f(m.b),
+            Err(crate::linear::LinearError::Degenerate(_)) => f(0.0), // no rigid network
+            Err(e) => return Err(e.into()),
         }
-    })?;
-    pb.finish_and_clear();
+    } else {
+        String::new()
+    };
 
     let obs = observe_state(sys, scene, Some((paths.gr(u, phi), paths.voronoi(u, phi))))?;
     let last = |v: &Vec<usize>| v.last().copied().unwrap_or(0).to_string();
@@ -400,6 +417,7 @@ fn measure(
         f(res.g_loss),
         f(res.drift),
         f(res.pressure),
+        b_linear,
         f(obs.contacts.z),
         f(obs.contacts.z_no_rattlers),
         obs.contacts.n_rattlers.to_string(),
@@ -413,6 +431,7 @@ fn measure(
         last(&res.formed),
         last(&res.broken),
         sh.g_method.clone(),
+        sh.b_method.clone(),
         sys.params.convention.name().to_string(),
         spec.integrator.name().to_string(),
         f(spec.effective_dt()),
@@ -421,6 +440,30 @@ fn measure(
         spec.n_cyc.to_string(),
         res.steps.to_string(),
     ])
+}
+
+/// `G'`, `G''` at `omega` from the frequency-domain linear response of the state's network
+/// (bridges fixed; no time stepping), and `P` of the state. A state without a rigid network
+/// (every particle a rattler) has `G' = G'' = 0`.
+fn linear_moduli(sys: &mut System, omega: f64) -> Res<crate::protocol::oscillate::ShearResult> {
+    let m = sys.evaluate_committed(EvalOpts::MD_MEASURE)?;
+    let pressure = m.pressure(sys.state.bx.volume());
+    let (g, g_loss) =
+        match crate::linear::shear_response(sys, &[omega], &crate::linear::LinearOpts::default()) {
+            Ok(v) => (v[0].storage, v[0].loss),
+            Err(crate::linear::LinearError::Degenerate(_)) => (0.0, 0.0),
+            Err(e) => return Err(e.into()),
+        };
+    Ok(crate::protocol::oscillate::ShearResult {
+        g,
+        g_loss,
+        drift: 0.0,
+        pressure,
+        formed: vec![0],
+        broken: vec![0],
+        sigma: Vec::new(),
+        steps: 0,
+    })
 }
 
 /// Observables of one state at rest.
@@ -615,9 +658,18 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
         let mut full = Vec::new();
         for (k, r) in rows.iter().enumerate() {
             let mut row = Vec::with_capacity(SUMMARY_COLUMNS.len());
+            let b_lin = &r[cols
+                .iter()
+                .position(|x| *x == "B_linear")
+                .expect("known column")];
             for c in SUMMARY_COLUMNS {
                 if *c == "B" {
-                    row.push(f(b[k]));
+                    // the scene's b_method: the linear value when computed, else the branch
+                    row.push(if scene.shear.b_method == "linear" {
+                        b_lin.clone()
+                    } else {
+                        f(b[k])
+                    });
                 } else {
                     row.push(r[cols.iter().position(|x| x == c).expect("known column")].clone());
                 }
