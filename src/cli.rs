@@ -438,46 +438,14 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             let p = a.params()?;
             let law = Law::new(&p, &[1.0])?;
             let dc = p.rupture_distance();
-            let d0 = p.delta_0(1.0, 1.0).max(1e-4);
-            let (lo, hi) = (-1.5 * dc.max(1e-6), 2.0 * d0);
-            let n = a.samples.max(2);
             let out = std::io::stdout();
             let mut w = csv::Writer::from_writer(out.lock());
             w.write_record(["D", "F_static", "branch"])?;
-            let mut bridge = false;
-            let mut approach = Vec::with_capacity(n);
-            let mut separation = Vec::with_capacity(n);
-            // approach from apart to overlap, then separate: the hysteresis loop of Fig. 1
-            // half the samples on the bridge tail [lo, 0), half on the contact branch [0, hi)
-            let grid: Vec<f64> = (0..n)
-                .map(|k| {
-                    let h = n / 2;
-                    if k < h {
-                        lo * (1.0 - (k as f64 + 0.5) / h as f64)
-                    } else {
-                        hi * ((k - h) as f64 + 0.5) / (n - h) as f64
-                    }
-                })
-                .collect();
-            for &delta in &grid {
-                let (f, b) = law.static_force(0, 0, delta, bridge);
-                bridge = b;
-                approach.push((delta, f));
-                w.write_record([
-                    format!("{delta:.9e}"),
-                    format!("{f:.9e}"),
-                    "approach".into(),
-                ])?;
-            }
-            for &delta in grid.iter().rev() {
-                let (f, b) = law.static_force(0, 0, delta, bridge);
-                bridge = b;
-                separation.push((delta, f));
-                w.write_record([
-                    format!("{delta:.9e}"),
-                    format!("{f:.9e}"),
-                    "separation".into(),
-                ])?;
+            let (approach, separation) = wetjam::law::hysteresis_loop(&law, a.samples);
+            for (rows, branch) in [(&approach, "approach"), (&separation, "separation")] {
+                for (delta, f) in rows.iter() {
+                    w.write_record([format!("{delta:.9e}"), format!("{f:.9e}"), branch.into()])?;
+                }
             }
             if let Some(png) = &a.png {
                 let plot = wetjam::figures::force_curve_plot(

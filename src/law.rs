@@ -270,6 +270,45 @@ impl Law {
     }
 }
 
+/// The two-particle static force of species 0 along approach then separation (paper
+/// Fig. 1): `(D, F_s)` samples, half of them on the bridge tail `[-1.5 d_c, 0)` and half on
+/// the contact branch `[0, 2 delta_0)`, the bridge flag carried from sample to sample.
+pub type Curve = Vec<(f64, f64)>;
+
+pub fn hysteresis_loop(law: &Law, n: usize) -> (Curve, Curve) {
+    let c = law.coeffs(0, 0);
+    let k_n = match law {
+        Law::Dry(l) => l.k_n(),
+        Law::Wet(l) => l.k_n(),
+    };
+    let lo = -1.5 * c.d_c.max(1e-6);
+    let hi = 2.0 * (c.f0 / k_n).max(1e-4);
+    let n = n.max(2);
+    let h = n / 2;
+    let grid: Vec<f64> = (0..n)
+        .map(|k| {
+            if k < h {
+                lo * (1.0 - (k as f64 + 0.5) / h as f64)
+            } else {
+                hi * ((k - h) as f64 + 0.5) / (n - h) as f64
+            }
+        })
+        .collect();
+    let mut bridge = false;
+    let mut walk = |deltas: &mut dyn Iterator<Item = f64>| -> Curve {
+        deltas
+            .map(|delta| {
+                let (f, b) = law.static_force(0, 0, delta, bridge);
+                bridge = b;
+                (delta, f)
+            })
+            .collect()
+    };
+    let approach = walk(&mut grid.iter().copied());
+    let separation = walk(&mut grid.iter().rev().copied());
+    (approach, separation)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

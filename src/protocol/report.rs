@@ -148,23 +148,7 @@ pub fn figures(
     let p = scene.contact_params(gs_curve)?;
     let law = Law::new(&p, &[1.0])?;
     let (dc, d0) = (p.rupture_distance(), p.delta_0(1.0, 1.0));
-    let (lo, hi) = (-1.5 * dc, 2.0 * d0);
-    let n = 2000;
-    let mut bridge = false;
-    let mut approach = Vec::new();
-    let mut separation = Vec::new();
-    for k in 0..n {
-        let delta = lo + (hi - lo) * (k as f64 + 0.5) / n as f64;
-        let (f, b) = law.static_force(0, 0, delta, bridge);
-        bridge = b;
-        approach.push((delta, f));
-    }
-    for k in 0..n {
-        let delta = hi - (hi - lo) * (k as f64 + 0.5) / n as f64;
-        let (f, b) = law.static_force(0, 0, delta, bridge);
-        bridge = b;
-        separation.push((delta, f));
-    }
+    let (approach, separation) = crate::law::hysteresis_loop(&law, 4000);
     written.extend(write_plot(
         &force_curve_plot(&approach, &separation, d0, dc),
         &dir.join("force_curve"),
