@@ -5,6 +5,8 @@
 
 mod common;
 
+use common::fcc;
+
 use wetjam::fire::{minimize, FireParams};
 use wetjam::linear::{
     self, hessian, shear_response, static_moduli, BlockMatrix, LinearOpts, Network,
@@ -15,27 +17,6 @@ use wetjam::protocol::oscillate::{oscillate, ShearSpec};
 use wetjam::{ContactParams, EvalOpts, Integrator, LeBox, Species, State, System, Vec3};
 
 // ---------------------------------------------------------------- helpers
-
-/// FCC lattice of `4 m^3` sites, cubic lattice constant `a`, shifted by `origin`.
-fn fcc(m: usize, a: f64, origin: Vec3) -> Vec<Vec3> {
-    let basis = [
-        Vec3::new(0.0, 0.0, 0.0),
-        Vec3::new(0.5, 0.5, 0.0),
-        Vec3::new(0.5, 0.0, 0.5),
-        Vec3::new(0.0, 0.5, 0.5),
-    ];
-    let mut out = Vec::new();
-    for ix in 0..m {
-        for iy in 0..m {
-            for iz in 0..m {
-                for b in &basis {
-                    out.push((Vec3::new(ix as f64, iy as f64, iz as f64) + b) * a + origin);
-                }
-            }
-        }
-    }
-    out
-}
 
 /// FCC crystal with nearest-neighbour distance `r0`, every bond bridged when wet.
 fn fcc_system(r0: f64, params: ContactParams) -> System {

@@ -1,6 +1,9 @@
 //! Tests of the observables (SPEC §3.4) against hand-built cases, brute-force oracles,
 //! statistics of ideal gases and the analytic shear modulus of an FCC crystal.
 
+mod common;
+
+use common::fcc;
 use std::f64::consts::PI;
 
 use wetjam::force::Contact;
@@ -29,28 +32,6 @@ fn random_positions(n: usize, l: f64, seed: u64) -> Vec<Vec3> {
     (0..n)
         .map(|_| Vec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * l)
         .collect()
-}
-
-/// FCC lattice of `4 m^3` sites with cubic lattice constant `a`, shifted by `origin`.
-fn fcc(m: usize, a: f64, origin: Vec3) -> Vec<Vec3> {
-    let basis = [
-        Vec3::new(0.0, 0.0, 0.0),
-        Vec3::new(0.5, 0.5, 0.0),
-        Vec3::new(0.5, 0.0, 0.5),
-        Vec3::new(0.0, 0.5, 0.5),
-    ];
-    let mut out = Vec::new();
-    for ix in 0..m {
-        for iy in 0..m {
-            for iz in 0..m {
-                for b in &basis {
-                    let c = Vec3::new(ix as f64, iy as f64, iz as f64) + b;
-                    out.push(c * a + origin);
-                }
-            }
-        }
-    }
-    out
 }
 
 /// Shortest periodic image of `d` under Lees–Edwards shift `gamma L`, by search over the

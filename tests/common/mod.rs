@@ -150,3 +150,25 @@ pub fn oracle(
     o.bridges = BridgeSet::from_pairs(new_bridges);
     o
 }
+
+/// FCC lattice of `4 m^3` sites with cubic lattice constant `a`, shifted by `origin`.
+pub fn fcc(m: usize, a: f64, origin: Vec3) -> Vec<Vec3> {
+    let basis = [
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(0.5, 0.5, 0.0),
+        Vec3::new(0.5, 0.0, 0.5),
+        Vec3::new(0.0, 0.5, 0.5),
+    ];
+    let mut out = Vec::new();
+    for ix in 0..m {
+        for iy in 0..m {
+            for iz in 0..m {
+                for b in &basis {
+                    let c = Vec3::new(ix as f64, iy as f64, iz as f64) + b;
+                    out.push(c * a + origin);
+                }
+            }
+        }
+    }
+    out
+}
