@@ -11,7 +11,9 @@
 //! * [`neighbor`] — cell + Verlet lists carrying bridge flags; [`force`] — the force loop;
 //! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
 //!   [`fire`] — FIRE 2.0 minimisation;
-//! * [`scene`] — scene files; [`protocol`] — prepare, compress, oscillate, the whole run;
+//! * [`scene`] — scene files; [`stability`] — the preflight check of the time step;
+//! * [`protocol`] — prepare, compress, oscillate, the whole run and its figures;
+//! * [`linear`] — moduli by linear response of the contact and bridge network;
 //! * [`observe`] — observables; [`io`] — saved states, LAMMPS files, tables; [`figures`];
 //! * [`mod@bench`] — the engine benchmark.
 
