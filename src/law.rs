@@ -44,13 +44,30 @@ pub trait ContactLaw: Copy + Send + Sync {
     /// Does this law keep bridge flags? (`false`: no bookkeeping is compiled in.)
     const WET: bool;
 
-    fn k_n(&self) -> f64;
-    fn xi_n(&self) -> f64;
-    fn coeffs(&self, si: usize, sj: usize) -> &PairCoeffs;
+    /// The parameters both laws share.
+    fn core(&self) -> &LawCore;
+
+    #[inline(always)]
+    fn k_n(&self) -> f64 {
+        self.core().k_n
+    }
+    #[inline(always)]
+    fn xi_n(&self) -> f64 {
+        self.core().xi_n
+    }
+    #[inline(always)]
+    fn coeffs(&self, si: usize, sj: usize) -> &PairCoeffs {
+        &self.core().table.c[si][sj]
+    }
     /// Largest interaction range over species pairs.
-    fn max_range(&self) -> f64;
+    fn max_range(&self) -> f64 {
+        self.core().table.max_range
+    }
     /// One species only (the coefficient lookup needs no species index).
-    fn single_species(&self) -> bool;
+    #[inline(always)]
+    fn single_species(&self) -> bool {
+        self.core().table.single
+    }
 
     /// Static force `F_s = F_e + F_cap` and the pair's bridge flag after this evaluation,
     /// given the overlap `delta` and the flag before it (SPEC §2).
@@ -114,48 +131,33 @@ impl PairTable {
     }
 }
 
-/// Dry frictionless spheres: linear spring (+ damping). No bridge bookkeeping.
+/// What both laws carry: spring, damping and the per species-pair coefficients.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Dry {
+pub struct LawCore {
     k_n: f64,
     xi_n: f64,
     table: PairTable,
 }
 
+/// Dry frictionless spheres: linear spring (+ damping). No bridge bookkeeping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dry(LawCore);
+
 /// Wet spheres: linear spring (+ damping) and the irreversible capillary bridge.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wet {
-    k_n: f64,
-    xi_n: f64,
-    table: PairTable,
-}
+pub struct Wet(LawCore);
 
 impl ContactLaw for Dry {
     const WET: bool = false;
     #[inline(always)]
-    fn k_n(&self) -> f64 {
-        self.k_n
-    }
-    #[inline(always)]
-    fn xi_n(&self) -> f64 {
-        self.xi_n
-    }
-    #[inline(always)]
-    fn coeffs(&self, si: usize, sj: usize) -> &PairCoeffs {
-        &self.table.c[si][sj]
-    }
-    fn max_range(&self) -> f64 {
-        self.table.max_range
-    }
-    #[inline(always)]
-    fn single_species(&self) -> bool {
-        self.table.single
+    fn core(&self) -> &LawCore {
+        &self.0
     }
     #[inline(always)]
     fn static_force(&self, _c: &PairCoeffs, delta: f64, _bridge: bool) -> (f64, bool) {
         // paper Eq. 5 with Gamma_s = 0
         if delta >= 0.0 {
-            (self.k_n * delta, false)
+            (self.0.k_n * delta, false)
         } else {
             (0.0, false)
         }
@@ -165,29 +167,14 @@ impl ContactLaw for Dry {
 impl ContactLaw for Wet {
     const WET: bool = true;
     #[inline(always)]
-    fn k_n(&self) -> f64 {
-        self.k_n
-    }
-    #[inline(always)]
-    fn xi_n(&self) -> f64 {
-        self.xi_n
-    }
-    #[inline(always)]
-    fn coeffs(&self, si: usize, sj: usize) -> &PairCoeffs {
-        &self.table.c[si][sj]
-    }
-    fn max_range(&self) -> f64 {
-        self.table.max_range
-    }
-    #[inline(always)]
-    fn single_species(&self) -> bool {
-        self.table.single
+    fn core(&self) -> &LawCore {
+        &self.0
     }
     #[inline(always)]
     fn static_force(&self, c: &PairCoeffs, delta: f64, bridge: bool) -> (f64, bool) {
         if delta >= 0.0 {
             // in contact: F_e + F_cap = k_n D - f0, and the bridge forms (Eq. 6, first case)
-            (self.k_n * delta - c.f0, true)
+            (self.0.k_n * delta - c.f0, true)
         } else if bridge && -delta <= c.d_c {
             // stretched bridge, s <= d_c (Eqs. 6–7, second case)
             let sh = -delta * c.sh_scale;
@@ -220,19 +207,15 @@ impl Law {
         for &d in diameters {
             crate::params::check_min("d", d, 0.0, false, "d > 0")?;
         }
-        let table = PairTable::new(p, diameters);
+        let core = LawCore {
+            k_n: p.k_n,
+            xi_n: p.xi_n,
+            table: PairTable::new(p, diameters),
+        };
         Ok(if p.is_wet() {
-            Law::Wet(Wet {
-                k_n: p.k_n,
-                xi_n: p.xi_n,
-                table,
-            })
+            Law::Wet(Wet(core))
         } else {
-            Law::Dry(Dry {
-                k_n: p.k_n,
-                xi_n: p.xi_n,
-                table,
-            })
+            Law::Dry(Dry(core))
         })
     }
 
@@ -240,25 +223,27 @@ impl Law {
         matches!(self, Law::Wet(_))
     }
 
-    pub fn max_range(&self) -> f64 {
+    fn core(&self) -> &LawCore {
         match self {
-            Law::Dry(l) => l.max_range(),
-            Law::Wet(l) => l.max_range(),
+            Law::Dry(l) => l.core(),
+            Law::Wet(l) => l.core(),
         }
+    }
+
+    pub fn max_range(&self) -> f64 {
+        self.core().table.max_range
+    }
+
+    pub fn k_n(&self) -> f64 {
+        self.core().k_n
     }
 
     pub fn xi_n(&self) -> f64 {
-        match self {
-            Law::Dry(l) => l.xi_n(),
-            Law::Wet(l) => l.xi_n(),
-        }
+        self.core().xi_n
     }
 
     pub fn coeffs(&self, si: usize, sj: usize) -> PairCoeffs {
-        match self {
-            Law::Dry(l) => *l.coeffs(si, sj),
-            Law::Wet(l) => *l.coeffs(si, sj),
-        }
+        self.core().table.c[si][sj]
     }
 
     /// Static force and new bridge flag, for callers outside the hot loop.
@@ -277,10 +262,7 @@ pub type Curve = Vec<(f64, f64)>;
 
 pub fn hysteresis_loop(law: &Law, n: usize) -> (Curve, Curve) {
     let c = law.coeffs(0, 0);
-    let k_n = match law {
-        Law::Dry(l) => l.k_n(),
-        Law::Wet(l) => l.k_n(),
-    };
+    let k_n = law.k_n();
     let lo = -1.5 * c.d_c.max(1e-6);
     let hi = 2.0 * (c.f0 / k_n).max(1e-4);
     let n = n.max(2);
