@@ -123,6 +123,9 @@ impl System {
             Integrator::VelocityVerlet => self.step_verlet(dt, drive, measure)?,
         };
         self.step += 1;
+        if self.guard.due(self.step) {
+            self.guard_check(integ, dt)?;
+        }
         Ok(m)
     }
 

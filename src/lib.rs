@@ -12,6 +12,8 @@
 //! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
 //!   [`fire`] — FIRE 2.0 minimisation;
 //! * [`scene`] — scene files; [`stability`] — the preflight check of the time step;
+//!   [`guard`] — runtime guards (overlap, energy) and the last good state;
+//!   [`stability_suite`] — largest safe `dt` per case and integrator vs the preflight;
 //! * [`protocol`] — prepare, compress, oscillate, the whole run and its figures;
 //! * [`linear`] — moduli by linear response of the contact and bridge network;
 //! * [`observe`] — observables; [`io`] — saved states, LAMMPS files, tables; [`figures`];
@@ -21,6 +23,7 @@ pub mod bench;
 pub mod figures;
 pub mod fire;
 pub mod force;
+pub mod guard;
 pub mod integrate;
 pub mod io;
 pub mod law;
@@ -33,6 +36,7 @@ pub mod rng;
 pub mod scene;
 pub mod space;
 pub mod stability;
+pub mod stability_suite;
 pub mod state;
 pub mod system;
 

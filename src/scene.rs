@@ -39,6 +39,8 @@ pub struct Scene {
     pub observe: ObserveSpec,
     #[serde(default)]
     pub output: OutputSpec,
+    #[serde(default)]
+    pub guard: GuardSpec,
 }
 
 fn default_name() -> String {
@@ -263,6 +265,50 @@ impl Default for OutputSpec {
     }
 }
 
+/// Runtime guards ([`crate::guard`]): overlap and energy checks every `check_every` steps.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuardSpec {
+    /// Largest overlap as a fraction of the contact distance; default
+    /// `min(0.35 + 2 delta_0 / sigma, 0.9)` (above an undamped capture and phi = 0.85).
+    #[serde(default)]
+    pub max_overlap: Option<f64>,
+    /// Largest factor of kinetic + elastic energy between two checks, beyond the work the
+    /// bridges and the drive can supply.
+    #[serde(default = "default_energy_factor")]
+    pub energy_factor: f64,
+    /// MD steps between checks (0: no guard).
+    #[serde(default = "default_check_every")]
+    pub check_every: u64,
+}
+
+fn default_energy_factor() -> f64 {
+    crate::guard::DEFAULT_ENERGY_FACTOR
+}
+fn default_check_every() -> u64 {
+    crate::guard::DEFAULT_CHECK_EVERY
+}
+
+impl Default for GuardSpec {
+    fn default() -> Self {
+        Self {
+            max_overlap: None,
+            energy_factor: default_energy_factor(),
+            check_every: default_check_every(),
+        }
+    }
+}
+
+impl GuardSpec {
+    pub fn config(&self) -> crate::guard::GuardConfig {
+        crate::guard::GuardConfig {
+            max_overlap: self.max_overlap,
+            energy_factor: self.energy_factor,
+            check_every: self.check_every,
+        }
+    }
+}
+
 /// Relaxation after each compression step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Relaxation {
@@ -440,6 +486,7 @@ impl Scene {
             false,
             "inflection_bandwidth > 0",
         )?;
+        self.guard.config().validate()?;
         if self.output.dir.is_empty() {
             return Err(ParamError::new("output.dir", "\"\"", "a folder path"));
         }

@@ -6,6 +6,7 @@
 //! trial configuration that the minimiser rejects.
 
 use crate::force::{evaluate, Inputs, Measure};
+use crate::guard::Guard;
 use crate::law::{ContactLaw, Law};
 use crate::neighbor::NeighborList;
 use crate::params::{check_min, ContactParams, ParamError};
@@ -38,8 +39,58 @@ pub enum SimError {
         speed: f64,
         dt: f64,
     },
+    #[error(
+        "overlap guard at step {step} (t = {time}): particles {id_i} and {id_j} overlap by \
+         {overlap:.4} of their contact distance, beyond guard.max_overlap = {limit:.4}; {cause}"
+    )]
+    Overlap {
+        step: u64,
+        time: f64,
+        id_i: u32,
+        id_j: u32,
+        overlap: f64,
+        limit: f64,
+        cause: String,
+    },
+    #[error(
+        "energy guard at step {step} (t = {time}): kinetic + elastic energy rose from \
+         {from:.4e} to {to:.4e} in {steps} steps, more than the {allowed:.4e} that damping-free \
+         dynamics, bridges and the drive can supply (guard.energy_factor); fastest particle \
+         id {id} at speed {speed:.3e}; {cause}"
+    )]
+    EnergyJump {
+        step: u64,
+        time: f64,
+        steps: u64,
+        from: f64,
+        to: f64,
+        allowed: f64,
+        id: u32,
+        speed: f64,
+        cause: String,
+    },
+    #[error("{source}; the last good state (step {step}) is saved in {path}")]
+    Checkpointed {
+        source: Box<SimError>,
+        step: u64,
+        path: std::path::PathBuf,
+    },
     #[error("{0}")]
     Failed(String),
+}
+
+impl SimError {
+    /// Did the integration lose stability (a guard or a per-step check tripped)?
+    pub fn is_instability(&self) -> bool {
+        match self {
+            SimError::NonFinite { .. }
+            | SimError::Unstable { .. }
+            | SimError::Overlap { .. }
+            | SimError::EnergyJump { .. } => true,
+            SimError::Checkpointed { source, .. } => source.is_instability(),
+            _ => false,
+        }
+    }
 }
 
 /// Which terms an evaluation includes.
@@ -81,6 +132,8 @@ pub struct System {
     /// Does `state.force` hold the forces of the current positions and velocities?
     /// (Velocity Verlet reuses them; anything that moves particles clears it.)
     pub forces_current: bool,
+    /// Runtime guards checked every few steps ([`crate::guard`]).
+    pub guard: Guard,
     /// Scratch: one force vector per list entry.
     pair_f: Vec<Vec3>,
 }
@@ -108,6 +161,7 @@ impl System {
             nlist: NeighborList::new(skin),
             step: 0,
             forces_current: false,
+            guard: Guard::default(),
             pair_f: Vec::new(),
         })
     }
@@ -135,6 +189,7 @@ impl System {
         self.law = law;
         self.nlist.set_bridges(keep);
         self.forces_current = false;
+        self.guard.reset();
         Ok(())
     }
 
@@ -226,6 +281,7 @@ impl System {
     pub fn touch(&mut self) {
         self.forces_current = false;
         self.state.history_valid = false;
+        self.guard.reset();
     }
 
     /// Affine rescaling of positions and box by `factor` (compression when < 1).

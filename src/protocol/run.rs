@@ -34,7 +34,7 @@ use crate::protocol::compress::{compress, BranchPoint, CompressSpec};
 use crate::protocol::oscillate::{oscillate, ShearSpec};
 use crate::protocol::prepare::{random_mixture, remove_overlaps};
 use crate::scene::Scene;
-use crate::system::{EvalOpts, System};
+use crate::system::{EvalOpts, SimError, System};
 
 type Res<T> = Result<T, Box<dyn Error>>;
 
@@ -254,6 +254,39 @@ pub fn prepare(scene: &Scene, u: &Unit) -> Res<System> {
     Ok(sys)
 }
 
+/// Arm the scene's guards on a system, keeping the state of the last passed check.
+fn arm(scene: &Scene, sys: &mut System) {
+    sys.guard = crate::guard::Guard::new(scene.guard.config());
+    sys.guard.keep_last_good = true;
+}
+
+/// When `err` is a loss of stability, save the last good state kept by the guards as
+/// `dir/last_good_step<k>.state` and name it in the error.
+fn with_checkpoint(sys: &System, seed: u64, dir: &Path, err: Box<dyn Error>) -> Box<dyn Error> {
+    let e = match err.downcast::<SimError>() {
+        Ok(e) if e.is_instability() => e,
+        Ok(e) => return e,
+        Err(other) => return other,
+    };
+    let Some(mut good) = sys.last_good_system() else {
+        return e;
+    };
+    let step = good.step;
+    let path = dir.join(format!("last_good_step{step}.state"));
+    match state_file::save(&mut good, seed, &path) {
+        Ok(()) => Box::new(SimError::Checkpointed {
+            source: e,
+            step,
+            path,
+        }),
+        Err(w) => format!(
+            "{e}; saving the last good state to {} failed: {w}",
+            path.display()
+        )
+        .into(),
+    }
+}
+
 fn branch_table() -> Table {
     Table::new(&["phi", "P", "Z", "n_con", "bridges", "relax_steps", "T"])
 }
@@ -293,6 +326,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             Some(phi) => state_file::load(&paths.state(u, phi), skin)?.system,
             None => prepare(scene, u)?,
         };
+        arm(scene, &mut sys);
         let branch_path = paths.unit(u).join("compression.csv");
         let branch = if last_saved.is_some() && branch_path.exists() {
             let mut t = Table::read(&branch_path)?;
@@ -311,7 +345,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
         let nsteps = ((phi_end - phi_start) / spec.dphi).ceil().max(1.0) as u64;
         let pb = bar(opts.quiet, nsteps, format!("compress {}", u.tag()));
         let configs = scene.observe.configs;
-        compress(
+        let done = compress(
             &mut sys,
             &spec,
             &missing,
@@ -328,8 +362,10 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
                 branch.borrow().write(&branch_path)?;
                 Ok(())
             },
-        )?;
+        );
         pb.finish_and_clear();
+        let state_dir = paths.out.join("states").join(u.tag());
+        done.map_err(|e| with_checkpoint(&sys, u.seed, &state_dir, e))?;
     }
 
     // measurement of each saved state
@@ -339,7 +375,11 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
         }
         let t0 = Instant::now();
         let mut sys = state_file::load(&paths.state(u, phi), skin)?.system;
-        let row = measure(scene, u, &mut sys, paths, opts, phi)?;
+        arm(scene, &mut sys);
+        let row = measure(scene, u, &mut sys, paths, opts, phi).map_err(|e| {
+            let dir = paths.out.join("states").join(u.tag()).join(phi_tag(phi));
+            with_checkpoint(&sys, u.seed, &dir, e)
+        })?;
         let mut t = Table::new(&row_columns());
         let mut row = row;
         row.push(format!("{:.3}", t0.elapsed().as_secs_f64()));

@@ -34,6 +34,9 @@ pub fn sheared_wet_system(n: usize, seed: u64) -> System {
         *v = Vec3::new(rng.normal(), rng.normal(), rng.normal()) * 1e-2;
     }
     sys.touch();
+    // random placement leaves overlaps up to ~0.6 d that 20000 FIRE iterations do not all
+    // remove: far beyond the overlap guard's limit, which these bookkeeping tests disable
+    sys.guard.config.max_overlap = Some(f64::INFINITY);
     sys
 }
 
@@ -171,4 +174,30 @@ pub fn fcc(m: usize, a: f64, origin: Vec3) -> Vec<Vec3> {
         }
     }
     out
+}
+
+/// Two unit spheres on the x axis of a cubic box of side `l`, centres `sep` apart,
+/// approaching at relative speed `v_rel` (negative: separating), total momentum zero.
+pub fn head_on_pair(params: ContactParams, l: f64, sep: f64, v_rel: f64) -> System {
+    let c = 0.5 * l;
+    let pos = vec![
+        Vec3::new(c - 0.5 * sep, c, c),
+        Vec3::new(c + 0.5 * sep, c, c),
+    ];
+    let mut st =
+        wetjam::State::new(pos, wetjam::LeBox::cubic(l), wetjam::Species::sphere(1.0)).unwrap();
+    st.vel[0] = Vec3::new(0.5 * v_rel, 0.0, 0.0);
+    st.vel[1] = Vec3::new(-0.5 * v_rel, 0.0, 0.0);
+    System::new(st, params, 0.15).unwrap()
+}
+
+/// Centre distance of particles id 0 and id 1 of a pair system (minimum image along x).
+pub fn pair_distance(sys: &System) -> f64 {
+    let slot = sys.state.slots_by_id();
+    let (a, b) = (
+        sys.state.pos[slot[0] as usize],
+        sys.state.pos[slot[1] as usize],
+    );
+    let (d, _) = le_image(a, b, sys.state.bx.l, sys.state.bx.gamma);
+    d.norm()
 }

@@ -1,0 +1,348 @@
+//! Runtime guards of the time integration, beyond the per-step checks of
+//! [`crate::integrate`] (non-finite state, more than `d/4` per step):
+//!
+//! * **overlap**: a pair overlapping by more than `max_overlap sigma_ij`. A stable run of
+//!   the linear law reaches large overlaps only through the capillary attraction or heavy
+//!   compression: the zero-force overlap `delta_0 = f0 / k_n` is 18% of `d` at
+//!   `Gamma_s = 3e-2`, an undamped pair captured from rest overshoots to `2 delta_0`, and
+//!   the largest overlap of a relaxed dry packing at `phi = 0.85` is 0.13 `d` at `N = 64`,
+//!   0.19 `d` at `N = 256`. The default limit is `0.35 + 2 delta_0 / sigma`, capped at
+//!   [`MAX_OVERLAP_CAP`] (beyond it the centres nearly coincide and the pair direction is
+//!   meaningless: at `Gamma_s = 0.1`, `2 delta_0 = 1.18 d`, the law itself breaks down).
+//! * **energy**: the mechanical energy `E = K + U_el` (kinetic + elastic) rising between
+//!   two checks by more than the physics can supply. Without a drive and without bridges
+//!   the damped dynamics only lose energy; the allowed rise is
+//!   `E_now <= F E_prev + W_cap + W_drive + N e_floor`, where
+//!   `W_cap = 2 n_b f0 (delta_0 + d_c)` bounds the work of the capillary force on the `n_b`
+//!   bridged pairs (pull-in to `delta_0` plus the whole tail), and
+//!   `W_drive = 2 S |dgamma|` bounds the work of the imposed shear over the window
+//!   (`S = sum_pairs |r_ij| |F_ij| >= V |sigma_xy|`, `dgamma` from the strain rates at both
+//!   checks). A numerical instability grows exponentially and exceeds any such budget
+//!   within a few checks; legitimate relaxation, compression (the baseline restarts at
+//!   every affine step) and oscillatory or steady shear do not.
+//!
+//! The checks run every `check_every` steps (default 100) with one pass over the list
+//! entries and one over the particles: negligible next to 100 force evaluations. When
+//! [`Guard::keep_last_good`] is set, the state at the last passed check is kept so that a
+//! protocol can save it when a guard trips.
+
+use crate::integrate::Integrator;
+use crate::params::ParamError;
+use crate::state::{BridgeSet, State};
+use crate::system::{SimError, System};
+
+/// Overlap limit (fraction of `sigma_ij`) beyond twice the zero-force overlap.
+pub const DEFAULT_MAX_OVERLAP: f64 = 0.35;
+/// Largest default overlap limit (fraction of `sigma_ij`).
+pub const MAX_OVERLAP_CAP: f64 = 0.9;
+/// Allowed factor `F` of the energy between two checks (beyond the work budgets).
+pub const DEFAULT_ENERGY_FACTOR: f64 = 2.0;
+/// Steps between two checks.
+pub const DEFAULT_CHECK_EVERY: u64 = 100;
+/// Energy floor per particle (units `k_n d^2`): below it nothing is judged.
+pub const ENERGY_FLOOR: f64 = 1e-12;
+
+/// Settings of the guards (scene table `[guard]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuardConfig {
+    /// Largest overlap as a fraction of `sigma_ij`; `None`: `min(DEFAULT_MAX_OVERLAP +
+    /// 2 delta_0 / sigma, MAX_OVERLAP_CAP)` of the law in use. `f64::INFINITY` disables it.
+    pub max_overlap: Option<f64>,
+    /// Energy factor `F`; `f64::INFINITY` disables the check.
+    pub energy_factor: f64,
+    /// Steps between checks (0 disables both guards).
+    pub check_every: u64,
+}
+
+impl Default for GuardConfig {
+    fn default() -> Self {
+        Self {
+            max_overlap: None,
+            energy_factor: DEFAULT_ENERGY_FACTOR,
+            check_every: DEFAULT_CHECK_EVERY,
+        }
+    }
+}
+
+impl GuardConfig {
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if let Some(x) = self.max_overlap {
+            if x.is_nan() || x <= 0.0 {
+                return Err(ParamError::new(
+                    "guard.max_overlap",
+                    x,
+                    "max_overlap > 0 (fraction of the contact distance)",
+                ));
+            }
+        }
+        if self.energy_factor.is_nan() || self.energy_factor < 1.0 {
+            return Err(ParamError::new(
+                "guard.energy_factor",
+                self.energy_factor,
+                "energy_factor >= 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A state that passed a check, with its bridges.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    pub state: State,
+    pub bridges: BridgeSet,
+    pub step: u64,
+}
+
+/// The guards' settings and their memory between checks.
+#[derive(Debug, Clone, Default)]
+pub struct Guard {
+    pub config: GuardConfig,
+    /// Keep the state of the last passed check (see [`Guard::last_good`]).
+    pub keep_last_good: bool,
+    baseline: Option<Baseline>,
+    last_good: Option<Box<Snapshot>>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Baseline {
+    energy: f64,
+    stress_scale: f64,
+    gamma: f64,
+    gammadot: f64,
+    time: f64,
+}
+
+/// What one scan of the pairs found.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PairScan {
+    /// Largest `D / sigma_ij` and its pair (ids).
+    pub max_rel_overlap: f64,
+    pub pair: (u32, u32),
+    /// Elastic energy `sum k_n D^2 / 2`.
+    pub elastic: f64,
+    /// `sum |r_ij| |F_s|` over interacting pairs (bounds `V |sigma_ab|`).
+    pub stress_scale: f64,
+    /// Bridged pairs (committed flags).
+    pub bridges: u64,
+}
+
+impl Guard {
+    pub fn new(config: GuardConfig) -> Self {
+        Self {
+            config,
+            ..Default::default()
+        }
+    }
+
+    /// Is a check due after step number `step`?
+    #[inline(always)]
+    pub fn due(&self, step: u64) -> bool {
+        self.config.check_every > 0 && step % self.config.check_every == 0
+    }
+
+    /// Forget the energy baseline (the state was changed from outside: affine step, new
+    /// law, new velocities).
+    pub fn reset(&mut self) {
+        self.baseline = None;
+    }
+
+    /// The state at the last passed check, if kept.
+    pub fn last_good(&self) -> Option<&Snapshot> {
+        self.last_good.as_deref()
+    }
+}
+
+/// Largest `f0` and `d_c` over the species pairs (0 when dry).
+fn capillary_scale(sys: &System) -> (f64, f64) {
+    if !sys.params.is_wet() {
+        return (0.0, 0.0);
+    }
+    let n_sp = sys.state.species_table.len();
+    let (mut f0, mut d_c): (f64, f64) = (0.0, 0.0);
+    for a in 0..n_sp {
+        for b in 0..n_sp {
+            let c = sys.law.coeffs(a, b);
+            f0 = f0.max(c.f0);
+            d_c = d_c.max(c.d_c);
+        }
+    }
+    (f0, d_c)
+}
+
+/// The overlap limit (fraction of `sigma`) for the system's law.
+pub fn overlap_limit(sys: &System) -> f64 {
+    sys.guard.config.max_overlap.unwrap_or_else(|| {
+        let n_sp = sys.state.species_table.len();
+        let mut rel: f64 = 0.0;
+        if sys.params.is_wet() {
+            for a in 0..n_sp {
+                for b in 0..n_sp {
+                    let c = sys.law.coeffs(a, b);
+                    rel = rel.max(c.f0 / sys.params.k_n / c.sigma);
+                }
+            }
+        }
+        (DEFAULT_MAX_OVERLAP + 2.0 * rel).min(MAX_OVERLAP_CAP)
+    })
+}
+
+/// One pass over the list entries: largest relative overlap, elastic energy, stress scale.
+pub fn scan_pairs(sys: &System) -> PairScan {
+    let st = &sys.state;
+    let nl = &sys.nlist;
+    let mut out = PairScan {
+        max_rel_overlap: f64::NEG_INFINITY,
+        ..Default::default()
+    };
+    if nl.start.len() != st.len() + 1 {
+        return out;
+    }
+    let offsets = nl.offsets(&st.bx);
+    let wet = sys.law.is_wet() && nl.bridge.len() == nl.j.len();
+    let k_n = sys.law.k_n();
+    for i in 0..st.len() {
+        let si = st.species[i] as usize;
+        for e in nl.start[i] as usize..nl.start[i + 1] as usize {
+            let j = nl.j[e] as usize;
+            let c = sys.law.coeffs(si, st.species[j] as usize);
+            let r = st.pos[i] - st.pos[j] - offsets[nl.img[e] as usize];
+            let r2 = r.norm_squared();
+            if r2 > c.range2_guard {
+                continue;
+            }
+            let rl = r2.sqrt();
+            let delta = c.sigma - rl;
+            let bridged = wet && nl.bridge[e];
+            out.bridges += bridged as u64;
+            if delta >= 0.0 {
+                out.elastic += 0.5 * k_n * delta * delta;
+                out.stress_scale += rl * (k_n * delta + c.f0 * bridged as u8 as f64);
+                let rel = delta / c.sigma;
+                if rel > out.max_rel_overlap {
+                    out.max_rel_overlap = rel;
+                    out.pair = (st.id[i].min(st.id[j]), st.id[i].max(st.id[j]));
+                }
+            } else if bridged {
+                out.stress_scale += rl * c.f0;
+            }
+        }
+    }
+    out
+}
+
+/// Kinetic energy `sum m u^2 / 2` (peculiar) and the particle with the largest speed.
+fn kinetic(st: &State) -> (f64, usize) {
+    let mut k = 0.0;
+    let (mut best, mut u2max) = (0, -1.0);
+    for i in 0..st.len() {
+        let u2 = st.vel[i].norm_squared();
+        k += 0.5 * st.mass(i) * u2;
+        if u2 > u2max {
+            u2max = u2;
+            best = i;
+        }
+    }
+    (k, best)
+}
+
+/// The likely cause of a trip, with the numbers of the preflight check at this `dt`.
+pub fn likely_cause(sys: &System, integ: Integrator, dt: f64) -> String {
+    let pf = crate::stability::preflight(&[sys.params], &sys.state.diameters(), integ, dt);
+    let contact = if pf.dt_contact_max > 0.0 {
+        format!(
+            "contact limit of {} dt_max = {:.3e} (w = sqrt(2 k_n/m) = {:.3}, damping 2 xi_n/m = {:.3})",
+            integ.name(),
+            pf.dt_contact_max,
+            pf.omega_contact,
+            pf.damping_rate
+        )
+    } else {
+        format!(
+            "{} is weakly unstable on the undamped contact (xi_n = 0)",
+            integ.name()
+        )
+    };
+    let tail = if pf.tail_rate > 0.0 {
+        format!(", bridge-tail growth rate x dt = {:.3}", pf.tail_rate * dt)
+    } else {
+        String::new()
+    };
+    format!(
+        "likely cause: dt = {dt:e} too large ({contact}{tail}); suggested dt = {:.3e}",
+        pf.dt_suggested
+    )
+}
+
+impl System {
+    /// Run the guards now (called every `check_every` steps by [`System::step`]).
+    pub fn guard_check(&mut self, integ: Integrator, dt: f64) -> Result<(), SimError> {
+        let scan = scan_pairs(self);
+        let limit = overlap_limit(self);
+        if scan.max_rel_overlap > limit {
+            return Err(SimError::Overlap {
+                step: self.step,
+                time: self.state.time,
+                id_i: scan.pair.0,
+                id_j: scan.pair.1,
+                overlap: scan.max_rel_overlap,
+                limit,
+                cause: likely_cause(self, integ, dt),
+            });
+        }
+        let (kin, fastest) = kinetic(&self.state);
+        let energy = kin + scan.elastic;
+        let st = &self.state;
+        let now = Baseline {
+            energy,
+            stress_scale: scan.stress_scale,
+            gamma: st.bx.gamma,
+            gammadot: st.bx.gammadot,
+            time: st.time,
+        };
+        if let Some(b) = self.guard.baseline {
+            let f = self.guard.config.energy_factor;
+            let dgamma = (now.gamma - b.gamma)
+                .abs()
+                .max(b.gammadot.abs().max(now.gammadot.abs()) * (now.time - b.time));
+            let w_drive = 2.0 * b.stress_scale.max(now.stress_scale) * dgamma;
+            let (f0, d_c) = capillary_scale(self);
+            let w_cap = 2.0 * scan.bridges as f64 * f0 * (f0 / self.params.k_n + d_c);
+            let floor = ENERGY_FLOOR * st.len() as f64;
+            let allowed = f * b.energy + w_cap + w_drive + floor;
+            if energy > allowed {
+                return Err(SimError::EnergyJump {
+                    step: self.step,
+                    time: st.time,
+                    steps: self.guard.config.check_every,
+                    from: b.energy,
+                    to: energy,
+                    allowed,
+                    id: st.id[fastest],
+                    speed: st.vel[fastest].norm(),
+                    cause: likely_cause(self, integ, dt),
+                });
+            }
+        }
+        self.guard.baseline = Some(now);
+        if self.guard.keep_last_good {
+            let bridges = self.bridges();
+            self.guard.last_good = Some(Box::new(Snapshot {
+                state: self.state.clone(),
+                bridges,
+                step: self.step,
+            }));
+        }
+        Ok(())
+    }
+
+    /// A system holding the last good state (same law and skin), to save or continue.
+    pub fn last_good_system(&self) -> Option<System> {
+        let snap = self.guard.last_good()?;
+        let mut sys = System::new(snap.state.clone(), self.params, self.nlist.skin).ok()?;
+        sys.set_bridges(snap.bridges.clone());
+        sys.step = snap.step;
+        sys.guard.config = self.guard.config;
+        Some(sys)
+    }
+}
