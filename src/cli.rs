@@ -37,6 +37,25 @@ pub enum Command {
     Bench(BenchArgs),
     /// The two-particle static force along approach then separation (paper Fig. 1), CSV.
     ForceCurve(ContactArgs),
+    /// Stability suite: largest safe dt per case and integrator vs the preflight check,
+    /// into DIR/runs.csv, summary.csv, cases.md and safe_dt.png.
+    Stability(StabilityArgs),
+}
+
+#[derive(Args)]
+pub struct StabilityArgs {
+    /// Output folder.
+    #[arg(long, default_value = "validation/stability")]
+    out: PathBuf,
+    /// Four small cases on five time steps (seconds).
+    #[arg(long)]
+    quick: bool,
+    /// Threads (the suite is sized for one core).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Replace the tables of an earlier suite in --out.
+    #[arg(long)]
+    overwrite: bool,
 }
 
 #[derive(Args)]
@@ -433,6 +452,28 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                     r.case, r.threads, r.builds
                 );
             }
+        }
+        Command::Stability(a) => {
+            let existing = a.out.join("runs.csv");
+            if existing.exists() && !a.overwrite {
+                return Err(format!(
+                    "{} already holds a suite; pass --overwrite to replace it",
+                    a.out.display()
+                )
+                .into());
+            }
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(a.threads.max(1))
+                .build()?;
+            let t = std::time::Instant::now();
+            let res = pool.install(|| {
+                wetjam::stability_suite::run_suite(&a.out, a.quick, |line| eprintln!("{line}"))
+                    .map_err(|e| e.to_string())
+            })?;
+            for p in &res.files {
+                println!("{}", p.display());
+            }
+            eprintln!("suite done in {:.1} s", t.elapsed().as_secs_f64());
         }
         Command::ForceCurve(a) => {
             let p = a.params()?;
