@@ -9,17 +9,19 @@
 //!   0.19 `d` at `N = 256`. The default limit is `0.35 + 2 delta_0 / sigma`, capped at
 //!   [`MAX_OVERLAP_CAP`] (beyond it the centres nearly coincide and the pair direction is
 //!   meaningless: at `Gamma_s = 0.1`, `2 delta_0 = 1.18 d`, the law itself breaks down).
-//! * **energy**: the mechanical energy `E = K + U_el` (kinetic + elastic) rising between
-//!   two checks by more than the physics can supply. Without a drive and without bridges
-//!   the damped dynamics only lose energy; the allowed rise is
-//!   `E_now <= F E_prev + W_cap + W_drive + N e_floor`, where
-//!   `W_cap = 2 n_b f0 (delta_0 + d_c)` bounds the work of the capillary force on the `n_b`
-//!   bridged pairs (pull-in to `delta_0` plus the whole tail), and
-//!   `W_drive = 2 S |dgamma|` bounds the work of the imposed shear over the window
-//!   (`S = sum_pairs |r_ij| |F_ij| >= V |sigma_xy|`, `dgamma` from the strain rates at both
-//!   checks). A numerical instability grows exponentially and exceeds any such budget
-//!   within a few checks; legitimate relaxation, compression (the baseline restarts at
-//!   every affine step) and oscillatory or steady shear do not.
+//! * **energy**: the mechanical energy `E = K + U` (kinetic + pair potentials: spring,
+//!   capillary `-f0 D` in contact and the tail's integral, see [`pair_potential`]) rising
+//!   between two checks by more than the physics allows. `E` is conserved by the exact
+//!   undamped dynamics, lowered by damping and by ruptures (the stretched bridge's energy
+//!   `U(d_c) > 0` is lost), and raised only by the drive; a bridge forms at `D = 0` where
+//!   `U` is continuous. The allowed rise is
+//!   `E_now <= E_prev + (F - 1) K_prev + W_drive + N e_floor + 1e-10 sum|U|`: `F` (default
+//!   10) allows the integrator's own bounded energy error (in units of `K`), `W_drive = 2 S |dgamma|`
+//!   bounds the work of the imposed shear over the window
+//!   (`S = sum_pairs |r_ij| |F_ij| >= V |sigma_xy|`, `dgamma` from the strain and the rates
+//!   at both checks), the last terms are round-off. A numerical instability grows `K`
+//!   exponentially and trips within a check or two; relaxation, compression (the baseline
+//!   restarts at every affine step) and shear do not.
 //!
 //! The checks run every `check_every` steps (default 100) with one pass over the list
 //! entries and one over the particles: negligible next to 100 force evaluations. When
@@ -27,6 +29,7 @@
 //! protocol can save it when a guard trips.
 
 use crate::integrate::Integrator;
+use crate::law::PairCoeffs;
 use crate::params::ParamError;
 use crate::state::{BridgeSet, State};
 use crate::system::{SimError, System};
@@ -35,8 +38,11 @@ use crate::system::{SimError, System};
 pub const DEFAULT_MAX_OVERLAP: f64 = 0.35;
 /// Largest default overlap limit (fraction of `sigma_ij`).
 pub const MAX_OVERLAP_CAP: f64 = 0.9;
-/// Allowed factor `F` of the energy between two checks (beyond the work budgets).
-pub const DEFAULT_ENERGY_FACTOR: f64 = 2.0;
+/// Allowed factor `F`: the energy may rise by `(F - 1) K` between checks. A stable
+/// integrator's energy error is bounded; velocity Verlet's, at `w dt` on a contact mode, by
+/// a factor `1 / (1 - (w dt / 2)^2)` of the oscillation energy: 10 at `w dt = 1.9`, so the
+/// guard stays quiet up to 95% of Verlet's limit and trips on growth.
+pub const DEFAULT_ENERGY_FACTOR: f64 = 10.0;
 /// Steps between two checks.
 pub const DEFAULT_CHECK_EVERY: u64 = 100;
 /// Energy floor per particle (units `k_n d^2`): below it nothing is judged.
@@ -107,6 +113,7 @@ pub struct Guard {
 #[derive(Debug, Clone, Copy)]
 struct Baseline {
     energy: f64,
+    kinetic: f64,
     stress_scale: f64,
     gamma: f64,
     gammadot: f64,
@@ -119,8 +126,9 @@ pub struct PairScan {
     /// Largest `D / sigma_ij` and its pair (ids).
     pub max_rel_overlap: f64,
     pub pair: (u32, u32),
-    /// Elastic energy `sum k_n D^2 / 2`.
-    pub elastic: f64,
+    /// Pair potential energy `sum U(D)` ([`pair_potential`]) and `sum |U|`.
+    pub potential: f64,
+    pub potential_abs: f64,
     /// `sum |r_ij| |F_s|` over interacting pairs (bounds `V |sigma_ab|`).
     pub stress_scale: f64,
     /// Bridged pairs (committed flags).
@@ -151,23 +159,6 @@ impl Guard {
     pub fn last_good(&self) -> Option<&Snapshot> {
         self.last_good.as_deref()
     }
-}
-
-/// Largest `f0` and `d_c` over the species pairs (0 when dry).
-fn capillary_scale(sys: &System) -> (f64, f64) {
-    if !sys.params.is_wet() {
-        return (0.0, 0.0);
-    }
-    let n_sp = sys.state.species_table.len();
-    let (mut f0, mut d_c): (f64, f64) = (0.0, 0.0);
-    for a in 0..n_sp {
-        for b in 0..n_sp {
-            let c = sys.law.coeffs(a, b);
-            f0 = f0.max(c.f0);
-            d_c = d_c.max(c.d_c);
-        }
-    }
-    (f0, d_c)
 }
 
 /// The overlap limit (fraction of `sigma`) for the system's law.
@@ -215,8 +206,10 @@ pub fn scan_pairs(sys: &System) -> PairScan {
             let delta = c.sigma - rl;
             let bridged = wet && nl.bridge[e];
             out.bridges += bridged as u64;
+            let u = pair_potential(&c, k_n, delta, bridged);
+            out.potential += u;
+            out.potential_abs += u.abs();
             if delta >= 0.0 {
-                out.elastic += 0.5 * k_n * delta * delta;
                 out.stress_scale += rl * (k_n * delta + c.f0 * bridged as u8 as f64);
                 let rel = delta / c.sigma;
                 if rel > out.max_rel_overlap {
@@ -229,6 +222,26 @@ pub fn scan_pairs(sys: &System) -> PairScan {
         }
     }
     out
+}
+
+/// `int_0^x dy / (1 + 1.05 y + 2.5 y^2)` (closed form), the shape of the tail potential.
+pub fn tail_integral(x: f64) -> f64 {
+    let q = (4.0 * 2.5 - 1.05f64 * 1.05).sqrt();
+    2.0 / q * (((5.0 * x + 1.05) / q).atan() - (1.05 / q).atan())
+}
+
+/// Pair potential `U(D)` of the static force, `F_s = dU/dD` (SPEC §2), zero at `D = 0`:
+/// `k_n D^2 / 2 - f0 D` in contact (the bridge is formed there), the tail's integral
+/// `(f0 / a) I(a s)` for a stretched bridge (`a = sqrt(ell / V_b)`, `s = -D <= d_c`), 0
+/// otherwise. A rupture at `s = d_c` loses `(f0 / a) I(a d_c)`.
+pub fn pair_potential(c: &PairCoeffs, k_n: f64, delta: f64, bridge: bool) -> f64 {
+    if delta >= 0.0 {
+        0.5 * k_n * delta * delta - c.f0 * delta
+    } else if bridge && -delta <= c.d_c {
+        c.f0 / c.sh_scale * tail_integral(-delta * c.sh_scale)
+    } else {
+        0.0
+    }
 }
 
 /// Kinetic energy `sum m u^2 / 2` (peculiar) and the particle with the largest speed.
@@ -291,10 +304,11 @@ impl System {
             });
         }
         let (kin, fastest) = kinetic(&self.state);
-        let energy = kin + scan.elastic;
+        let energy = kin + scan.potential;
         let st = &self.state;
         let now = Baseline {
             energy,
+            kinetic: kin,
             stress_scale: scan.stress_scale,
             gamma: st.bx.gamma,
             gammadot: st.bx.gammadot,
@@ -306,10 +320,8 @@ impl System {
                 .abs()
                 .max(b.gammadot.abs().max(now.gammadot.abs()) * (now.time - b.time));
             let w_drive = 2.0 * b.stress_scale.max(now.stress_scale) * dgamma;
-            let (f0, d_c) = capillary_scale(self);
-            let w_cap = 2.0 * scan.bridges as f64 * f0 * (f0 / self.params.k_n + d_c);
-            let floor = ENERGY_FLOOR * st.len() as f64;
-            let allowed = f * b.energy + w_cap + w_drive + floor;
+            let floor = ENERGY_FLOOR * st.len() as f64 + 1e-10 * scan.potential_abs;
+            let allowed = b.energy + (f - 1.0) * b.kinetic + w_drive + floor;
             if energy > allowed {
                 return Err(SimError::EnergyJump {
                     step: self.step,

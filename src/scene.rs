@@ -273,8 +273,8 @@ pub struct GuardSpec {
     /// `min(0.35 + 2 delta_0 / sigma, 0.9)` (above an undamped capture and phi = 0.85).
     #[serde(default)]
     pub max_overlap: Option<f64>,
-    /// Largest factor of kinetic + elastic energy between two checks, beyond the work the
-    /// bridges and the drive can supply.
+    /// Allowed rise of kinetic + pair potential energy between two checks, as a factor of
+    /// the kinetic energy (`E_now <= E_prev + (F - 1) K_prev + work of the drive`).
     #[serde(default = "default_energy_factor")]
     pub energy_factor: f64,
     /// MD steps between checks (0: no guard).

@@ -13,6 +13,18 @@
 //! The paper's Adams–Bashforth/Adams–Moulton pair is *weakly unstable* on an undamped
 //! oscillator at any `dt` (spectral radius `1 + O((w dt)^4)`), and stable with damping up
 //! to a limit that grows with `c / w`; velocity Verlet is stable for `w dt < 2` undamped.
+//! Undamped, Adams is refused where amplitudes grow by `e` in fewer than
+//! `1 / ADAMS_GROWTH_REFUSE` steps.
+//!
+//! **Packings.** A particle pressed by `z` neighbours is stiffer than a pair: the stiffest
+//! normal mode of a packing has `lambda_max = z_eff 2 k_n / m` (Gershgorin: `z_eff <= z_max`),
+//! and since the damping matrix of the linear law is `xi_n / k_n` times the contact
+//! Hessian, the same mode is damped at `z_eff 2 xi_n / m`. The contact limits are therefore
+//! those of the oscillator `w = sqrt(z_eff 2 k_n / m)`, `c = z_eff 2 xi_n / m` (and of every
+//! softer mode, `1 <= z <= z_eff`). The stability suite (`wetjam stability`,
+//! `validation/stability/README.md`) measures `z_eff` of 3.4–4 in packings at
+//! `phi = 0.70–0.85`, where the pair limits accepted time steps 1.5–3.3 times the measured
+//! ones; [`PACKING_MODE_FACTOR`] `= 6` covers them with a margin.
 
 use crate::integrate::Integrator;
 use crate::params::ContactParams;
@@ -21,14 +33,18 @@ use crate::params::ContactParams;
 pub const TAIL_REFUSE: f64 = 1.0;
 /// `l_t dt` above which a warning is given.
 pub const TAIL_WARN: f64 = 0.5;
+/// `z_eff`: the stiffest mode of a packing relative to a pair's (see the module docs).
+pub const PACKING_MODE_FACTOR: f64 = 6.0;
+/// Growth per step (spectral radius - 1) above which undamped Adams is refused.
+pub const ADAMS_GROWTH_REFUSE: f64 = 1e-3;
 
 /// The outcome of a preflight check.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Preflight {
     pub dt: f64,
-    /// Contact frequency `w_c`.
+    /// Frequency `w_c = sqrt(z_eff 2 k_n / m)` of the stiffest contact mode.
     pub omega_contact: f64,
-    /// Damping rate `c = 2 xi_n / m` of a contact.
+    /// Its damping rate `c = z_eff 2 xi_n / m`.
     pub damping_rate: f64,
     /// Largest stable `dt` of the integrator on the damped contact oscillator (0 when
     /// unstable at every `dt`).
@@ -81,12 +97,14 @@ pub fn spectral_radius(integ: Integrator, h: f64, c: f64) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Largest `h = w dt` with spectral radius `<= 1 + 1e-12` (bisection on `[0.05, 4]`), or 0
-/// when the scheme is already unstable at `h = 0.05`, the smallest step of practical use
-/// (at `h -> 0` every consistent scheme's growth per step vanishes).
+/// Largest `h = w dt` with spectral radius `<= 1 + 1e-12` (bisection on `[h_0, 4]`), or 0
+/// when the scheme is already unstable at `h_0 = min(0.05, 0.01 w / c)`, the smallest step
+/// of practical use (at `h -> 0` every consistent scheme's growth per step vanishes; with
+/// strong damping the explicit limit `~ 1 / c` can lie below 0.05).
 pub fn max_stable_h(integ: Integrator, c: f64) -> f64 {
     let stable = |h: f64| spectral_radius(integ, h, c) <= 1.0 + 1e-12;
-    let (mut lo, mut hi) = (0.05, 4.0);
+    let h0 = if c > 0.0 { (0.01 / c).min(0.05) } else { 0.05 };
+    let (mut lo, mut hi) = (h0, 4.0);
     if !stable(lo) {
         return 0.0;
     }
@@ -115,10 +133,17 @@ pub fn preflight(
     let m = d_min.powi(3); // lightest particle (mass ~ d^3)
     let k_n = params.iter().map(|p| p.k_n).fold(0.0, f64::max);
     let xi = params.iter().map(|p| p.xi_n).fold(f64::INFINITY, f64::min);
-    let w = (2.0 * k_n / m).sqrt();
-    let c = 2.0 * xi / m;
-    let h_max = max_stable_h(integ, c / w);
-    let dt_contact_max = h_max / w;
+    let z = PACKING_MODE_FACTOR;
+    let w = (z * 2.0 * k_n / m).sqrt();
+    let c = z * 2.0 * xi / m;
+    // every mode from a pair's (z = 1) to the stiffest must be stable
+    let dt_contact_max = [1.0, 0.25 * z, 0.5 * z, z]
+        .iter()
+        .map(|&zz: &f64| {
+            let (wz, cz) = ((zz * 2.0 * k_n / m).sqrt(), zz * 2.0 * xi / m);
+            max_stable_h(integ, cz / wz) / wz
+        })
+        .fold(f64::INFINITY, f64::min);
     let k_tail = params
         .iter()
         .filter(|p| p.is_wet())
@@ -136,22 +161,42 @@ pub fn preflight(
     if tail_rate > 0.0 {
         limits.push(TAIL_WARN / tail_rate);
     }
-    limits.push(0.1 / w);
-    let dt_suggested = limits.iter().copied().fold(f64::INFINITY, f64::min);
+    limits.push(0.1 / (2.0 * k_n / m).sqrt());
     let mut warnings = Vec::new();
     let mut errors = Vec::new();
     if dt_contact_max == 0.0 {
-        let growth = spectral_radius(integ, w * dt, c / w).ln() / dt;
-        warnings.push(format!(
+        let rho = spectral_radius(integ, w * dt, c / w);
+        let growth = rho.ln() / dt;
+        let msg = format!(
             "the {} integrator is weakly unstable on an undamped contact (xi_n = {xi:e}): \
-             amplitudes grow by a factor e every {:.3e} time units at dt = {dt:e}",
+             amplitudes of the stiffest packing mode (w = sqrt({z} x 2 k_n/m) = {w:.4}) grow \
+             by a factor e every {:.3e} time units ({:.3e} steps) at dt = {dt:e}",
             integ.name(),
-            1.0 / growth.max(f64::MIN_POSITIVE)
-        ));
+            1.0 / growth.max(f64::MIN_POSITIVE),
+            1.0 / rho.ln().max(f64::MIN_POSITIVE)
+        );
+        if rho - 1.0 > ADAMS_GROWTH_REFUSE {
+            errors.push(msg);
+        } else {
+            warnings.push(msg);
+        }
+        // suggestion: 1/4 of the growth threshold, ~ (1/4)^(1/4) of the dt reaching it
+        let mut lo = 1e-6 / w;
+        let mut hi = 4.0 / w;
+        for _ in 0..60 {
+            let mid = (lo * hi).sqrt();
+            if spectral_radius(integ, w * mid, c / w) - 1.0 > 0.25 * ADAMS_GROWTH_REFUSE {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        limits.push(lo);
     } else if dt > dt_contact_max {
         errors.push(format!(
             "dt = {dt:e} exceeds the stability limit {dt_contact_max:.4e} of the {} integrator \
-             on a contact (w = sqrt(2 k_n/m) = {w:.4}, damping 2 xi_n/m = {c:.4})",
+             on the stiffest contact mode of a packing (w = sqrt({z} x 2 k_n/m) = {w:.4}, \
+             damping {z} x 2 xi_n/m = {c:.4})",
             integ.name()
         ));
     }
@@ -169,6 +214,7 @@ pub fn preflight(
             ));
         }
     }
+    let dt_suggested = limits.iter().copied().fold(f64::INFINITY, f64::min);
     Preflight {
         dt,
         omega_contact: w,

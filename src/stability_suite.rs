@@ -28,6 +28,7 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 use crate::figures::{write_plot, Marker, Plot, Rgb, Series, SeriesStyle};
+use crate::guard::{pair_potential, tail_integral};
 use crate::integrate::{Drive, Integrator};
 use crate::io::atomic_write;
 use crate::io::table::{f, Table};
@@ -49,6 +50,8 @@ pub const OVERLAP_TOL: f64 = 0.1;
 /// Energy error (fraction of the initial kinetic energy) separating a bounded run from a
 /// growing one, for the measured stability limit.
 pub const LIMIT_ENERGY: f64 = 10.0;
+/// Fewest steps of a run deciding the measured stability limit.
+pub const LIMIT_MIN_STEPS: u64 = 2000;
 /// rms initial velocity of packed cases.
 pub const U0: f64 = 1e-3;
 /// Relative approach speed of the two-particle cases.
@@ -266,24 +269,6 @@ pub fn start_state(case: &Case) -> Result<System, SimError> {
     Ok(sys)
 }
 
-/// `int_0^x dy / (1 + 1.05 y + 2.5 y^2)`, for the tail potential.
-fn tail_integral(x: f64) -> f64 {
-    let q = (4.0 * 2.5 - 1.05f64 * 1.05).sqrt();
-    2.0 / q * (((5.0 * x + 1.05) / q).atan() - (1.05 / q).atan())
-}
-
-/// Pair potential `U(D)` with `F_s = dU/dD` (SPEC §2): `k D^2/2 - f0 D` in contact, the
-/// tail's integral `(f0 / a) I(a s)` for a stretched bridge (`a = sqrt(ell/V_b)`), 0 apart.
-fn pair_energy(c: &crate::law::PairCoeffs, k_n: f64, delta: f64, bridge: bool) -> f64 {
-    if delta >= 0.0 {
-        0.5 * k_n * delta * delta - c.f0 * delta
-    } else if bridge && -delta <= c.d_c {
-        c.f0 / c.sh_scale * tail_integral(-delta * c.sh_scale)
-    } else {
-        0.0
-    }
-}
-
 /// Total energy bookkeeping of an undamped run: kinetic + pair potentials + energy lost at
 /// ruptures, with its own bridge flags by id pair (updated by the law at every sample).
 struct EnergyMeter {
@@ -321,7 +306,7 @@ impl EnergyMeter {
                     self.lost += c.f0 / c.sh_scale * tail_integral(c.d_c * c.sh_scale);
                 }
                 self.flags.insert(key, after);
-                e += pair_energy(&c, law.k_n(), delta, after);
+                e += pair_potential(&c, law.k_n(), delta, after);
             }
         }
         e + self.lost
@@ -341,6 +326,8 @@ pub struct RunRecord {
     /// Largest `|E - E0| / K0` (undamped cases), NaN otherwise.
     pub energy_error: f64,
     pub max_overlap: f64,
+    /// Largest kinetic energy over the run / the initial one.
+    pub ke_growth: f64,
     pub pressure: f64,
     pub z: f64,
     pub g: f64,
@@ -360,10 +347,21 @@ fn status_of(e: &SimError) -> &'static str {
 
 /// Integrate one case at one `dt` from `start`.
 pub fn run_one(case: &Case, start: &System, integ: Integrator, dt: f64) -> RunRecord {
+    run_steps(case, start, integ, dt, 0)
+}
+
+/// [`run_one`] with at least `min_steps` steps.
+fn run_steps(case: &Case, start: &System, integ: Integrator, dt: f64, min_steps: u64) -> RunRecord {
     let mut sys = start.clone();
     let law = sys.law;
     let conservative = case.xi_n == 0.0;
-    let steps = (case.t_run / dt).ceil() as u64;
+    let steps = ((case.t_run / dt).ceil() as u64).max(min_steps);
+    let kinetic = |sys: &System| -> f64 {
+        (0..sys.n())
+            .map(|i| 0.5 * sys.state.mass(i) * sys.state.vel[i].norm_squared())
+            .sum()
+    };
+    let ke0 = kinetic(&sys);
     let pf = crate::stability::preflight(&[case.params()], &[1.0], integ, dt);
     let mut rec = RunRecord {
         case: case.name.clone(),
@@ -374,6 +372,7 @@ pub fn run_one(case: &Case, start: &System, integ: Integrator, dt: f64) -> RunRe
         steps: 0,
         energy_error: f64::NAN,
         max_overlap: f64::NEG_INFINITY,
+        ke_growth: 1.0,
         pressure: f64::NAN,
         z: f64::NAN,
         g: f64::NAN,
@@ -393,13 +392,12 @@ pub fn run_one(case: &Case, start: &System, integ: Integrator, dt: f64) -> RunRe
         sys.ensure_neighbors()?;
         let scan = crate::guard::scan_pairs(sys);
         rec.max_overlap = rec.max_overlap.max(scan.max_rel_overlap);
+        rec.ke_growth = rec.ke_growth.max(kinetic(sys) / ke0);
         if let Some(m) = meter.as_mut() {
             let e = m.total(sys, &law);
             if e0.is_nan() {
                 *e0 = e;
-                *k0 = (0..sys.n())
-                    .map(|i| 0.5 * sys.state.mass(i) * sys.state.vel[i].norm_squared())
-                    .sum();
+                *k0 = kinetic(sys);
             } else {
                 *err = err.max((e - *e0).abs() / *k0);
             }
@@ -534,8 +532,10 @@ pub fn summarize(
     }
 }
 
-/// Largest `dt` (to 2%) at which a run is stable: finished without a guard or check
-/// tripping, and (undamped) energy error below [`LIMIT_ENERGY`]: bounded, not growing.
+/// Largest `dt` (to 2%) at which a run of at least [`LIMIT_MIN_STEPS`] steps is stable:
+/// finished without a guard or check tripping, kinetic energy never above
+/// [`LIMIT_ENERGY`] times the initial one, and (undamped) energy error below it: bounded,
+/// not growing.
 fn measured_limit(
     case: &Case,
     start: &System,
@@ -543,10 +543,15 @@ fn measured_limit(
     runs: &[RunRecord],
     dt_stable: f64,
 ) -> f64 {
+    // capillary pull-in can raise the kinetic energy of a stable run: judge growth
+    // relative to the reference run's
+    let ke_ref = runs[0].ke_growth.max(1.0);
     let stable = |dt: f64| {
-        let r = run_one(case, start, integ, dt);
+        let r = run_steps(case, start, integ, dt, LIMIT_MIN_STEPS);
         // NaN (damped: not measured) passes
-        r.status == "ok" && (r.energy_error.is_nan() || r.energy_error <= LIMIT_ENERGY)
+        r.status == "ok"
+            && (r.energy_error.is_nan() || r.energy_error <= LIMIT_ENERGY)
+            && r.ke_growth <= LIMIT_ENERGY * ke_ref
     };
     if dt_stable == 0.0 {
         return 0.0;
@@ -651,6 +656,7 @@ pub fn write_outputs(
         "steps",
         "energy_error",
         "max_overlap",
+        "ke_growth",
         "P",
         "Z",
         "G",
@@ -678,6 +684,7 @@ pub fn write_outputs(
             } else {
                 f64::NAN
             }),
+            fnum(r.ke_growth),
             fnum(r.pressure),
             fnum(r.z),
             fnum(r.g),

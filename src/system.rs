@@ -53,10 +53,10 @@ pub enum SimError {
         cause: String,
     },
     #[error(
-        "energy guard at step {step} (t = {time}): kinetic + elastic energy rose from \
-         {from:.4e} to {to:.4e} in {steps} steps, more than the {allowed:.4e} that damping-free \
-         dynamics, bridges and the drive can supply (guard.energy_factor); fastest particle \
-         id {id} at speed {speed:.3e}; {cause}"
+        "energy guard at step {step} (t = {time}): kinetic + pair potential energy rose from \
+         {from:.4e} to {to:.4e} in {steps} steps, above the {allowed:.4e} allowed (start value, \
+         guard.energy_factor x kinetic energy, work of the drive); fastest particle id {id} at \
+         speed {speed:.3e}; {cause}"
     )]
     EnergyJump {
         step: u64,

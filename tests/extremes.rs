@@ -347,3 +347,89 @@ fn very_compressed_state_relaxes_below_the_guard_limit() {
         m.max_overlap
     );
 }
+
+/// Slightly beyond the measured stability limit of a packing (Adams, `xi_n = 1`: 0.15),
+/// the growth is slow: the energy guard stops the run long before a particle moves `d/4`
+/// in a step, naming the step, the fastest particle and the preflight's suggestion.
+#[test]
+fn energy_guard_catches_a_slow_instability() {
+    let mut sys = jammed_state(32, 0.70, 1, 1e-10, 200_000).unwrap();
+    let mut rng = wetjam::rng::Rng::new(5);
+    for v in &mut sys.state.vel {
+        *v = wetjam::Vec3::new(rng.normal(), rng.normal(), rng.normal()) * 1e-3;
+    }
+    sys.touch();
+    let mut stable = sys.clone();
+    stable
+        .run(Integrator::Adams, 0.1, &Drive::Fixed, 5000)
+        .expect("stable below the limit");
+    let err = sys
+        .run(Integrator::Adams, 0.155, &Drive::Fixed, 100_000)
+        .unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        matches!(err, SimError::EnergyJump { .. }),
+        "expected the energy guard: {msg}"
+    );
+    assert!(
+        msg.contains("energy guard at step") && msg.contains("suggested dt"),
+        "{msg}"
+    );
+}
+
+/// A run whose time step is unstable (forced past the preflight) stops at a guard, saves
+/// the state of the last passed check atomically beside the unit's states and names it.
+#[test]
+fn a_tripped_run_saves_and_names_the_last_good_state() {
+    let text = r#"
+name = "unstable"
+[system]
+n = 40
+seeds = [1]
+[contact]
+gamma_s = [0.0]
+theta = 0.3490658503988659
+v_b = 7.5e-11
+[protocol]
+phi_ini = 0.45
+dphi = 0.01
+t_th = 1e-7
+dt = 0.2
+phi = [0.66]
+[shear]
+gamma_0 = 1e-5
+omega = 0.1
+n_cyc = 1
+[observe]
+gr = false
+voronoi = false
+configs = false
+figures = false
+"#;
+    let scene = wetjam::scene::Scene::from_toml(text, "unstable.toml").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let mut opts = wetjam::protocol::run::RunOptions {
+        out: dir.path().join("out"),
+        resume: false,
+        shard: None,
+        quiet: true,
+        force_dt: false,
+    };
+    // refused by the preflight, with a suggestion
+    let e = wetjam::protocol::run::run(&scene, &opts)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("time step refused") && e.contains("suggested dt"),
+        "{e}"
+    );
+    opts.force_dt = true;
+    let e = wetjam::protocol::run::run(&scene, &opts)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("the last good state (step"), "{e}");
+    let path = e.rsplit("is saved in ").next().unwrap().trim();
+    let saved = wetjam::io::state_file::load(std::path::Path::new(path), 0.15).unwrap();
+    assert_eq!(saved.system.n(), 40);
+    assert!(path.contains("last_good_step") && path.ends_with(".state"));
+}
