@@ -24,9 +24,10 @@
 //!   restarts at every affine step) and shear do not.
 //!
 //! The checks run every `check_every` steps (default 100) with one pass over the list
-//! entries and one over the particles: negligible next to 100 force evaluations. When
-//! [`Guard::keep_last_good`] is set, the state at the last passed check is kept so that a
-//! protocol can save it when a guard trips.
+//! entries and one over the particles: 0.3 force evaluations at `N = 3000`, 0.3% of the
+//! run (`cargo run --release --example guard_overhead`). When [`Guard::keep_last_good`] is
+//! set, the state at a passed check (the first, then every [`SNAPSHOT_EVERY_CHECKS`]th) is
+//! kept so that a protocol can save it when a guard trips.
 
 use crate::integrate::Integrator;
 use crate::law::PairCoeffs;
@@ -45,6 +46,9 @@ pub const MAX_OVERLAP_CAP: f64 = 0.9;
 pub const DEFAULT_ENERGY_FACTOR: f64 = 10.0;
 /// Steps between two checks.
 pub const DEFAULT_CHECK_EVERY: u64 = 100;
+/// A kept state is refreshed every this many passed checks (a copy of the state costs
+/// about 1.4 force evaluations at `N = 3000`, see `examples/guard_overhead.rs`).
+pub const SNAPSHOT_EVERY_CHECKS: u64 = 10;
 /// Energy floor per particle (units `k_n d^2`): below it nothing is judged.
 pub const ENERGY_FLOOR: f64 = 1e-12;
 
@@ -108,6 +112,8 @@ pub struct Guard {
     pub keep_last_good: bool,
     baseline: Option<Baseline>,
     last_good: Option<Box<Snapshot>>,
+    /// Checks passed so far.
+    passed: u64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -337,7 +343,10 @@ impl System {
             }
         }
         self.guard.baseline = Some(now);
-        if self.guard.keep_last_good {
+        self.guard.passed += 1;
+        let snapshot_due =
+            self.guard.last_good.is_none() || self.guard.passed % SNAPSHOT_EVERY_CHECKS == 0;
+        if self.guard.keep_last_good && snapshot_due {
             let bridges = self.bridges();
             self.guard.last_good = Some(Box::new(Snapshot {
                 state: self.state.clone(),

@@ -741,7 +741,7 @@ pub fn map_plot(cases: &[Case], summaries: &[CaseSummary]) -> Plot {
         "dt",
     );
     p.log_y = true;
-    let floor = 5e-5; // plotted for "no safe dt on the grid"
+    let floor = 6e-5; // plotted for "no safe dt on the grid" (below the grid's 1e-4)
     for (integ, color, marker) in [
         (Integrator::Adams, Rgb::BLUE, Marker::Circle),
         (Integrator::VelocityVerlet, Rgb::RED, Marker::Square),
@@ -823,7 +823,8 @@ pub fn map_plot(cases: &[Case], summaries: &[CaseSummary]) -> Plot {
             .open(),
         );
     }
-    p.y_range = Some((3e-5, 10.0));
+    // the legend sits in the empty decades below the grid
+    p.y_range = Some((1e-8, 10.0));
     p.legend = Some(crate::figures::Corner::LowerLeft);
     p
 }
