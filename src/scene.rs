@@ -162,8 +162,9 @@ fn default_max_relax() -> u64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShearSpec {
-    /// "oscillatory" (the paper's protocol, time stepping) or "linear" (frequency-domain
-    /// linear response of the state's contact and bridge network at `omega`, no stepping).
+    /// "oscillatory" (the paper's protocol, time stepping), "linear" (frequency-domain
+    /// linear response of the state's contact and bridge network at `omega`, no stepping) or
+    /// "quasistatic" (`± qs_strain` steps each relaxed with FIRE, `omega -> 0`).
     #[serde(default = "oscillatory")]
     pub g_method: String,
     /// "branch" (`B = phi dP/dphi` along the compression branch) or "linear" (the static
@@ -173,6 +174,26 @@ pub struct ShearSpec {
     pub gamma_0: f64,
     pub omega: f64,
     pub n_cyc: u32,
+    /// Strain step of "quasistatic" on each side (default `gamma_0`).
+    #[serde(default)]
+    pub qs_strain: Option<f64>,
+    /// FIRE force tolerance of "quasistatic" (default `protocol.f_tol`).
+    #[serde(default)]
+    pub qs_f_tol: Option<f64>,
+    /// FIRE base time step of "quasistatic" (`dt_max = 10 qs_fire_dt`).
+    #[serde(default = "default_qs_fire_dt")]
+    pub qs_fire_dt: f64,
+}
+
+fn default_qs_fire_dt() -> f64 {
+    0.05
+}
+
+impl ShearSpec {
+    /// The strain step of "quasistatic": `qs_strain`, else `gamma_0`.
+    pub fn qs_strain(&self) -> f64 {
+        self.qs_strain.unwrap_or(self.gamma_0)
+    }
 }
 
 fn oscillatory() -> String {
@@ -401,11 +422,30 @@ impl Scene {
         self.integrator()?;
         self.relaxation()?;
         let sh = &self.shear;
-        if sh.g_method != "oscillatory" && sh.g_method != "linear" {
+        if !["oscillatory", "linear", "quasistatic"].contains(&sh.g_method.as_str()) {
             return Err(ParamError::new(
                 "shear.g_method",
                 &sh.g_method,
-                "one of \"oscillatory\", \"linear\"",
+                "one of \"oscillatory\", \"linear\", \"quasistatic\"",
+            ));
+        }
+        if let Some(s) = sh.qs_strain {
+            if !(s.is_finite() && s > 0.0 && s <= 1e-2) {
+                return Err(ParamError::new(
+                    "shear.qs_strain",
+                    s,
+                    "0 < qs_strain <= 1e-2 (a small strain step)",
+                ));
+            }
+        }
+        if let Some(t) = sh.qs_f_tol {
+            check_min("shear.qs_f_tol", t, 0.0, false, "qs_f_tol > 0")?;
+        }
+        if !(sh.qs_fire_dt.is_finite() && sh.qs_fire_dt > 0.0 && sh.qs_fire_dt <= 0.1) {
+            return Err(ParamError::new(
+                "shear.qs_fire_dt",
+                sh.qs_fire_dt,
+                "0 < qs_fire_dt <= 0.1 (FIRE raises it up to 10x)",
             ));
         }
         if sh.b_method != "branch" && sh.b_method != "linear" {

@@ -374,3 +374,61 @@ fn linear_response_method_fills_the_same_tables_without_time_stepping() {
     );
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+#[test]
+fn quasistatic_method_fills_the_summary() {
+    let text = TINY
+        .replace("seeds = [1, 2]", "seeds = [1]")
+        .replace(
+            "phi = [0.60, 0.62, 0.64, 0.66, 0.68, 0.70]",
+            "phi = [0.62, 0.70]",
+        )
+        .replace(
+            "n_cyc = 1",
+            "n_cyc = 1\ng_method = \"quasistatic\"\nqs_strain = 2e-6\nqs_f_tol = 1e-12",
+        )
+        .replace(
+            "[observe]",
+            "[observe]\ngr = false\nvoronoi = false\nfigures = false\nconfigs = false",
+        );
+    let scene = Scene::from_toml(&text, "qs.toml").unwrap();
+    let out = tmp("quasistatic");
+    run(&scene, &opts(&out)).unwrap();
+    let s = Table::read(&out.join("summary.csv")).unwrap();
+    assert_eq!(s.rows.len(), 2 * 2);
+    let col = |c: &str| s.col(c).unwrap();
+    for r in &s.rows {
+        assert_eq!(r[col("g_method")], "quasistatic");
+        assert_eq!(r[col("G_loss")], "NaN", "no loss modulus at zero frequency");
+        let steps: u64 = r[col("shear_steps")].parse().unwrap();
+        assert!(steps > 0, "FIRE iterations are counted");
+    }
+    // at phi = 0.70 the state is jammed: G is the central difference of the relaxed stress
+    // of the saved state, recomputed here
+    for gs in ["0e0", "3e-3"] {
+        let r = s
+            .rows
+            .iter()
+            .find(|r| r[col("gamma_s")] == gs && r[col("phi")] == "7e-1")
+            .unwrap();
+        let path = format!("states/gs{gs}_seed1/phi0.70000.state");
+        let mut saved = state_file::load(&out.join(path), 0.15).unwrap();
+        let spec = wetjam::protocol::quasistatic::QuasiStaticSpec {
+            strain: 2e-6,
+            f_tol: 1e-12,
+            fire_dt: 0.05,
+            max_iter: 2_000_000,
+        };
+        let q = wetjam::protocol::quasistatic::quasistatic(&mut saved.system, &spec).unwrap();
+        let g_table: f64 = r[col("G")].parse().unwrap();
+        assert_eq!(g_table, q.g);
+        assert!(g_table > 1e-3, "phi = 0.70 is rigid: G = {g_table}");
+    }
+    let bad = text.replace("qs_strain = 2e-6", "qs_strain = 0.5");
+    let e = Scene::from_toml(&bad, "s.toml").unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "scene s.toml: invalid parameter `shear.qs_strain` = 0.5: allowed range is 0 < qs_strain <= 1e-2 (a small strain step)"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}

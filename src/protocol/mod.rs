@@ -1,9 +1,10 @@
-//! The paper's protocol (SPEC §3): prepare, compress with relaxation, oscillatory shear,
-//! and the whole run of a scene.
+//! The paper's protocol (SPEC §3): prepare, compress with relaxation, oscillatory shear
+//! (or its quasi-static limit), and the whole run of a scene.
 
 pub mod compress;
 pub mod oscillate;
 pub mod prepare;
+pub mod quasistatic;
 pub mod report;
 pub mod run;
 

@@ -33,6 +33,7 @@ use crate::observe;
 use crate::protocol::compress::{compress, BranchPoint, CompressSpec};
 use crate::protocol::oscillate::{oscillate, ShearSpec};
 use crate::protocol::prepare::{random_mixture, remove_overlaps};
+use crate::protocol::quasistatic::{quasistatic, QuasiStaticSpec};
 use crate::scene::Scene;
 use crate::system::{EvalOpts, System};
 
@@ -381,6 +382,8 @@ fn measure(
     };
     let res = if sh.g_method == "linear" {
         linear_moduli(sys, sh.omega)?
+    } else if sh.g_method == "quasistatic" {
+        quasistatic_moduli(scene, sys)?
     } else {
         let total = spec.steps_per_cycle() * sh.n_cyc as u64;
         let pb = bar(
@@ -463,6 +466,33 @@ fn linear_moduli(sys: &mut System, omega: f64) -> Res<crate::protocol::oscillate
         broken: vec![0],
         sigma: Vec::new(),
         steps: 0,
+    })
+}
+
+/// `G` from `± shear.qs_strain` steps each relaxed with FIRE ([`quasistatic`]); `G'' = NaN`
+/// and `sigma_drift = NaN` (no frequency, no cycle), `P` of the relaxed unstrained state,
+/// which `sys` holds on return. Bridges formed and broken count both strained states against
+/// the relaxed unstrained one; the steps are the FIRE iterations of the three relaxations.
+fn quasistatic_moduli(
+    scene: &Scene,
+    sys: &mut System,
+) -> Res<crate::protocol::oscillate::ShearResult> {
+    let spec = QuasiStaticSpec {
+        strain: scene.shear.qs_strain(),
+        f_tol: scene.shear.qs_f_tol.unwrap_or(scene.protocol.f_tol),
+        fire_dt: scene.shear.qs_fire_dt,
+        max_iter: scene.protocol.max_relax_steps,
+    };
+    let r = quasistatic(sys, &spec)?;
+    Ok(crate::protocol::oscillate::ShearResult {
+        g: r.g,
+        g_loss: f64::NAN,
+        drift: f64::NAN,
+        pressure: r.pressure,
+        formed: vec![r.formed.iter().sum()],
+        broken: vec![r.broken.iter().sum()],
+        sigma: Vec::new(),
+        steps: r.total_iterations(),
     })
 }
 

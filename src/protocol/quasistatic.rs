@@ -1,0 +1,142 @@
+//! Quasi-static shear: the `omega -> 0` limit of the oscillatory protocol (SPEC §3.3) by
+//! energy minimisation instead of time stepping.
+//!
+//! From a state, relaxed first to mechanical equilibrium at `gamma = 0` (FIRE, [`crate::fire`]),
+//! two strained copies are made by an affine simple shear `x -> x ± delta y` with the
+//! Lees–Edwards strain set to `gamma = ± delta` (so that pair vectors across the `y` boundary
+//! shear with the rest: every minimum-image pair vector changes by `± delta r_y e_x`), and each
+//! is relaxed again with FIRE at fixed box. Bridges may form or break during these relaxations;
+//! FIRE commits them only in configurations it keeps. The shear modulus is the central
+//! difference of the static shear stress `sigma_xy = -W_xy / V` (SPEC §3.4):
+//!
+//! `G = (sigma_xy(+delta) - sigma_xy(-delta)) / (2 delta)`,
+//!
+//! the same sign as the storage modulus of [`crate::observe::modulus::fourier_moduli`]
+//! (`sigma_xy = gamma_0 (G' sin + G'' cos)` for `gamma = gamma_0 sin`, i.e. `G' = d sigma/d gamma`
+//! at `omega -> 0`) and as the static linear-response `G` of [`crate::linear`]. For a fixed
+//! network the central difference differs from the linear `G` by `O(delta^2)`; when a bridge
+//! forms or breaks the two differ by that event (the counts are reported). There is no loss
+//! modulus at zero frequency: it is reported as NaN by the pipeline.
+//!
+//! The pressure is that of the relaxed unstrained state, which is what the system holds on
+//! return.
+
+use crate::fire::{minimize, FireParams};
+use crate::state::BridgeSet;
+use crate::system::{EvalOpts, SimError, System};
+
+/// Settings of the quasi-static measurement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuasiStaticSpec {
+    /// Strain step `delta` on each side.
+    pub strain: f64,
+    /// FIRE force tolerance `max |F_i| < f_tol` of every relaxation.
+    pub f_tol: f64,
+    /// FIRE base time step.
+    pub fire_dt: f64,
+    /// Largest number of FIRE iterations of one relaxation.
+    pub max_iter: u64,
+}
+
+/// The measurement of one state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuasiStaticResult {
+    /// `G = (sigma_xy(+delta) - sigma_xy(-delta)) / (2 delta)`.
+    pub g: f64,
+    /// Static shear stress of the relaxed states at `-delta`, `0`, `+delta`.
+    pub sigma: [f64; 3],
+    /// Contact pressure of the relaxed unstrained state (SPEC §3.4).
+    pub pressure: f64,
+    /// Bridges formed and broken, relative to the relaxed unstrained state, at `-delta` and
+    /// `+delta`.
+    pub formed: [usize; 2],
+    pub broken: [usize; 2],
+    /// Bridges formed and broken while relaxing the unstrained state itself.
+    pub formed_ref: usize,
+    pub broken_ref: usize,
+    /// FIRE iterations (one force evaluation each) of the three relaxations.
+    pub iterations: [u64; 3],
+}
+
+impl QuasiStaticResult {
+    /// Force evaluations in total.
+    pub fn total_iterations(&self) -> u64 {
+        self.iterations.iter().sum()
+    }
+}
+
+/// Affine simple shear by `dgamma`: `x += dgamma y` for every particle and the
+/// Lees–Edwards strain `gamma += dgamma`; velocities are left as they are.
+pub fn affine_shear(sys: &mut System, dgamma: f64) {
+    for p in &mut sys.state.pos {
+        p.x += dgamma * p.y;
+    }
+    sys.state.bx.gamma += dgamma;
+    sys.touch();
+}
+
+fn relax(sys: &mut System, spec: &QuasiStaticSpec, what: &str) -> Result<u64, SimError> {
+    let mut fp = FireParams::new(spec.fire_dt, spec.f_tol);
+    fp.max_iter = spec.max_iter;
+    let rep = minimize(sys, &fp)?;
+    if !rep.converged {
+        return Err(SimError::Failed(format!(
+            "quasi-static shear: FIRE did not reach max|F| < {:e} ({what}) within {} \
+             iterations at phi = {:.5} (max|F| = {:.3e}); raise shear.qs_f_tol or \
+             protocol.max_relax_steps",
+            spec.f_tol,
+            spec.max_iter,
+            sys.state.phi(),
+            rep.max_force
+        )));
+    }
+    Ok(rep.iterations)
+}
+
+/// Measure `G` quasi-statically from the current state (module doc). On return `sys` is the
+/// relaxed unstrained state (`gamma = gammadot = 0`, velocities zero).
+pub fn quasistatic(
+    sys: &mut System,
+    spec: &QuasiStaticSpec,
+) -> Result<QuasiStaticResult, SimError> {
+    if !(spec.strain.is_finite() && spec.strain > 0.0) {
+        return Err(SimError::Failed(format!(
+            "quasi-static shear: strain step {} must be > 0",
+            spec.strain
+        )));
+    }
+    sys.state.bx.gammadot = 0.0;
+    let before: BridgeSet = sys.bridges();
+    let it0 = relax(sys, spec, "unstrained state")?;
+    let vol = sys.state.bx.volume();
+    let m0 = sys.evaluate_committed(EvalOpts::STATIC_MEASURE)?;
+    let reference: BridgeSet = sys.bridges();
+    let mut sigma = [0.0, m0.sigma_xy(vol), 0.0];
+    let mut formed = [0; 2];
+    let mut broken = [0; 2];
+    let mut iterations = [it0, 0, 0];
+    for (k, sign) in [(0usize, -1.0), (1, 1.0)] {
+        let mut s = sys.clone();
+        affine_shear(&mut s, sign * spec.strain);
+        iterations[k + 1] = relax(
+            &mut s,
+            spec,
+            if k == 0 { "at -strain" } else { "at +strain" },
+        )?;
+        let m = s.evaluate_committed(EvalOpts::STATIC_MEASURE)?;
+        sigma[2 * k] = m.sigma_xy(vol);
+        let b = s.bridges();
+        formed[k] = b.difference(&reference).len();
+        broken[k] = reference.difference(&b).len();
+    }
+    Ok(QuasiStaticResult {
+        g: (sigma[2] - sigma[0]) / (2.0 * spec.strain),
+        sigma,
+        pressure: m0.pressure(vol),
+        formed,
+        broken,
+        formed_ref: reference.difference(&before).len(),
+        broken_ref: before.difference(&reference).len(),
+        iterations,
+    })
+}

@@ -1,0 +1,197 @@
+//! Tests of the quasi-static shear modulus (`wetjam::protocol::quasistatic`): FCC crystals
+//! against the analytic `G`, and jammed dry and wet states against the static
+//! linear-response `G` of the same network when no contact or bridge changes.
+
+mod common;
+
+use common::fcc;
+
+use wetjam::fire::{minimize, FireParams};
+use wetjam::linear::{static_moduli, LinearOpts, Network};
+use wetjam::observe::modulus::{fcc_pressure, fcc_shear_modulus};
+use wetjam::prepare::jammed_state;
+use wetjam::protocol::quasistatic::{affine_shear, quasistatic, QuasiStaticSpec};
+use wetjam::{ContactParams, EvalOpts, LeBox, Species, State, System, Vec3};
+
+fn spec(strain: f64, f_tol: f64) -> QuasiStaticSpec {
+    QuasiStaticSpec {
+        strain,
+        f_tol,
+        fire_dt: 0.05,
+        max_iter: 200_000,
+    }
+}
+
+/// FCC crystal (4 * 3^3 sites) with nearest-neighbour distance `r0`, all bonds bridged
+/// when wet.
+fn fcc_system(r0: f64, params: ContactParams) -> System {
+    let a = 2f64.sqrt() * r0;
+    let pos = fcc(3, a, Vec3::new(0.1, 0.2, 0.3) * a);
+    let state = State::new(pos, LeBox::cubic(3.0 * a), Species::sphere(1.0)).unwrap();
+    let mut sys = System::new(state, params, 0.15).unwrap();
+    if params.is_wet() {
+        let mut tmp = sys.clone();
+        tmp.rescale(0.99 / r0);
+        tmp.evaluate_committed(EvalOpts::STATIC).unwrap();
+        sys.set_bridges(tmp.bridges());
+    }
+    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
+    sys
+}
+
+#[test]
+fn affine_shear_moves_every_pair_vector_by_the_strain() {
+    // every minimum-image pair vector, including those across the sheared y boundary,
+    // changes by delta r_y e_x
+    let mut sys = jammed_state(64, 0.66, 4, 1e-10, 50_000).unwrap();
+    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
+    let before = Network::from_system(&mut sys).unwrap();
+    let id_before: Vec<u32> = sys.state.id.clone();
+    let delta = 3e-6;
+    affine_shear(&mut sys, delta);
+    sys.evaluate(EvalOpts::STATIC).unwrap();
+    let after = Network::from_system(&mut sys).unwrap();
+    assert_eq!(sys.state.id, id_before, "slots reordered");
+    assert_eq!(before.bonds.len(), after.bonds.len());
+    let mut across = 0;
+    for (b, a) in before.bonds.iter().zip(&after.bonds) {
+        assert_eq!((b.i, b.j), (a.i, a.j));
+        let want = b.r + Vec3::new(delta * b.r.y, 0.0, 0.0);
+        assert!((a.r - want).norm() < 1e-13, "{:?} vs {want:?}", a.r);
+        let (yi, yj) = (sys.state.pos[b.i as usize].y, sys.state.pos[b.j as usize].y);
+        if (yi - yj - b.r.y).abs() > 1.0 {
+            across += 1;
+        }
+    }
+    assert!(across > 0, "no bond across the y boundary was tested");
+}
+
+#[test]
+fn fcc_quasistatic_modulus_is_the_analytic_one() {
+    // The affine motion of FCC is an equilibrium (inversion symmetry), so FIRE makes no
+    // iteration and G is the central difference of the exact sigma_xy(gamma): error
+    // O(delta^2 G) ~ 1e-10 relative, round-off 1e-17 / 1e-5 ~ 1e-12.
+    // Tolerance 1e-8 relative.
+    for (r0, params, d_eff) in [
+        (0.985, ContactParams::default(), 1.0),
+        // wet, contacts in tension (overlap 0.005 < delta_0 = f0 / k_n): zero-force
+        // distance d - f0 in place of d in the analytic formula
+        (
+            0.995,
+            ContactParams {
+                gamma_s: 3e-3,
+                v_b: 1e-6,
+                ..Default::default()
+            },
+            1.0 - ContactParams {
+                gamma_s: 3e-3,
+                v_b: 1e-6,
+                ..Default::default()
+            }
+            .f0(1.0, 1.0),
+        ),
+    ] {
+        let mut sys = fcc_system(r0, params);
+        let r = quasistatic(&mut sys, &spec(1e-5, 1e-12)).unwrap();
+        let g = fcc_shear_modulus(r0, d_eff, 1.0);
+        let lin = static_moduli(&mut sys, &LinearOpts::default()).unwrap();
+        assert!(
+            (r.g - g).abs() < 1e-8 * g.abs(),
+            "r0 {r0}: G {} vs {g}",
+            r.g
+        );
+        assert!((r.g - lin.g).abs() < 1e-8 * g.abs());
+        assert_eq!(
+            r.iterations,
+            [0, 0, 0],
+            "FCC is in equilibrium at any strain"
+        );
+        assert_eq!((r.formed, r.broken), ([0, 0], [0, 0]));
+        if d_eff == 1.0 {
+            assert!((r.pressure - fcc_pressure(r0, 1.0, 1.0)).abs() < 1e-12);
+        }
+        assert_eq!(
+            sys.state.bx.gamma, 0.0,
+            "the unstrained state is handed back"
+        );
+    }
+}
+
+/// A wet state in mechanical equilibrium with stretched bridges (as in tests/linear.rs).
+fn relaxed_wet_state(n: usize, seed: u64) -> System {
+    let mut sys = jammed_state(n, 0.66, seed, 1e-10, 100_000).unwrap();
+    sys.set_params(ContactParams {
+        gamma_s: 3e-3,
+        v_b: 1e-6,
+        ..Default::default()
+    })
+    .unwrap();
+    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
+    sys.rescale(1.003);
+    let mut fp = FireParams::new(0.02, 1e-13);
+    fp.max_iter = 400_000;
+    minimize(&mut sys, &fp).unwrap();
+    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
+    sys
+}
+
+#[test]
+fn jammed_quasistatic_modulus_matches_the_static_linear_response() {
+    // Dry, and wet with bonds in tension; relaxed to max|F| < 1e-13 first, then +-delta = 1e-6 each relaxed to 1e-13. With no
+    // contact or bridge switching (checked: same bonds before and after, no bridge
+    // formed or broken), sigma(+-delta) is the static response of one fixed network; the
+    // central difference differs from the linear G by O(delta^2 G''') (~1e-10 relative
+    // for overlaps ~1e-3 >> delta) plus the stress error of the FIRE residual,
+    // ~ f_tol / (lambda_min delta) per bond. Required agreement: 1e-4 relative.
+    let mut dry = jammed_state(128, 0.68, 3, 1e-13, 400_000).unwrap();
+    dry.evaluate_committed(EvalOpts::STATIC).unwrap();
+    for (name, mut sys) in [("dry", dry), ("wet", relaxed_wet_state(128, 4))] {
+        let bonds_before = Network::from_system(&mut sys).unwrap().bonds.len();
+        // pairs in tension (F < 0: bridged contacts inside delta_0 or stretched bridges)
+        let tense = Network::from_system(&mut sys)
+            .unwrap()
+            .bonds
+            .iter()
+            .filter(|b| b.f < 0.0)
+            .count();
+        let r = quasistatic(&mut sys, &spec(1e-6, 1e-13)).unwrap();
+        let bonds_after = Network::from_system(&mut sys).unwrap().bonds.len();
+        // the linear G of all bonded particles (the quasi-static relaxation keeps every
+        // particle, rattlers included) and with rattlers removed
+        let all = static_moduli(&mut sys, &LinearOpts { min_bonds: 1 });
+        let lin = static_moduli(&mut sys, &LinearOpts::default()).unwrap();
+        eprintln!(
+            "{name}: G_qs = {:.9e}, G_lin = {:.9e} (all bonded {:?}), P = {:.4e}, \
+             pairs in tension {tense}, FIRE iterations {:?}, formed {:?} broken {:?} \
+             (relaxing the reference: {} {})",
+            r.g,
+            lin.g,
+            all.as_ref().map(|m| m.g).ok(),
+            r.pressure,
+            r.iterations,
+            r.formed,
+            r.broken,
+            r.formed_ref,
+            r.broken_ref
+        );
+        assert_eq!(bonds_before, bonds_after, "{name}: a contact changed");
+        assert_eq!(
+            (r.formed, r.broken),
+            ([0, 0], [0, 0]),
+            "{name}: a bridge changed"
+        );
+        assert!(
+            r.iterations[1] > 0 && r.iterations[2] > 0,
+            "non-affine relaxation"
+        );
+        assert!(
+            (r.g - lin.g).abs() < 1e-4 * lin.g,
+            "{name}: quasi-static G {} vs linear {}",
+            r.g,
+            lin.g
+        );
+        if name == "wet" {
+            assert!(tense > 0, "the wet state has pairs in tension");
+        }
+    }
+}
