@@ -1,7 +1,7 @@
 //! Error against run time of the shear-modulus methods and of the state preparation, at
 //! N = 256 (the default scene's size), for three packing fractions per surface tension.
 //!
-//! `cargo run --release --example error_vs_runtime -- [--quick] [--out DIR]`
+//! `cargo run --release --example error_vs_runtime -- [--quick] [--replot] [--out DIR]`
 //! (or `sh scripts/error-vs-runtime.sh [--quick]`). Writes into DIR (default
 //! `validation/error-vs-runtime`, with `--quick` `target/error-vs-runtime-quick`):
 //!
@@ -325,13 +325,19 @@ const SHEAR_COLS: &[&str] = &[
 
 fn main() -> Res<()> {
     let mut quick = false;
+    let mut replot = false;
     let mut out = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--quick" => quick = true,
+            "--replot" => replot = true,
             "--out" => out = Some(PathBuf::from(args.next().ok_or("--out needs a folder")?)),
-            o => return Err(format!("unknown argument `{o}`: [--quick] [--out DIR]").into()),
+            o => {
+                return Err(
+                    format!("unknown argument `{o}`: [--quick] [--replot] [--out DIR]").into(),
+                )
+            }
         }
     }
     let out = out.unwrap_or_else(|| {
@@ -350,7 +356,16 @@ fn main() -> Res<()> {
         out,
     };
     let t = Instant::now();
-    study.run()?;
+    if replot {
+        // redraw the plots from the tables in DIR (no simulation)
+        let d = &study.out;
+        study.figures(
+            &Table::read(&d.join("shear.csv"))?,
+            &Table::read(&d.join("preparation.csv"))?,
+        )?;
+    } else {
+        study.run()?;
+    }
     eprintln!(
         "done in {:.0} s: {}",
         t.elapsed().as_secs_f64(),
@@ -544,10 +559,12 @@ impl Study {
                     g_of("oscillatory", "n_cyc", nprev),
                     g_of("oscillatory", "n_cyc", nmax),
                 );
-                let dmin = c.dts.iter().copied().fold(f64::INFINITY, f64::min);
+                // dt: the two finest steps (the finest alone would compare a run with itself)
+                let mut dts = c.dts.clone();
+                dts.sort_by(|a, b| a.total_cmp(b));
                 let d_dt = rel(
-                    g_of("oscillatory", "dt", 0.005),
-                    g_of("oscillatory", "dt", dmin),
+                    g_of("oscillatory", "dt", dts[1.min(dts.len() - 1)]),
+                    g_of("oscillatory", "dt", dts[0]),
                 );
                 let osc_vs_lin = c
                     .omegas
@@ -707,7 +724,7 @@ impl Study {
         }
         self.write_shear(&shear_rows, &reference)?;
         self.speed(&rate)?;
-        self.figures(&shear_rows, &prep)?;
+        self.figures(&self.shear_table(&shear_rows, &reference), &prep)?;
         Ok(())
     }
 
@@ -792,8 +809,7 @@ impl Study {
         Ok(())
     }
 
-    fn figures(&self, rows: &[ShearRow], prep: &Table) -> Res<()> {
-        let t = self.shear_table(rows, &Table::read(&self.out.join("reference.csv"))?);
+    fn figures(&self, t: &Table, prep: &Table) -> Res<()> {
         let col = |c: &str| t.col(c).expect("shear column");
         let num = |r: &Vec<String>, c: &str| r[col(c)].parse::<f64>().unwrap_or(f64::NAN);
         let series_keys: Vec<(String, String)> = {
@@ -826,7 +842,9 @@ impl Study {
                 );
                 p.log_x = true;
                 p.log_y = true;
-                p.legend = Some(Corner::LowerLeft);
+                // room above the data for the legend (errors reach ~2)
+                p.y_range = Some((1e-8, 1e4));
+                p.legend = Some(Corner::UpperRight);
                 p.hlines.push((0.01, "1%".into()));
                 for (m, k) in &series_keys {
                     let pts: Vec<(f64, f64)> = t
@@ -857,7 +875,8 @@ impl Study {
             let mut p = Plot::new(q, "wall time [s]", format!("relative {q}"));
             p.log_x = true;
             p.log_y = true;
-            p.legend = Some(Corner::LowerLeft);
+            p.y_range = Some((1e-13, 1e7));
+            p.legend = Some(Corner::UpperRight);
             for (m, k) in &series_keys {
                 let pts: Vec<(f64, f64)> = t
                     .rows
@@ -890,7 +909,8 @@ impl Study {
             );
             p.log_x = true;
             p.log_y = true;
-            p.legend = Some(Corner::LowerLeft);
+            p.y_range = Some((1e-4, 1e4));
+            p.legend = Some(Corner::UpperRight);
             p.hlines.push((0.01, "1%".into()));
             for knob in ["dphi", "t_th", "N"] {
                 for gs in ["0e0", "3e-3"] {
