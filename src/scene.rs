@@ -179,10 +179,11 @@ pub struct ShearSpec {
     /// Strain step of "quasistatic" on each side (default `gamma_0`).
     #[serde(default)]
     pub qs_strain: Option<f64>,
-    /// FIRE force tolerance of "quasistatic" (default `protocol.f_tol`).
+    /// FIRE force tolerance of "quasistatic" and of the relaxation before "linear" (default
+    /// `protocol.f_tol`).
     #[serde(default)]
     pub qs_f_tol: Option<f64>,
-    /// FIRE base time step of "quasistatic" (`dt_max = 10 qs_fire_dt`).
+    /// FIRE base time step of "quasistatic" and "linear" (`dt_max = 10 qs_fire_dt`).
     #[serde(default = "default_qs_fire_dt")]
     pub qs_fire_dt: f64,
 }

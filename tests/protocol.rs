@@ -327,6 +327,8 @@ fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
 
 #[test]
 fn linear_response_method_fills_the_same_tables_without_time_stepping() {
+    // "linear" relaxes each saved state with FIRE (qs_f_tol), then solves the frequency
+    // domain response: no MD step, FIRE iterations only
     let text = TINY
         .replace("seeds = [1, 2]", "seeds = [1]")
         .replace(
@@ -345,7 +347,11 @@ fn linear_response_method_fills_the_same_tables_without_time_stepping() {
     let col = |c: &str| s.col(c).unwrap();
     for r in &s.rows {
         assert_eq!(r[col("g_method")], "linear");
-        assert_eq!(r[col("shear_steps")], "0");
+        let steps: u64 = r[col("shear_steps")].parse().unwrap();
+        assert!(
+            steps <= 2_000_000,
+            "FIRE iterations of the relaxation: {steps}"
+        );
         assert_eq!(
             r[col("B")],
             r[col("B_linear")],
@@ -357,7 +363,8 @@ fn linear_response_method_fills_the_same_tables_without_time_stepping() {
         );
     }
     assert!(!out.join("gr").exists() && !out.join("figures").exists());
-    // the value in the table is the linear response of the saved state at the scene's omega
+    // the value in the table is the linear response, at the scene's omega, of the saved state
+    // relaxed to force balance
     let r = s
         .rows
         .iter()
@@ -365,6 +372,13 @@ fn linear_response_method_fills_the_same_tables_without_time_stepping() {
         .unwrap();
     let mut saved =
         state_file::load(&out.join("states/gs3e-3_seed1/phi0.70000.state"), 0.15).unwrap();
+    let steps: u64 = r[col("shear_steps")].parse().unwrap();
+    assert!(steps > 0, "a saved MD state is not in force balance");
+    let mut fp = wetjam::fire::FireParams::new(scene.shear.qs_fire_dt, scene.protocol.f_tol);
+    fp.max_iter = scene.protocol.max_relax_steps;
+    let rep = wetjam::fire::minimize(&mut saved.system, &fp).unwrap();
+    assert!(rep.converged);
+    assert_eq!(rep.iterations, steps);
     let g = wetjam::linear::shear_response(&mut saved.system, &[0.2], &Default::default()).unwrap();
     let g_table: f64 = r[col("G")].parse().unwrap();
     assert_eq!(g_table, g[0].storage);

@@ -75,13 +75,17 @@ pub fn affine_shear(sys: &mut System, dgamma: f64) {
     sys.touch();
 }
 
-fn relax(sys: &mut System, spec: &QuasiStaticSpec, what: &str) -> Result<u64, SimError> {
+/// Relax `sys` at fixed box to `max |F_i| < spec.f_tol` with FIRE; the iterations it took.
+/// Also the preparation of the `"linear"` method: a Hessian expansion is only meaningful
+/// about a state in force balance (`validation/error-vs-runtime`: on the saved, still
+/// creeping states the static linear `G` was up to 137% off).
+pub fn relax(sys: &mut System, spec: &QuasiStaticSpec, what: &str) -> Result<u64, SimError> {
     let mut fp = FireParams::new(spec.fire_dt, spec.f_tol);
     fp.max_iter = spec.max_iter;
     let rep = minimize(sys, &fp)?;
     if !rep.converged {
         return Err(SimError::Failed(format!(
-            "quasi-static shear: FIRE did not reach max|F| < {:e} ({what}) within {} \
+            "relaxation to equilibrium: FIRE did not reach max|F| < {:e} ({what}) within {} \
              iterations at phi = {:.5} (max|F| = {:.3e}); raise shear.qs_f_tol or \
              protocol.max_relax_steps",
             spec.f_tol,

@@ -33,7 +33,7 @@ use crate::observe;
 use crate::protocol::compress::{compress, BranchPoint, CompressSpec};
 use crate::protocol::oscillate::{oscillate, ShearSpec};
 use crate::protocol::prepare::{random_mixture, remove_overlaps};
-use crate::protocol::quasistatic::{quasistatic, QuasiStaticSpec};
+use crate::protocol::quasistatic::{quasistatic, relax, QuasiStaticSpec};
 use crate::scene::Scene;
 use crate::system::{EvalOpts, SimError, System};
 
@@ -421,7 +421,7 @@ fn measure(
         integrator: scene.integrator()?,
     };
     let res = if sh.g_method == "linear" {
-        linear_moduli(sys, sh.omega)?
+        linear_moduli(scene, sys)?
     } else if sh.g_method == "quasistatic" {
         quasistatic_moduli(scene, sys)?
     } else {
@@ -486,11 +486,18 @@ fn measure(
 }
 
 /// `G'`, `G''` at `omega` from the frequency-domain linear response of the state's network
-/// (bridges fixed; no time stepping), and `P` of the state. A state without a rigid network
-/// (every particle a rattler) has `G' = G'' = 0`.
-fn linear_moduli(sys: &mut System, omega: f64) -> Res<crate::protocol::oscillate::ShearResult> {
+/// (bridges fixed; no time stepping), and `P`, after relaxing the state to force balance with
+/// the FIRE settings of "quasistatic" (`qs_f_tol`, `qs_fire_dt`): the expansion is about a
+/// minimum. `sys` holds the relaxed state on return; the steps are the FIRE iterations. A
+/// state without a rigid network (every particle a rattler) has `G' = G'' = 0`.
+fn linear_moduli(scene: &Scene, sys: &mut System) -> Res<crate::protocol::oscillate::ShearResult> {
+    sys.state.bx.gammadot = 0.0;
+    let before = sys.bridges();
+    let steps = relax(sys, &qs_spec(scene), "before the linear response")?;
+    let after = sys.bridges();
     let m = sys.evaluate_committed(EvalOpts::MD_MEASURE)?;
     let pressure = m.pressure(sys.state.bx.volume());
+    let omega = scene.shear.omega;
     let (g, g_loss) =
         match crate::linear::shear_response(sys, &[omega], &crate::linear::LinearOpts::default()) {
             Ok(v) => (v[0].storage, v[0].loss),
@@ -502,11 +509,21 @@ fn linear_moduli(sys: &mut System, omega: f64) -> Res<crate::protocol::oscillate
         g_loss,
         drift: 0.0,
         pressure,
-        formed: vec![0],
-        broken: vec![0],
+        formed: vec![after.difference(&before).len()],
+        broken: vec![before.difference(&after).len()],
         sigma: Vec::new(),
-        steps: 0,
+        steps,
     })
+}
+
+/// The FIRE settings of "quasistatic" (also the relaxation before "linear").
+fn qs_spec(scene: &Scene) -> QuasiStaticSpec {
+    QuasiStaticSpec {
+        strain: scene.shear.qs_strain(),
+        f_tol: scene.shear.qs_f_tol.unwrap_or(scene.protocol.f_tol),
+        fire_dt: scene.shear.qs_fire_dt,
+        max_iter: scene.protocol.max_relax_steps,
+    }
 }
 
 /// `G` from `± shear.qs_strain` steps each relaxed with FIRE ([`quasistatic`]); `G'' = NaN`
@@ -517,13 +534,7 @@ fn quasistatic_moduli(
     scene: &Scene,
     sys: &mut System,
 ) -> Res<crate::protocol::oscillate::ShearResult> {
-    let spec = QuasiStaticSpec {
-        strain: scene.shear.qs_strain(),
-        f_tol: scene.shear.qs_f_tol.unwrap_or(scene.protocol.f_tol),
-        fire_dt: scene.shear.qs_fire_dt,
-        max_iter: scene.protocol.max_relax_steps,
-    };
-    let r = quasistatic(sys, &spec)?;
+    let r = quasistatic(sys, &qs_spec(scene))?;
     Ok(crate::protocol::oscillate::ShearResult {
         g: r.g,
         g_loss: f64::NAN,
