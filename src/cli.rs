@@ -167,16 +167,32 @@ pub struct BenchArgs {
     /// Timed steps per repeat.
     #[arg(long, default_value_t = 400)]
     steps: u64,
+    /// Untimed steps before the repeats, per case.
+    #[arg(long, default_value_t = 200)]
+    warmup: u64,
     #[arg(long, default_value_t = 7)]
     repeats: usize,
     /// Thread counts to time, comma separated.
     #[arg(long = "thread-counts", value_delimiter = ',', default_value = "1,2")]
     thread_counts: Vec<usize>,
+    /// Cases to time, comma separated: dry, wet.
+    #[arg(long, value_delimiter = ',', default_value = "dry,wet")]
+    cases: Vec<String>,
     /// adams | verlet
     #[arg(long, default_value = "adams")]
     integrator: String,
     #[arg(long, default_value_t = 0.005)]
     dt: f64,
+    /// Verlet skin of the neighbour list.
+    #[arg(long, default_value_t = wetjam::system::DEFAULT_SKIN)]
+    skin: f64,
+    /// Time MD from this saved state instead of preparing one (--n, --phi ignored).
+    #[arg(long)]
+    state: Option<PathBuf>,
+    /// Only prepare the jammed state of --n, --phi and write it to STEM.state, with the
+    /// LAMMPS export STEM.data, STEM.dump, STEM.bridges; refuses to overwrite STEM.state.
+    #[arg(long = "save-state", value_name = "STEM")]
+    save_state: Option<PathBuf>,
 }
 
 /// Contact parameters as flags named after the scene keys.
@@ -405,34 +421,73 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             w.flush()?;
         }
         Command::Bench(a) => {
+            if let Some(stem) = &a.save_state {
+                let mut path = stem.as_os_str().to_owned();
+                path.push(".state");
+                let path = PathBuf::from(path);
+                if path.exists() {
+                    return Err(
+                        format!("{} exists; remove it to prepare again", path.display()).into(),
+                    );
+                }
+                let t = std::time::Instant::now();
+                let mut sys = bench::bench_state(a.n, a.phi, 1)?;
+                state_file::save(&mut sys, 1, &path)?;
+                lammps::export(&sys, stem)?;
+                eprintln!(
+                    "prepared N = {} at phi = {:.4} in {:.1} s: {}",
+                    sys.n(),
+                    sys.state.phi(),
+                    t.elapsed().as_secs_f64(),
+                    path.display()
+                );
+                return Ok(());
+            }
             let cfg = BenchConfig {
                 n: a.n,
                 phi: a.phi,
                 steps: a.steps,
-                repeats: a.repeats.max(1),
+                warmup: a.warmup,
+                repeats: a.repeats,
                 threads: a.thread_counts,
+                cases: a
+                    .cases
+                    .iter()
+                    .map(|c| c.parse::<bench::Case>())
+                    .collect::<Result<_, _>>()?,
                 integrator: a.integrator.parse::<Integrator>()?,
                 dt: a.dt,
+                state: a.state,
+                skin: a.skin,
                 ..Default::default()
             };
             let rows = bench::run(&cfg)?;
+            let rss = bench::peak_rss_kib().map_or(String::new(), |k| k.to_string());
             let mut w = csv::Writer::from_writer(std::io::stdout());
-            w.write_record(["case", "n", "threads", "atom_steps_per_s"])?;
+            w.write_record([
+                "case",
+                "n",
+                "threads",
+                "atom_steps_per_s",
+                "runs",
+                "builds",
+                "neigh_share",
+                "peak_rss_kib",
+            ])?;
             for r in &rows {
+                let runs: Vec<String> = r.runs.iter().map(|x| format!("{x:.4e}")).collect();
                 w.write_record([
                     r.case.clone(),
                     r.n.to_string(),
                     r.threads.to_string(),
                     format!("{:.4e}", r.atom_steps_per_s),
+                    runs.join(" "),
+                    r.builds.to_string(),
+                    format!("{:.4}", r.neigh_share),
+                    rss.clone(),
                 ])?;
             }
             w.flush()?;
-            for r in &rows {
-                eprintln!(
-                    "{} threads={} builds during timed steps={}",
-                    r.case, r.threads, r.builds
-                );
-            }
         }
         Command::ForceCurve(a) => {
             let p = a.params()?;

@@ -11,10 +11,13 @@
 //!   `N_+` / `N_-`: pairs with `F_s > 0` / `F_s < 0`; bridge count; elastic energy.
 //!
 //! Two passes make the result bitwise identical for any number of threads: pass 1 computes
-//! each pair's force vector once (parallel over fixed chunks of [`CHUNK`] particles, each
-//! owning its entries) and sums it into the first particle; pass 2 subtracts, for every
-//! particle, the pair forces in which it is second, in the fixed order of the transposed
-//! index. Measurement partial sums are added in chunk order.
+//! each pair's force once (parallel over fixed chunks of [`CHUNK`] particles, each owning
+//! its entries), sums the vector `F_ij = r_ij (F / r)` into the first particle and keeps the
+//! scalar `F / r` per entry; pass 2 subtracts, for every particle, the pair forces in which
+//! it is second, in the fixed order of the transposed index, rebuilding each vector from
+//! the same `r_ij` expression (so the bits equal pass 1's). Keeping one scalar instead of a
+//! vector per entry cuts the memory traffic of the two passes by 32 bytes per entry, which
+//! is what limits large systems. Measurement partial sums are added in chunk order.
 
 use rayon::prelude::*;
 
@@ -81,21 +84,50 @@ pub struct Inputs<'a> {
 }
 
 /// Compute `force[i]` for every particle; wet laws write the pairs' new bridge flags into
-/// `flags_out` (same layout as the list). `pair_f` is scratch of one vector per entry.
+/// `flags_out` (same layout as the list). `pair_f` is scratch of one scalar per entry.
 /// Returns the measurements when `MEASURE`.
 pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: bool>(
     law: &L,
     inp: &Inputs,
     force: &mut [Vec3],
     flags_out: &mut [bool],
-    pair_f: &mut Vec<Vec3>,
+    pair_f: &mut Vec<f64>,
 ) -> Measure {
     let n = inp.pos.len();
     let nl = inp.nlist;
-    let offsets = nl.offsets(&inp.bx);
-    let flags_in: &[bool] = &nl.bridge;
+    let offsets = offsets128(nl, &inp.bx);
 
-    pair_f.resize(nl.j.len(), Vec3::zeros());
+    pair_f.resize(nl.j.len(), 0.0);
+    // the passes index `pos`, `vel`, `species` by `j` and `pair_f` by `rentry` unchecked:
+    // the list must belong to these particles (two vectorised maxima, cheap beside a pass)
+    assert!(
+        nl.start.len() == n + 1
+            && inp.vel.len() == n
+            && inp.species.len() == n
+            && force.len() == n
+            && nl
+                .j
+                .iter()
+                .copied()
+                .max()
+                .map_or(true, |j| (j as usize) < n)
+            && nl.img.len() == nl.j.len()
+            && nl.rentry.len() == nl.j.len()
+            && nl.rowner.len() == nl.j.len()
+            && nl
+                .rentry
+                .iter()
+                .copied()
+                .max()
+                .map_or(true, |e| (e as usize) < nl.j.len())
+            && nl
+                .rowner
+                .iter()
+                .copied()
+                .max()
+                .map_or(true, |i| (i as usize) < n),
+        "force evaluation with a neighbour list built for other particles"
+    );
 
     // split outputs into fixed chunks: particles [i0, i1) own entries [start[i0], start[i1])
     let nchunks = n.div_ceil(CHUNK);
@@ -120,103 +152,16 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
     let partial: Vec<Measure> = work
         .into_par_iter()
         .map(|(i0, f_chunk, b_chunk, p_chunk)| {
-            let mut m = Measure {
-                max_overlap: f64::NEG_INFINITY,
-                ..Default::default()
-            };
-            let e_base = nl.start[i0] as usize;
-            let mono = law.single_species();
-            for (k, f_out) in f_chunk.iter_mut().enumerate() {
-                let i = i0 + k;
-                let xi = inp.pos[i];
-                let vi = if DAMP { inp.vel[i] } else { Vec3::zeros() };
-                let si = inp.species[i] as usize;
-                let mut fi = Vec3::zeros();
-                let (e0, e1) = (nl.start[i] as usize, nl.start[i + 1] as usize);
-                let js = &nl.j[e0..e1];
-                let imgs = &nl.img[e0..e1];
-                let pf = &mut p_chunk[e0 - e_base..e1 - e_base];
-                for (q, (&j, &img)) in js.iter().zip(imgs).enumerate() {
-                    let e = e0 + q;
-                    let j = j as usize;
-                    let r = xi - inp.pos[j] - offsets[img as usize];
-                    let r2 = r.norm_squared();
-                    let c = if mono {
-                        law.coeffs(0, 0)
-                    } else {
-                        law.coeffs(si, inp.species[j] as usize)
-                    };
-                    // generous early exit: the law itself decides at the range boundary
-                    if r2 > c.range2_guard {
-                        pf[q] = Vec3::zeros();
-                        if L::WET {
-                            b_chunk[e - e_base] = false; // s > d_c: no bridge survives here
-                        }
-                        continue;
-                    }
-                    let rl = r2.sqrt();
-                    let delta = c.sigma - rl;
-                    let bridge_in = L::WET && flags_in[e];
-                    let (f_s, bridge) = law.static_force(c, delta, bridge_in);
-                    if L::WET {
-                        b_chunk[e - e_base] = bridge;
-                    }
-                    let inv_r = 1.0 / rl;
-                    let mut f = f_s;
-                    if DAMP && delta >= 0.0 {
-                        let du = vi - inp.vel[j];
-                        let dv = if SHEAR {
-                            inp.bx.lab_relative_velocity(du, r)
-                        } else {
-                            du
-                        };
-                        let v_n = dv.dot(&r) * inv_r;
-                        f += law.damping_force(delta, v_n);
-                    }
-                    if MEASURE {
-                        m.n_bridges += bridge as u64;
-                        m.max_overlap = m.max_overlap.max(delta);
-                    }
-                    let fv = r * (f * inv_r);
-                    pf[q] = fv;
-                    if f == 0.0 {
-                        continue;
-                    }
-                    fi += fv;
-                    if MEASURE {
-                        m.virial[0] += r.x * fv.x;
-                        m.virial[1] += r.y * fv.y;
-                        m.virial[2] += r.z * fv.z;
-                        m.virial[3] += r.x * fv.y;
-                        m.virial[4] += r.x * fv.z;
-                        m.virial[5] += r.y * fv.z;
-                        m.energy += law.elastic_energy(delta);
-                        m.n_con += 1;
-                        m.n_plus += (f_s > 0.0) as u64;
-                        m.n_minus += (f_s < 0.0) as u64;
-                    }
-                }
-                *f_out = fi;
-            }
-            m
+            pair_pass::<L, DAMP, SHEAR, MEASURE>(law, inp, &offsets, i0, f_chunk, b_chunk, p_chunk)
         })
         .collect();
 
     // pass 2: subtract the pair forces in which each particle is second, in fixed order
-    let pair_f: &[Vec3] = pair_f;
+    let pair_f: &[f64] = pair_f;
     force
         .par_chunks_mut(CHUNK)
         .enumerate()
-        .for_each(|(c, f_chunk)| {
-            for (k, f) in f_chunk.iter_mut().enumerate() {
-                let j = c * CHUNK + k;
-                let mut s = Vec3::zeros();
-                for &e in &nl.rentry[nl.rstart[j] as usize..nl.rstart[j + 1] as usize] {
-                    s += pair_f[e as usize];
-                }
-                *f -= s;
-            }
-        });
+        .for_each(|(c, f_chunk)| gather_pass(inp, &offsets, pair_f, c * CHUNK, f_chunk));
 
     let mut total = Measure {
         max_overlap: f64::NEG_INFINITY,
@@ -228,6 +173,169 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
         }
     }
     total
+}
+
+/// The image offsets of the list's entries in a table of 128 (image codes are below 125),
+/// so that `img & 127` indexes it without a bounds check.
+fn offsets128(nl: &NeighborList, bx: &LeBox) -> [Vec3; 128] {
+    let mut t = [Vec3::zeros(); 128];
+    t[..125].copy_from_slice(&nl.offsets(bx));
+    t
+}
+
+/// Pass 1 over the particles `i0..i0 + f_chunk.len()`: every entry's `F / r` into
+/// `p_chunk` (zero beyond the range), their sum onto the first particle, the new bridge
+/// flags into `b_chunk` (wet), and the measurements of these entries.
+///
+/// Branch-free where the result allows it: the sum takes every entry's force (a pair
+/// apart contributes an exact zero, which leaves the sum's bits unchanged), and the
+/// species lookup is skipped for a single species.
+#[inline(never)]
+fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: bool>(
+    law: &L,
+    inp: &Inputs,
+    offsets: &[Vec3; 128],
+    i0: usize,
+    f_chunk: &mut [Vec3],
+    b_chunk: &mut [bool],
+    p_chunk: &mut [f64],
+) -> Measure {
+    let nl = inp.nlist;
+    let (pos, vel, species) = (inp.pos, inp.vel, inp.species);
+    let n = pos.len();
+    let mut m = Measure {
+        max_overlap: f64::NEG_INFINITY,
+        ..Default::default()
+    };
+    let e_base = nl.start[i0] as usize;
+    let mono = law.single_species();
+    let c_mono = *law.coeffs(0, 0);
+    let flags_in: &[bool] = if L::WET { &nl.bridge } else { &[] };
+    for (k, f_out) in f_chunk.iter_mut().enumerate() {
+        let i = i0 + k;
+        let xi = pos[i];
+        let vi = if DAMP { vel[i] } else { Vec3::zeros() };
+        let si = species[i] as usize;
+        let mut fi = Vec3::zeros();
+        let (e0, e1) = (nl.start[i] as usize, nl.start[i + 1] as usize);
+        let len = e1 - e0;
+        // every slice re-cut to `len`, so indexing by `q < len` needs no bounds check
+        let js = &nl.j[e0..e1][..len];
+        let imgs = &nl.img[e0..e1][..len];
+        let pf = &mut p_chunk[e0 - e_base..e1 - e_base][..len];
+        let (fl_in, fl_out): (&[bool], &mut [bool]) = if L::WET {
+            (
+                &flags_in[e0..e1][..len],
+                &mut b_chunk[e0 - e_base..e1 - e_base][..len],
+            )
+        } else {
+            (&[], &mut [])
+        };
+        for q in 0..len {
+            let j = js[q] as usize;
+            let pf_q = &mut pf[q];
+            debug_assert!(j < n, "list entry {j} beyond {n} particles");
+            // SAFETY: `evaluate` checked that every `j < n` = the length of `pos`, `vel`
+            // and `species`.
+            let xj = unsafe { *pos.get_unchecked(j) };
+            let r = xi - xj - offsets[(imgs[q] & 127) as usize];
+            let r2 = r.norm_squared();
+            let c = if mono {
+                &c_mono
+            } else {
+                // SAFETY: as above
+                law.coeffs(si, unsafe { *species.get_unchecked(j) } as usize)
+            };
+            // generous early exit: the law itself decides at the range boundary
+            if r2 > c.range2_guard {
+                *pf_q = 0.0;
+                if L::WET {
+                    fl_out[q] = false; // s > d_c: no bridge survives here
+                }
+                continue;
+            }
+            let rl = r2.sqrt();
+            let delta = c.sigma - rl;
+            let bridge_in = L::WET && fl_in[q];
+            let (f_s, bridge) = law.static_force(c, delta, bridge_in);
+            if L::WET {
+                fl_out[q] = bridge;
+            }
+            let inv_r = 1.0 / rl;
+            let mut f = f_s;
+            if DAMP && delta >= 0.0 {
+                // SAFETY: as above
+                let du = vi - unsafe { *vel.get_unchecked(j) };
+                let dv = if SHEAR {
+                    inp.bx.lab_relative_velocity(du, r)
+                } else {
+                    du
+                };
+                let v_n = dv.dot(&r) * inv_r;
+                f += law.damping_force(delta, v_n);
+            }
+            let f_r = f * inv_r;
+            let fv = r * f_r;
+            *pf_q = f_r;
+            fi += fv;
+            if MEASURE {
+                m.n_bridges += bridge as u64;
+                m.max_overlap = m.max_overlap.max(delta);
+                if f != 0.0 {
+                    m.virial[0] += r.x * fv.x;
+                    m.virial[1] += r.y * fv.y;
+                    m.virial[2] += r.z * fv.z;
+                    m.virial[3] += r.x * fv.y;
+                    m.virial[4] += r.x * fv.z;
+                    m.virial[5] += r.y * fv.z;
+                    m.energy += law.elastic_energy(delta);
+                    m.n_con += 1;
+                    m.n_plus += (f_s > 0.0) as u64;
+                    m.n_minus += (f_s < 0.0) as u64;
+                }
+            }
+        }
+        *f_out = fi;
+    }
+    m
+}
+
+/// Pass 2 over the particles `j0..j0 + f_chunk.len()`: subtract the forces of the entries
+/// in which each is the second particle, in the order of the transposed index. Each vector
+/// is `r_ij (F / r)` with `r_ij` computed by the same expression as in [`pair_pass`].
+#[inline(never)]
+fn gather_pass(
+    inp: &Inputs,
+    offsets: &[Vec3; 128],
+    pair_f: &[f64],
+    j0: usize,
+    f_chunk: &mut [Vec3],
+) {
+    let nl = inp.nlist;
+    let pos = inp.pos;
+    let rs = &nl.rstart[j0..j0 + f_chunk.len() + 1];
+    for (k, f) in f_chunk.iter_mut().enumerate() {
+        let xj = pos[j0 + k];
+        let (a, b) = (rs[k] as usize, rs[k + 1] as usize);
+        let mut s = Vec3::zeros();
+        for (&e, &i) in nl.rentry[a..b].iter().zip(&nl.rowner[a..b]) {
+            let (e, i) = (e as usize, i as usize);
+            debug_assert!(e < pair_f.len() && i < pos.len());
+            // SAFETY: `evaluate` checked every `rentry` value against the number of
+            // entries (the length of `pair_f` and `img`) and every `rowner` value against
+            // the number of particles (the length of `pos`).
+            let (f_r, img, xi) = unsafe {
+                (
+                    *pair_f.get_unchecked(e),
+                    *nl.img.get_unchecked(e),
+                    *pos.get_unchecked(i),
+                )
+            };
+            let r = xi - xj - offsets[(img & 127) as usize];
+            s += r * f_r;
+        }
+        *f -= s;
+    }
 }
 
 /// One interacting pair (`F_ij != 0`), by slot, with `i < j`.

@@ -23,6 +23,9 @@ use crate::state::{BridgeIndex, BridgeSet, State};
 /// Particles per parallel work item; fixed so that reductions have a fixed order.
 pub const CHUNK: usize = 256;
 
+/// Particles per parallel work item of the displacement check.
+const DISPLACEMENT_CHUNK: usize = 4096;
+
 #[derive(Debug, Clone)]
 pub struct NeighborList {
     /// Verlet skin beyond the largest interaction range.
@@ -36,6 +39,9 @@ pub struct NeighborList {
     /// Entries in which particle `j` is the second member: `rentry[rstart[j]..rstart[j+1]]`.
     pub rstart: Vec<u32>,
     pub rentry: Vec<u32>,
+    /// The first particle of each entry of `rentry` (`rowner[k]` owns entry `rentry[k]`),
+    /// so that the gather reads the index sequentially.
+    pub rowner: Vec<u32>,
     /// Committed bridge flag of each entry (wet laws only; empty when dry).
     pub bridge: Vec<bool>,
     /// Flags written by the last force evaluation, committed by [`NeighborList::commit`].
@@ -49,6 +55,8 @@ pub struct NeighborList {
     valid: bool,
     /// Number of builds so far.
     pub builds: u64,
+    /// Wall time spent in builds so far, in seconds (for the benchmark's neighbour share).
+    pub build_seconds: f64,
 }
 
 impl NeighborList {
@@ -61,6 +69,7 @@ impl NeighborList {
             img: Vec::new(),
             rstart: Vec::new(),
             rentry: Vec::new(),
+            rowner: Vec::new(),
             bridge: Vec::new(),
             bridge_next: Vec::new(),
             gamma_ref: 0.0,
@@ -70,6 +79,7 @@ impl NeighborList {
             pending: None,
             valid: false,
             builds: 0,
+            build_seconds: 0.0,
         }
     }
 
@@ -96,21 +106,28 @@ impl NeighborList {
 
     /// Largest displacement since the build, or the first non-finite position.
     fn max_displacement(&self, state: &State) -> Result<f64, usize> {
-        let m = state
+        // per chunk: the largest |x - x_build|^2 and whether any was not finite (`max`
+        // alone would skip a NaN); branch-free, so the loop vectorises
+        let (m, bad) = state
             .pos
-            .par_iter()
-            .zip(self.x_build.par_iter())
-            .with_min_len(4096)
-            .enumerate()
-            .map(|(i, (x, x0))| {
-                let d2 = (x - x0).norm_squared();
-                if d2.is_finite() {
-                    Ok(d2)
-                } else {
-                    Err(i)
+            .par_chunks(DISPLACEMENT_CHUNK)
+            .zip(self.x_build.par_chunks(DISPLACEMENT_CHUNK))
+            .map(|(x, x0)| {
+                let (mut m, mut bad) = (0.0f64, false);
+                for (x, x0) in x.iter().zip(x0) {
+                    let d2 = (x - x0).norm_squared();
+                    bad |= !d2.is_finite();
+                    m = m.max(d2);
                 }
+                (m, bad)
             })
-            .try_reduce(|| 0.0, |a, b| Ok(a.max(b)))?;
+            .reduce(|| (0.0, false), |a, b| (a.0.max(b.0), a.1 | b.1));
+        if bad {
+            let i = (0..state.len())
+                .find(|&i| !(state.pos[i] - self.x_build[i]).norm_squared().is_finite())
+                .unwrap_or(0);
+            return Err(i);
+        }
         Ok(m.sqrt())
     }
 
@@ -159,6 +176,7 @@ impl NeighborList {
     /// Rebuild: wrap positions, sort particles by cell, find all pairs within
     /// `range + skin`, carry bridge flags over by id. `wet` selects bridge bookkeeping.
     pub fn build(&mut self, state: &mut State, range: f64, wet: bool) {
+        let t0 = std::time::Instant::now();
         let n = state.len();
         let carried = if wet {
             Some(self.pending.take().unwrap_or_else(|| self.bridges(state)))
@@ -284,12 +302,18 @@ impl NeighborList {
         }
         let mut fill = rstart.clone();
         let mut rentry = vec![0u32; self.j.len()];
-        for (e, &j) in self.j.iter().enumerate() {
-            rentry[fill[j as usize] as usize] = e as u32;
-            fill[j as usize] += 1;
+        let mut rowner = vec![0u32; self.j.len()];
+        for i in 0..n {
+            for e in self.start[i]..self.start[i + 1] {
+                let j = self.j[e as usize] as usize;
+                rentry[fill[j] as usize] = e;
+                rowner[fill[j] as usize] = i as u32;
+                fill[j] += 1;
+            }
         }
         self.rstart = rstart;
         self.rentry = rentry;
+        self.rowner = rowner;
 
         self.bridge.clear();
         self.bridge_next.clear();
@@ -309,6 +333,7 @@ impl NeighborList {
         self.x_build = state.pos.clone();
         self.valid = true;
         self.builds += 1;
+        self.build_seconds += t0.elapsed().as_secs_f64();
     }
 
     /// Image offsets for the current strain, indexed by the entries' image codes.
