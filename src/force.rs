@@ -11,13 +11,14 @@
 //!   `N_+` / `N_-`: pairs with `F_s > 0` / `F_s < 0`; bridge count; elastic energy.
 //!
 //! Two passes make the result bitwise identical for any number of threads: pass 1 computes
-//! each pair's force once (parallel over fixed chunks of [`CHUNK`] particles, each owning
-//! its entries), sums the vector `F_ij = r_ij (F / r)` into the first particle and keeps the
-//! scalar `F / r` per entry; pass 2 subtracts, for every particle, the pair forces in which
-//! it is second, in the fixed order of the transposed index, rebuilding each vector from
-//! the same `r_ij` expression (so the bits equal pass 1's). Keeping one scalar instead of a
-//! vector per entry cuts the memory traffic of the two passes by 32 bytes per entry, which
-//! is what limits large systems. Measurement partial sums are added in chunk order.
+//! each pair's force vector once (parallel over fixed chunks of [`CHUNK`] particles, each
+//! owning its entries) and sums it into the first particle; pass 2 subtracts, for every
+//! particle, the pair forces in which it is second, in the fixed order of the transposed
+//! index. Measurement partial sums are added in chunk order.
+//!
+//! The hot loops ([`pair_pass`], [`gather_pass`]) load `pos[j]`, `vel[j]` and `pair_f[e]`
+//! without bounds checks; [`evaluate`] checks once per call that the list's indices are in
+//! range for the arrays it is given.
 
 use rayon::prelude::*;
 
@@ -84,20 +85,20 @@ pub struct Inputs<'a> {
 }
 
 /// Compute `force[i]` for every particle; wet laws write the pairs' new bridge flags into
-/// `flags_out` (same layout as the list). `pair_f` is scratch of one scalar per entry.
+/// `flags_out` (same layout as the list). `pair_f` is scratch of one vector per entry.
 /// Returns the measurements when `MEASURE`.
 pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: bool>(
     law: &L,
     inp: &Inputs,
     force: &mut [Vec3],
     flags_out: &mut [bool],
-    pair_f: &mut Vec<f64>,
+    pair_f: &mut Vec<Vec3>,
 ) -> Measure {
     let n = inp.pos.len();
     let nl = inp.nlist;
     let offsets = offsets128(nl, &inp.bx);
 
-    pair_f.resize(nl.j.len(), 0.0);
+    pair_f.resize(nl.j.len(), Vec3::zeros());
     // the passes index `pos`, `vel`, `species` by `j` and `pair_f` by `rentry` unchecked:
     // the list must belong to these particles (two vectorised maxima, cheap beside a pass)
     assert!(
@@ -113,19 +114,12 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
                 .map_or(true, |j| (j as usize) < n)
             && nl.img.len() == nl.j.len()
             && nl.rentry.len() == nl.j.len()
-            && nl.rowner.len() == nl.j.len()
             && nl
                 .rentry
                 .iter()
                 .copied()
                 .max()
-                .map_or(true, |e| (e as usize) < nl.j.len())
-            && nl
-                .rowner
-                .iter()
-                .copied()
-                .max()
-                .map_or(true, |i| (i as usize) < n),
+                .map_or(true, |e| (e as usize) < nl.j.len()),
         "force evaluation with a neighbour list built for other particles"
     );
 
@@ -157,11 +151,11 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
         .collect();
 
     // pass 2: subtract the pair forces in which each particle is second, in fixed order
-    let pair_f: &[f64] = pair_f;
+    let pair_f: &[Vec3] = pair_f;
     force
         .par_chunks_mut(CHUNK)
         .enumerate()
-        .for_each(|(c, f_chunk)| gather_pass(inp, &offsets, pair_f, c * CHUNK, f_chunk));
+        .for_each(|(c, f_chunk)| gather_pass(nl, pair_f, c * CHUNK, f_chunk));
 
     let mut total = Measure {
         max_overlap: f64::NEG_INFINITY,
@@ -183,7 +177,7 @@ fn offsets128(nl: &NeighborList, bx: &LeBox) -> [Vec3; 128] {
     t
 }
 
-/// Pass 1 over the particles `i0..i0 + f_chunk.len()`: every entry's `F / r` into
+/// Pass 1 over the particles `i0..i0 + f_chunk.len()`: every entry's pair force into
 /// `p_chunk` (zero beyond the range), their sum onto the first particle, the new bridge
 /// flags into `b_chunk` (wet), and the measurements of these entries.
 ///
@@ -198,7 +192,7 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
     i0: usize,
     f_chunk: &mut [Vec3],
     b_chunk: &mut [bool],
-    p_chunk: &mut [f64],
+    p_chunk: &mut [Vec3],
 ) -> Measure {
     let nl = inp.nlist;
     let (pos, vel, species) = (inp.pos, inp.vel, inp.species);
@@ -248,7 +242,7 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
             };
             // generous early exit: the law itself decides at the range boundary
             if r2 > c.range2_guard {
-                *pf_q = 0.0;
+                *pf_q = Vec3::zeros();
                 if L::WET {
                     fl_out[q] = false; // s > d_c: no bridge survives here
                 }
@@ -274,9 +268,8 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
                 let v_n = dv.dot(&r) * inv_r;
                 f += law.damping_force(delta, v_n);
             }
-            let f_r = f * inv_r;
-            let fv = r * f_r;
-            *pf_q = f_r;
+            let fv = r * (f * inv_r);
+            *pf_q = fv;
             fi += fv;
             if MEASURE {
                 m.n_bridges += bridge as u64;
@@ -301,38 +294,17 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
 }
 
 /// Pass 2 over the particles `j0..j0 + f_chunk.len()`: subtract the forces of the entries
-/// in which each is the second particle, in the order of the transposed index. Each vector
-/// is `r_ij (F / r)` with `r_ij` computed by the same expression as in [`pair_pass`].
+/// in which each is the second particle, in the order of the transposed index.
 #[inline(never)]
-fn gather_pass(
-    inp: &Inputs,
-    offsets: &[Vec3; 128],
-    pair_f: &[f64],
-    j0: usize,
-    f_chunk: &mut [Vec3],
-) {
-    let nl = inp.nlist;
-    let pos = inp.pos;
+fn gather_pass(nl: &NeighborList, pair_f: &[Vec3], j0: usize, f_chunk: &mut [Vec3]) {
     let rs = &nl.rstart[j0..j0 + f_chunk.len() + 1];
     for (k, f) in f_chunk.iter_mut().enumerate() {
-        let xj = pos[j0 + k];
-        let (a, b) = (rs[k] as usize, rs[k + 1] as usize);
         let mut s = Vec3::zeros();
-        for (&e, &i) in nl.rentry[a..b].iter().zip(&nl.rowner[a..b]) {
-            let (e, i) = (e as usize, i as usize);
-            debug_assert!(e < pair_f.len() && i < pos.len());
+        for &e in &nl.rentry[rs[k] as usize..rs[k + 1] as usize] {
+            debug_assert!((e as usize) < pair_f.len());
             // SAFETY: `evaluate` checked every `rentry` value against the number of
-            // entries (the length of `pair_f` and `img`) and every `rowner` value against
-            // the number of particles (the length of `pos`).
-            let (f_r, img, xi) = unsafe {
-                (
-                    *pair_f.get_unchecked(e),
-                    *nl.img.get_unchecked(e),
-                    *pos.get_unchecked(i),
-                )
-            };
-            let r = xi - xj - offsets[(img & 127) as usize];
-            s += r * f_r;
+            // entries, which is the length of `pair_f`.
+            s += unsafe { *pair_f.get_unchecked(e as usize) };
         }
         *f -= s;
     }

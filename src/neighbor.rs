@@ -39,9 +39,6 @@ pub struct NeighborList {
     /// Entries in which particle `j` is the second member: `rentry[rstart[j]..rstart[j+1]]`.
     pub rstart: Vec<u32>,
     pub rentry: Vec<u32>,
-    /// The first particle of each entry of `rentry` (`rowner[k]` owns entry `rentry[k]`),
-    /// so that the gather reads the index sequentially.
-    pub rowner: Vec<u32>,
     /// Committed bridge flag of each entry (wet laws only; empty when dry).
     pub bridge: Vec<bool>,
     /// Flags written by the last force evaluation, committed by [`NeighborList::commit`].
@@ -69,7 +66,6 @@ impl NeighborList {
             img: Vec::new(),
             rstart: Vec::new(),
             rentry: Vec::new(),
-            rowner: Vec::new(),
             bridge: Vec::new(),
             bridge_next: Vec::new(),
             gamma_ref: 0.0,
@@ -302,18 +298,12 @@ impl NeighborList {
         }
         let mut fill = rstart.clone();
         let mut rentry = vec![0u32; self.j.len()];
-        let mut rowner = vec![0u32; self.j.len()];
-        for i in 0..n {
-            for e in self.start[i]..self.start[i + 1] {
-                let j = self.j[e as usize] as usize;
-                rentry[fill[j] as usize] = e;
-                rowner[fill[j] as usize] = i as u32;
-                fill[j] += 1;
-            }
+        for (e, &j) in self.j.iter().enumerate() {
+            rentry[fill[j as usize] as usize] = e as u32;
+            fill[j as usize] += 1;
         }
         self.rstart = rstart;
         self.rentry = rentry;
-        self.rowner = rowner;
 
         self.bridge.clear();
         self.bridge_next.clear();

@@ -81,8 +81,8 @@ pub struct System {
     /// Does `state.force` hold the forces of the current positions and velocities?
     /// (Velocity Verlet reuses them; anything that moves particles clears it.)
     pub forces_current: bool,
-    /// Scratch: one scalar `F / r` per list entry (see [`crate::force`]).
-    pair_f: Vec<f64>,
+    /// Scratch: one force vector per list entry.
+    pair_f: Vec<Vec3>,
 }
 
 impl System {
@@ -280,7 +280,7 @@ fn eval_law<L: ContactLaw>(
     inp: &Inputs,
     force: &mut [Vec3],
     flags: &mut [bool],
-    pf: &mut Vec<f64>,
+    pf: &mut Vec<Vec3>,
 ) -> Measure {
     match (damp, shear, measure) {
         (false, false, false) => evaluate::<L, false, false, false>(law, inp, force, flags, pf),
