@@ -321,3 +321,34 @@ fn box_shorter_than_two_ranges_is_rejected() {
         "invalid parameter `phi` = 1: allowed range is 0 < phi < 1"
     );
 }
+
+#[test]
+#[should_panic(expected = "neighbour list built for other particles")]
+fn force_loop_refuses_a_list_of_other_particles() {
+    // the hot loops index positions by list entries without bounds checks; a list that
+    // does not belong to the particles it is given must stop the evaluation, not read
+    // out of bounds
+    let mut sys = sheared_wet_system(300, 7);
+    sys.evaluate_committed(EvalOpts::MD).unwrap();
+    let keep = sys.n() / 2;
+    let inp = wetjam::force::Inputs {
+        pos: &sys.state.pos[..keep],
+        vel: &sys.state.vel[..keep],
+        species: &sys.state.species[..keep],
+        bx: sys.state.bx,
+        nlist: &sys.nlist,
+    };
+    let mut force = vec![Vec3::zeros(); keep];
+    let mut flags = vec![false; sys.nlist.entries()];
+    let mut scratch = Vec::new();
+    if let wetjam::Law::Wet(l) = sys.law {
+        wetjam::force::evaluate::<_, true, false, false>(
+            &l,
+            &inp,
+            &mut force,
+            &mut flags,
+            &mut scratch,
+        );
+    }
+    unreachable!("the law of sheared_wet_system is wet");
+}
