@@ -23,6 +23,9 @@ use crate::state::{BridgeIndex, BridgeSet, State};
 /// Particles per parallel work item; fixed so that reductions have a fixed order.
 pub const CHUNK: usize = 256;
 
+/// Particles per parallel work item of the displacement check.
+const DISPLACEMENT_CHUNK: usize = 4096;
+
 #[derive(Debug, Clone)]
 pub struct NeighborList {
     /// Verlet skin beyond the largest interaction range.
@@ -49,6 +52,8 @@ pub struct NeighborList {
     valid: bool,
     /// Number of builds so far.
     pub builds: u64,
+    /// Wall time spent in builds so far, in seconds (for the benchmark's neighbour share).
+    pub build_seconds: f64,
 }
 
 impl NeighborList {
@@ -70,6 +75,7 @@ impl NeighborList {
             pending: None,
             valid: false,
             builds: 0,
+            build_seconds: 0.0,
         }
     }
 
@@ -96,21 +102,28 @@ impl NeighborList {
 
     /// Largest displacement since the build, or the first non-finite position.
     fn max_displacement(&self, state: &State) -> Result<f64, usize> {
-        let m = state
+        // per chunk: the largest |x - x_build|^2 and whether any was not finite (`max`
+        // alone would skip a NaN); branch-free, so the loop vectorises
+        let (m, bad) = state
             .pos
-            .par_iter()
-            .zip(self.x_build.par_iter())
-            .with_min_len(4096)
-            .enumerate()
-            .map(|(i, (x, x0))| {
-                let d2 = (x - x0).norm_squared();
-                if d2.is_finite() {
-                    Ok(d2)
-                } else {
-                    Err(i)
+            .par_chunks(DISPLACEMENT_CHUNK)
+            .zip(self.x_build.par_chunks(DISPLACEMENT_CHUNK))
+            .map(|(x, x0)| {
+                let (mut m, mut bad) = (0.0f64, false);
+                for (x, x0) in x.iter().zip(x0) {
+                    let d2 = (x - x0).norm_squared();
+                    bad |= !d2.is_finite();
+                    m = m.max(d2);
                 }
+                (m, bad)
             })
-            .try_reduce(|| 0.0, |a, b| Ok(a.max(b)))?;
+            .reduce(|| (0.0, false), |a, b| (a.0.max(b.0), a.1 | b.1));
+        if bad {
+            let i = (0..state.len())
+                .find(|&i| !(state.pos[i] - self.x_build[i]).norm_squared().is_finite())
+                .unwrap_or(0);
+            return Err(i);
+        }
         Ok(m.sqrt())
     }
 
@@ -159,6 +172,7 @@ impl NeighborList {
     /// Rebuild: wrap positions, sort particles by cell, find all pairs within
     /// `range + skin`, carry bridge flags over by id. `wet` selects bridge bookkeeping.
     pub fn build(&mut self, state: &mut State, range: f64, wet: bool) {
+        let t0 = std::time::Instant::now();
         let n = state.len();
         let carried = if wet {
             Some(self.pending.take().unwrap_or_else(|| self.bridges(state)))
@@ -309,6 +323,7 @@ impl NeighborList {
         self.x_build = state.pos.clone();
         self.valid = true;
         self.builds += 1;
+        self.build_seconds += t0.elapsed().as_secs_f64();
     }
 
     /// Image offsets for the current strain, indexed by the entries' image codes.
