@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::fcc;
+use common::fcc_system;
 
 use wetjam::fire::{minimize, FireParams};
 use wetjam::linear::{
@@ -14,26 +14,9 @@ use wetjam::linear::{
 use wetjam::observe::modulus::{fcc_pressure, fcc_shear_modulus};
 use wetjam::prepare::jammed_state;
 use wetjam::protocol::oscillate::{oscillate, ShearSpec};
-use wetjam::{ContactParams, EvalOpts, Integrator, LeBox, Species, State, System, Vec3};
+use wetjam::{ContactParams, EvalOpts, Integrator, System, Vec3};
 
 // ---------------------------------------------------------------- helpers
-
-/// FCC crystal with nearest-neighbour distance `r0`, every bond bridged when wet.
-fn fcc_system(r0: f64, params: ContactParams) -> System {
-    let a = 2f64.sqrt() * r0;
-    let pos = fcc(3, a, Vec3::new(0.1, 0.2, 0.3) * a);
-    let state = State::new(pos, LeBox::cubic(3.0 * a), Species::sphere(1.0)).unwrap();
-    let mut sys = System::new(state, params, 0.15).unwrap();
-    if params.is_wet() {
-        // bridges of all nearest neighbours: form them at contact, then move to r0
-        let mut tmp = sys.clone();
-        tmp.rescale(0.99 / r0);
-        tmp.evaluate_committed(EvalOpts::STATIC).unwrap();
-        sys.set_bridges(tmp.bridges());
-    }
-    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
-    sys
-}
 
 fn wet_params(v_b: f64) -> ContactParams {
     ContactParams {

@@ -4,14 +4,14 @@
 
 mod common;
 
-use common::fcc;
+use common::fcc_system;
 
 use wetjam::fire::{minimize, FireParams};
 use wetjam::linear::{static_moduli, LinearOpts, Network};
 use wetjam::observe::modulus::{fcc_pressure, fcc_shear_modulus};
 use wetjam::prepare::jammed_state;
 use wetjam::protocol::quasistatic::{affine_shear, quasistatic, QuasiStaticSpec};
-use wetjam::{ContactParams, EvalOpts, LeBox, Species, State, System, Vec3};
+use wetjam::{ContactParams, EvalOpts, System, Vec3};
 
 fn spec(strain: f64, f_tol: f64) -> QuasiStaticSpec {
     QuasiStaticSpec {
@@ -20,23 +20,6 @@ fn spec(strain: f64, f_tol: f64) -> QuasiStaticSpec {
         fire_dt: 0.05,
         max_iter: 200_000,
     }
-}
-
-/// FCC crystal (4 * 3^3 sites) with nearest-neighbour distance `r0`, all bonds bridged
-/// when wet.
-fn fcc_system(r0: f64, params: ContactParams) -> System {
-    let a = 2f64.sqrt() * r0;
-    let pos = fcc(3, a, Vec3::new(0.1, 0.2, 0.3) * a);
-    let state = State::new(pos, LeBox::cubic(3.0 * a), Species::sphere(1.0)).unwrap();
-    let mut sys = System::new(state, params, 0.15).unwrap();
-    if params.is_wet() {
-        let mut tmp = sys.clone();
-        tmp.rescale(0.99 / r0);
-        tmp.evaluate_committed(EvalOpts::STATIC).unwrap();
-        sys.set_bridges(tmp.bridges());
-    }
-    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
-    sys
 }
 
 #[test]

@@ -6,7 +6,10 @@ use std::f64::consts::PI;
 use wetjam::fire::{minimize, FireParams};
 use wetjam::prepare::random_state;
 use wetjam::rng::Rng;
-use wetjam::{BridgeSet, ContactParams, Convention, Drive, Integrator, System, Vec3};
+use wetjam::{
+    BridgeSet, ContactParams, Convention, Drive, EvalOpts, Integrator, LeBox, Species, State,
+    System, Vec3,
+};
 
 /// A wet system with bridges, some of them stretched, at nonzero strain and strain rate,
 /// with random velocities: every branch of the law is populated.
@@ -200,4 +203,22 @@ pub fn pair_distance(sys: &System) -> f64 {
     );
     let (d, _) = le_image(a, b, sys.state.bx.l, sys.state.bx.gamma);
     d.norm()
+}
+
+/// A system on the FCC crystal of [`fcc`] (`4 * 3^3` sites) with nearest-neighbour distance
+/// `r0`; when the law is wet every nearest-neighbour bond is bridged (formed at contact, then
+/// moved to `r0`). Forces evaluated.
+pub fn fcc_system(r0: f64, params: ContactParams) -> System {
+    let a = 2f64.sqrt() * r0;
+    let pos = fcc(3, a, Vec3::new(0.1, 0.2, 0.3) * a);
+    let state = State::new(pos, LeBox::cubic(3.0 * a), Species::sphere(1.0)).unwrap();
+    let mut sys = System::new(state, params, 0.15).unwrap();
+    if params.is_wet() {
+        let mut tmp = sys.clone();
+        tmp.rescale(0.99 / r0);
+        tmp.evaluate_committed(EvalOpts::STATIC).unwrap();
+        sys.set_bridges(tmp.bridges());
+    }
+    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
+    sys
 }
