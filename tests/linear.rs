@@ -5,9 +5,8 @@
 
 mod common;
 
-use common::fcc_system;
+use common::{fcc_system, relaxed_wet_state};
 
-use wetjam::fire::{minimize, FireParams};
 use wetjam::linear::{
     self, hessian, shear_response, static_moduli, BlockMatrix, LinearOpts, Network,
 };
@@ -24,21 +23,6 @@ fn wet_params(v_b: f64) -> ContactParams {
         v_b,
         ..Default::default()
     }
-}
-
-/// A wet state in mechanical equilibrium with stretched bridges: a dry jammed packing,
-/// wetted (bridges at every contact), expanded so that contacts open into bridges, and
-/// relaxed with FIRE (which commits the bridges of the configurations it keeps).
-fn relaxed_wet_state(n: usize, seed: u64) -> System {
-    let mut sys = jammed_state(n, 0.66, seed, 1e-10, 100_000).unwrap();
-    sys.set_params(wet_params(1e-6)).unwrap();
-    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
-    sys.rescale(1.003);
-    let mut fp = FireParams::new(0.02, 1e-11);
-    fp.max_iter = 200_000;
-    minimize(&mut sys, &fp).unwrap();
-    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
-    sys
 }
 
 /// Smallest distance of any pair to a branch boundary of the law (`D = 0`, and `s = d_c`
@@ -308,7 +292,7 @@ fn test_states() -> Vec<(&'static str, System)> {
             "dry jammed",
             jammed_state(128, 0.68, 3, 1e-11, 100_000).unwrap(),
         ),
-        ("wet relaxed", relaxed_wet_state(128, 4)),
+        ("wet relaxed", relaxed_wet_state(128, 4, 1e-11, 200_000)),
         ("wet sheared", common::sheared_wet_system(128, 7)),
     ];
     for (_, sys) in &mut s {

@@ -4,14 +4,13 @@
 
 mod common;
 
-use common::fcc_system;
+use common::{fcc_system, relaxed_wet_state};
 
-use wetjam::fire::{minimize, FireParams};
 use wetjam::linear::{static_moduli, LinearOpts, Network};
 use wetjam::observe::modulus::{fcc_pressure, fcc_shear_modulus};
 use wetjam::prepare::jammed_state;
 use wetjam::protocol::quasistatic::{affine_shear, quasistatic, QuasiStaticSpec};
-use wetjam::{ContactParams, EvalOpts, System, Vec3};
+use wetjam::{ContactParams, EvalOpts, Vec3};
 
 fn spec(strain: f64, f_tol: f64) -> QuasiStaticSpec {
     QuasiStaticSpec {
@@ -100,24 +99,6 @@ fn fcc_quasistatic_modulus_is_the_analytic_one() {
     }
 }
 
-/// A wet state in mechanical equilibrium with stretched bridges (as in tests/linear.rs).
-fn relaxed_wet_state(n: usize, seed: u64) -> System {
-    let mut sys = jammed_state(n, 0.66, seed, 1e-10, 100_000).unwrap();
-    sys.set_params(ContactParams {
-        gamma_s: 3e-3,
-        v_b: 1e-6,
-        ..Default::default()
-    })
-    .unwrap();
-    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
-    sys.rescale(1.003);
-    let mut fp = FireParams::new(0.02, 1e-13);
-    fp.max_iter = 400_000;
-    minimize(&mut sys, &fp).unwrap();
-    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
-    sys
-}
-
 #[test]
 fn jammed_quasistatic_modulus_matches_the_static_linear_response() {
     // Dry, and wet with bonds in tension; relaxed to max|F| < 1e-13 first, then +-delta = 1e-6 each relaxed to 1e-13. With no
@@ -128,7 +109,10 @@ fn jammed_quasistatic_modulus_matches_the_static_linear_response() {
     // ~ f_tol / (lambda_min delta) per bond. Required agreement: 1e-4 relative.
     let mut dry = jammed_state(128, 0.68, 3, 1e-13, 400_000).unwrap();
     dry.evaluate_committed(EvalOpts::STATIC).unwrap();
-    for (name, mut sys) in [("dry", dry), ("wet", relaxed_wet_state(128, 4))] {
+    for (name, mut sys) in [
+        ("dry", dry),
+        ("wet", relaxed_wet_state(128, 4, 1e-13, 400_000)),
+    ] {
         let bonds_before = Network::from_system(&mut sys).unwrap().bonds.len();
         // pairs in tension (F < 0: bridged contacts inside delta_0 or stretched bridges)
         let tense = Network::from_system(&mut sys)

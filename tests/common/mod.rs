@@ -222,3 +222,24 @@ pub fn fcc_system(r0: f64, params: ContactParams) -> System {
     sys.evaluate_committed(EvalOpts::STATIC).unwrap();
     sys
 }
+
+/// A wet state (`Gamma_s = 3e-3`, `V_b = 1e-6`) in mechanical equilibrium with stretched
+/// bridges: a dry jammed packing at `phi = 0.66`, wetted (bridges at every contact), expanded
+/// by 0.3% so that contacts open into bridges, and relaxed with FIRE to `max |F| < f_tol`
+/// (FIRE commits the bridges of the configurations it keeps).
+pub fn relaxed_wet_state(n: usize, seed: u64, f_tol: f64, max_iter: u64) -> System {
+    let mut sys = wetjam::prepare::jammed_state(n, 0.66, seed, 1e-10, 100_000).unwrap();
+    sys.set_params(ContactParams {
+        gamma_s: 3e-3,
+        v_b: 1e-6,
+        ..Default::default()
+    })
+    .unwrap();
+    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
+    sys.rescale(1.003);
+    let mut fp = FireParams::new(0.02, f_tol);
+    fp.max_iter = max_iter;
+    minimize(&mut sys, &fp).unwrap();
+    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
+    sys
+}
