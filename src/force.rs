@@ -17,8 +17,11 @@
 //! index. Measurement partial sums are added in chunk order.
 //!
 //! The hot loops ([`pair_pass`], [`gather_pass`]) load `pos[j]`, `vel[j]` and `pair_f[e]`
-//! without bounds checks; [`evaluate`] checks once per call that the list's indices are in
-//! range for the arrays it is given.
+//! without bounds checks: the list's index arrays are written only by its build, for a
+//! known number of particles, and [`pair_forces`] checks once per call that the arrays it
+//! is given have that length. Pass 1 also returns how far the particles moved since the
+//! list's build ([`Motion`]), so the rebuild criterion costs no extra pass; the caller
+//! rebuilds and repeats the pass in the rare step where the skin is exceeded.
 
 use rayon::prelude::*;
 
@@ -84,6 +87,16 @@ pub struct Inputs<'a> {
     pub nlist: &'a NeighborList,
 }
 
+/// How far the particles moved since the neighbour list was built, found by pass 1 on
+/// the positions it read (so that no separate pass over the positions is needed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// Largest `|x_i - x_build,i|^2`.
+    pub max_disp2: f64,
+    /// Were all these displacements finite? (`max` alone would skip a NaN.)
+    pub finite: bool,
+}
+
 /// Compute `force[i]` for every particle; wet laws write the pairs' new bridge flags into
 /// `flags_out` (same layout as the list). `pair_f` is scratch of one vector per entry.
 /// Returns the measurements when `MEASURE`.
@@ -94,36 +107,45 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
     flags_out: &mut [bool],
     pair_f: &mut Vec<Vec3>,
 ) -> Measure {
+    let (m, _) = pair_forces::<L, DAMP, SHEAR, MEASURE>(law, inp, force, flags_out, pair_f);
+    let (nl, pair_f) = (inp.nlist, pair_f.as_slice());
+    force
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each(|(c, f_chunk)| gather_pass(nl, pair_f, c * CHUNK, f_chunk));
+    m
+}
+
+/// Pass 1 of [`evaluate`]: every pair's force into `pair_f`, their sums onto the first
+/// particles in `force` (the second particles' share is added by [`gather_pass`], which
+/// the integrators run fused with their update), the new bridge flags, the measurements,
+/// and the largest displacement since the list was built.
+pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: bool>(
+    law: &L,
+    inp: &Inputs,
+    force: &mut [Vec3],
+    flags_out: &mut [bool],
+    pair_f: &mut Vec<Vec3>,
+) -> (Measure, Motion) {
     let n = inp.pos.len();
     let nl = inp.nlist;
     let offsets = offsets128(nl, &inp.bx);
 
-    pair_f.resize(nl.j.len(), Vec3::zeros());
+    pair_f.resize(nl.entries(), Vec3::zeros());
     // the passes index `pos`, `vel`, `species` by `j` and `pair_f` by `rentry` unchecked:
-    // the list must belong to these particles (two vectorised maxima, cheap beside a pass)
+    // the list's indices are valid for exactly `built_for()` particles (only its build
+    // writes them), so equal lengths are all there is to check
     assert!(
-        nl.start.len() == n + 1
+        nl.built_for() == n
             && inp.vel.len() == n
             && inp.species.len() == n
             && force.len() == n
-            && nl
-                .j
-                .iter()
-                .copied()
-                .max()
-                .map_or(true, |j| (j as usize) < n)
-            && nl.img.len() == nl.j.len()
-            && nl.rentry.len() == nl.j.len()
-            && nl
-                .rentry
-                .iter()
-                .copied()
-                .max()
-                .map_or(true, |e| (e as usize) < nl.j.len()),
+            && (!L::WET || (nl.bridge.len() == nl.entries() && flags_out.len() == nl.entries())),
         "force evaluation with a neighbour list built for other particles"
     );
 
     // split outputs into fixed chunks: particles [i0, i1) own entries [start[i0], start[i1])
+    let start = nl.start();
     let nchunks = n.div_ceil(CHUNK);
     let mut work = Vec::with_capacity(nchunks);
     let mut f_rest = &mut *force;
@@ -133,7 +155,7 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
         let (i0, i1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
         let (f_here, f_next) = f_rest.split_at_mut(i1 - i0);
         f_rest = f_next;
-        let e_len = (nl.start[i1] - nl.start[i0]) as usize;
+        let e_len = (start[i1] - start[i0]) as usize;
         let b_len = if L::WET { e_len } else { 0 };
         let (b_here, b_next) = b_rest.split_at_mut(b_len);
         b_rest = b_next;
@@ -142,31 +164,30 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
         work.push((i0, f_here, b_here, p_here));
     }
 
-    // pass 1: each pair once; its force into pair_f and onto the first particle
-    let partial: Vec<Measure> = work
+    // each pair once; its force into pair_f and onto the first particle
+    let partial: Vec<(Measure, Motion)> = work
         .into_par_iter()
         .map(|(i0, f_chunk, b_chunk, p_chunk)| {
             pair_pass::<L, DAMP, SHEAR, MEASURE>(law, inp, &offsets, i0, f_chunk, b_chunk, p_chunk)
         })
         .collect();
 
-    // pass 2: subtract the pair forces in which each particle is second, in fixed order
-    let pair_f: &[Vec3] = pair_f;
-    force
-        .par_chunks_mut(CHUNK)
-        .enumerate()
-        .for_each(|(c, f_chunk)| gather_pass(nl, pair_f, c * CHUNK, f_chunk));
-
     let mut total = Measure {
         max_overlap: f64::NEG_INFINITY,
         ..Default::default()
     };
-    if MEASURE {
-        for p in &partial {
-            total.add(p);
+    let mut motion = Motion {
+        max_disp2: 0.0,
+        finite: true,
+    };
+    for (m, d) in &partial {
+        if MEASURE {
+            total.add(m);
         }
+        motion.max_disp2 = motion.max_disp2.max(d.max_disp2);
+        motion.finite &= d.finite;
     }
-    total
+    (total, motion)
 }
 
 /// The image offsets of the list's entries in a table of 128 (image codes are below 125),
@@ -179,7 +200,8 @@ fn offsets128(nl: &NeighborList, bx: &LeBox) -> [Vec3; 128] {
 
 /// Pass 1 over the particles `i0..i0 + f_chunk.len()`: every entry's pair force into
 /// `p_chunk` (zero beyond the range), their sum onto the first particle, the new bridge
-/// flags into `b_chunk` (wet), and the measurements of these entries.
+/// flags into `b_chunk` (wet), the measurements of these entries, and the particles'
+/// largest displacement since the list's build.
 ///
 /// Branch-free where the result allows it: the sum takes every entry's force (a pair
 /// apart contributes an exact zero, which leaves the sum's bits unchanged), and the
@@ -193,7 +215,7 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
     f_chunk: &mut [Vec3],
     b_chunk: &mut [bool],
     p_chunk: &mut [Vec3],
-) -> Measure {
+) -> (Measure, Motion) {
     let nl = inp.nlist;
     let (pos, vel, species) = (inp.pos, inp.vel, inp.species);
     let n = pos.len();
@@ -201,21 +223,27 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
         max_overlap: f64::NEG_INFINITY,
         ..Default::default()
     };
-    let e_base = nl.start[i0] as usize;
+    let (start, j_all, img_all) = (nl.start(), nl.j(), nl.img());
+    let x_build = &nl.x_build()[i0..i0 + f_chunk.len()];
+    let (mut max_d2, mut finite) = (0.0f64, true);
+    let e_base = start[i0] as usize;
     let mono = law.single_species();
     let c_mono = *law.coeffs(0, 0);
     let flags_in: &[bool] = if L::WET { &nl.bridge } else { &[] };
     for (k, f_out) in f_chunk.iter_mut().enumerate() {
         let i = i0 + k;
         let xi = pos[i];
+        let d2 = (xi - x_build[k]).norm_squared();
+        finite &= d2.is_finite();
+        max_d2 = max_d2.max(d2);
         let vi = if DAMP { vel[i] } else { Vec3::zeros() };
         let si = species[i] as usize;
         let mut fi = Vec3::zeros();
-        let (e0, e1) = (nl.start[i] as usize, nl.start[i + 1] as usize);
+        let (e0, e1) = (start[i] as usize, start[i + 1] as usize);
         let len = e1 - e0;
         // every slice re-cut to `len`, so indexing by `q < len` needs no bounds check
-        let js = &nl.j[e0..e1][..len];
-        let imgs = &nl.img[e0..e1][..len];
+        let js = &j_all[e0..e1][..len];
+        let imgs = &img_all[e0..e1][..len];
         let pf = &mut p_chunk[e0 - e_base..e1 - e_base][..len];
         let (fl_in, fl_out): (&[bool], &mut [bool]) = if L::WET {
             (
@@ -229,8 +257,8 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
             let j = js[q] as usize;
             let pf_q = &mut pf[q];
             debug_assert!(j < n, "list entry {j} beyond {n} particles");
-            // SAFETY: `evaluate` checked that every `j < n` = the length of `pos`, `vel`
-            // and `species`.
+            // SAFETY: the list was built for `n` particles (checked by `pair_forces`), so
+            // `j < n` = the length of `pos`, `vel` and `species`.
             let xj = unsafe { *pos.get_unchecked(j) };
             let r = xi - xj - offsets[(imgs[q] & 127) as usize];
             let r2 = r.norm_squared();
@@ -290,20 +318,29 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
         }
         *f_out = fi;
     }
-    m
+    (
+        m,
+        Motion {
+            max_disp2: max_d2,
+            finite,
+        },
+    )
 }
 
 /// Pass 2 over the particles `j0..j0 + f_chunk.len()`: subtract the forces of the entries
-/// in which each is the second particle, in the order of the transposed index.
+/// in which each is the second particle, in the order of the transposed index. `pair_f`
+/// must hold one force per entry of `nl` (as [`pair_forces`] leaves it).
 #[inline(never)]
-fn gather_pass(nl: &NeighborList, pair_f: &[Vec3], j0: usize, f_chunk: &mut [Vec3]) {
-    let rs = &nl.rstart[j0..j0 + f_chunk.len() + 1];
+pub fn gather_pass(nl: &NeighborList, pair_f: &[Vec3], j0: usize, f_chunk: &mut [Vec3]) {
+    assert_eq!(pair_f.len(), nl.entries(), "one pair force per list entry");
+    let rs = &nl.rstart()[j0..j0 + f_chunk.len() + 1];
+    let rentry = nl.rentry();
     for (k, f) in f_chunk.iter_mut().enumerate() {
         let mut s = Vec3::zeros();
-        for &e in &nl.rentry[rs[k] as usize..rs[k + 1] as usize] {
+        for &e in &rentry[rs[k] as usize..rs[k + 1] as usize] {
             debug_assert!((e as usize) < pair_f.len());
-            // SAFETY: `evaluate` checked every `rentry` value against the number of
-            // entries, which is the length of `pair_f`.
+            // SAFETY: every `rentry` value is an entry of the list (only its build writes
+            // them), and `pair_f` has one element per entry (asserted above).
             s += unsafe { *pair_f.get_unchecked(e as usize) };
         }
         *f -= s;
@@ -330,9 +367,9 @@ pub fn contact_list<L: ContactLaw>(law: &L, inp: &Inputs) -> Vec<Contact> {
     let offsets = nl.offsets(&inp.bx);
     let mut out = Vec::new();
     for i in 0..inp.pos.len() {
-        for e in nl.start[i] as usize..nl.start[i + 1] as usize {
-            let j = nl.j[e] as usize;
-            let r = inp.pos[i] - inp.pos[j] - offsets[nl.img[e] as usize];
+        for e in nl.start()[i] as usize..nl.start()[i + 1] as usize {
+            let j = nl.j()[e] as usize;
+            let r = inp.pos[i] - inp.pos[j] - offsets[nl.img()[e] as usize];
             let c = law.coeffs(inp.species[i] as usize, inp.species[j] as usize);
             let delta = c.sigma - r.norm();
             let bridge = L::WET && nl.bridge[e];

@@ -192,18 +192,18 @@ pub fn scan_pairs(sys: &System) -> PairScan {
         max_rel_overlap: f64::NEG_INFINITY,
         ..Default::default()
     };
-    if nl.start.len() != st.len() + 1 {
+    if nl.start().len() != st.len() + 1 {
         return out;
     }
     let offsets = nl.offsets(&st.bx);
-    let wet = sys.law.is_wet() && nl.bridge.len() == nl.j.len();
+    let wet = sys.law.is_wet() && nl.bridge.len() == nl.j().len();
     let k_n = sys.law.k_n();
     for i in 0..st.len() {
         let si = st.species[i] as usize;
-        for e in nl.start[i] as usize..nl.start[i + 1] as usize {
-            let j = nl.j[e] as usize;
+        for e in nl.start()[i] as usize..nl.start()[i + 1] as usize {
+            let j = nl.j()[e] as usize;
             let c = sys.law.coeffs(si, st.species[j] as usize);
-            let r = st.pos[i] - st.pos[j] - offsets[nl.img[e] as usize];
+            let r = st.pos[i] - st.pos[j] - offsets[nl.img()[e] as usize];
             let r2 = r.norm_squared();
             if r2 > c.range2_guard {
                 continue;

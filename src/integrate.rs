@@ -18,7 +18,8 @@
 
 use rayon::prelude::*;
 
-use crate::force::Measure;
+use crate::force::{gather_pass, Measure};
+use crate::neighbor::CHUNK;
 use crate::space::Vec3;
 use crate::system::{EvalOpts, SimError, System};
 
@@ -176,7 +177,9 @@ impl System {
             damping: true,
             measure,
         };
-        let m = self.evaluate_committed(opts)?;
+        // pass 1 of the forces here; their gather (pass 2) is fused with the update below
+        let m = self.pair_forces(opts)?;
+        self.commit_bridges();
         let t = self.state.time;
         let gd0 = self.state.bx.gammadot;
         let gd1 = drive.gammadot(t + dt, gd0);
@@ -222,7 +225,9 @@ impl System {
             damping: true,
             measure,
         };
-        let m = self.evaluate_committed(opts)?;
+        // pass 1 here, the gather fused with the second kick
+        let m = self.pair_forces(opts)?;
+        self.commit_bridges();
         self.forces_current = true;
         let gd1 = self.state.bx.gammadot;
         let u2 = if shear {
@@ -247,6 +252,9 @@ fn inv_masses(sys: &System) -> [f64; crate::law::MAX_SPECIES] {
 /// `u_{n+1} = u_n + dt (3/2 a_n - 1/2 a_{n-1})` (AB2),
 /// `r_{n+1} = r_n + dt/2 (dr/dt|_n + dr/dt|_{n+1})` (AM2, explicit since `u_{n+1}` is known;
 /// `y` is advanced before `x` because the streaming term `gammadot y` needs `y_{n+1}`).
+/// Fused with pass 2 of the force loop: each chunk first completes its particles' forces
+/// (the pair forces of pass 1 no longer depend on positions, so moving a particle before
+/// another chunk's gather is safe), then updates them while they are in cache.
 /// Returns the largest `|u_{n+1}|^2`.
 fn adams_update<const SHEAR: bool>(
     sys: &mut System,
@@ -256,14 +264,17 @@ fn adams_update<const SHEAR: bool>(
     first: bool,
 ) -> f64 {
     let inv_m = inv_masses(sys);
+    let (nl, pair_f) = (&sys.nlist, sys.pair_f.as_slice());
     let st = &mut sys.state;
     st.pos
-        .par_chunks_mut(UPDATE_CHUNK)
-        .zip(st.vel.par_chunks_mut(UPDATE_CHUNK))
-        .zip(st.history.par_chunks_mut(UPDATE_CHUNK))
-        .zip(st.force.par_chunks(UPDATE_CHUNK))
-        .zip(st.species.par_chunks(UPDATE_CHUNK))
-        .map(|((((pos, vel), hist), force), species)| {
+        .par_chunks_mut(CHUNK)
+        .zip(st.vel.par_chunks_mut(CHUNK))
+        .zip(st.history.par_chunks_mut(CHUNK))
+        .zip(st.force.par_chunks_mut(CHUNK))
+        .zip(st.species.par_chunks(CHUNK))
+        .enumerate()
+        .map(|(c, ((((pos, vel), hist), force), species))| {
+            gather_pass(nl, pair_f, c * CHUNK, force);
             let mut umax: f64 = 0.0;
             for k in 0..pos.len() {
                 let mut a = force[k] * inv_m[species[k] as usize];
@@ -321,15 +332,19 @@ fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gdh
         });
 }
 
-/// Second kick `u += dt/2 a(r_{n+1}, u_{n+1/2})`. Returns the largest `|u|^2`.
+/// Second kick `u += dt/2 a(r_{n+1}, u_{n+1/2})`, fused with pass 2 of the force loop
+/// (the gather completes each chunk's forces first). Returns the largest `|u|^2`.
 fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) -> f64 {
     let inv_m = inv_masses(sys);
+    let (nl, pair_f) = (&sys.nlist, sys.pair_f.as_slice());
     let st = &mut sys.state;
     st.vel
-        .par_chunks_mut(UPDATE_CHUNK)
-        .zip(st.force.par_chunks(UPDATE_CHUNK))
-        .zip(st.species.par_chunks(UPDATE_CHUNK))
-        .map(|((vel, force), species)| {
+        .par_chunks_mut(CHUNK)
+        .zip(st.force.par_chunks_mut(CHUNK))
+        .zip(st.species.par_chunks(CHUNK))
+        .enumerate()
+        .map(|(c, ((vel, force), species))| {
+            gather_pass(nl, pair_f, c * CHUNK, force);
             let mut umax: f64 = 0.0;
             for k in 0..vel.len() {
                 let mut a: Vec3 = force[k] * inv_m[species[k] as usize];

@@ -32,13 +32,18 @@ pub struct NeighborList {
     pub skin: f64,
     /// List cutoff `max_range + skin` at the last build.
     pub cutoff: f64,
-    /// Entries of particle `i` are `start[i]..start[i+1]`.
-    pub start: Vec<u32>,
-    pub j: Vec<u32>,
-    pub img: Vec<Image>,
+    /// Entries of particle `i` are `start[i]..start[i+1]`. The index arrays are private:
+    /// only [`NeighborList::build`] writes them, so every `j` is below the number of
+    /// particles it was built for and every `rentry` below the number of entries, which the
+    /// force loop relies on to index without bounds checks (read them with the accessors).
+    start: Vec<u32>,
+    j: Vec<u32>,
+    img: Vec<Image>,
     /// Entries in which particle `j` is the second member: `rentry[rstart[j]..rstart[j+1]]`.
-    pub rstart: Vec<u32>,
-    pub rentry: Vec<u32>,
+    rstart: Vec<u32>,
+    rentry: Vec<u32>,
+    /// Number of particles of the last build (0 before the first).
+    n_built: usize,
     /// Committed bridge flag of each entry (wet laws only; empty when dry).
     pub bridge: Vec<bool>,
     /// Flags written by the last force evaluation, committed by [`NeighborList::commit`].
@@ -66,6 +71,7 @@ impl NeighborList {
             img: Vec::new(),
             rstart: Vec::new(),
             rentry: Vec::new(),
+            n_built: 0,
             bridge: Vec::new(),
             bridge_next: Vec::new(),
             gamma_ref: 0.0,
@@ -90,6 +96,50 @@ impl NeighborList {
 
     pub fn entries(&self) -> usize {
         self.j.len()
+    }
+
+    /// Entries of particle `i` are `start()[i]..start()[i + 1]`.
+    pub fn start(&self) -> &[u32] {
+        &self.start
+    }
+
+    /// Second particle (slot) of each entry.
+    pub fn j(&self) -> &[u32] {
+        &self.j
+    }
+
+    /// Periodic image code of each entry's second particle (see [`LeBox::offset_table`]).
+    pub fn img(&self) -> &[Image] {
+        &self.img
+    }
+
+    /// Transposed index: the entries in which particle `j` is second are
+    /// `rentry()[rstart()[j]..rstart()[j + 1]]`, in entry order.
+    pub fn rstart(&self) -> &[u32] {
+        &self.rstart
+    }
+
+    /// See [`NeighborList::rstart`].
+    pub fn rentry(&self) -> &[u32] {
+        &self.rentry
+    }
+
+    /// Number of particles the list was built for: its indices are valid for arrays of
+    /// exactly this length (0 before the first build).
+    pub fn built_for(&self) -> usize {
+        self.n_built
+    }
+
+    /// Positions at the last build, for the displacement criterion.
+    pub fn x_build(&self) -> &[Vec3] {
+        &self.x_build
+    }
+
+    /// Does a largest displacement `max_disp` since the build (with the strain and
+    /// deformation accumulated since) call for a rebuild? The criterion of the module doc.
+    pub fn exceeds_skin(&self, state: &State, max_disp: f64) -> bool {
+        let strain = (state.bx.gamma - self.gamma_build).abs() * state.bx.l;
+        2.0 * max_disp + strain + self.deformation > self.skin
     }
 
     /// Account for an affine rescaling of all coordinates by `factor`.
@@ -132,9 +182,11 @@ impl NeighborList {
         if !self.valid || self.x_build.len() != state.len() {
             return Ok(true);
         }
-        let strain = (state.bx.gamma - self.gamma_build).abs() * state.bx.l;
+        if self.exceeds_skin(state, 0.0) {
+            return Ok(true);
+        }
         let d = self.max_displacement(state)?;
-        Ok(2.0 * d + strain + self.deformation > self.skin)
+        Ok(self.exceeds_skin(state, d))
     }
 
     /// The committed bridge set, by particle id.
@@ -321,6 +373,7 @@ impl NeighborList {
         self.gamma_build = bx.gamma;
         self.deformation = 0.0;
         self.x_build = state.pos.clone();
+        self.n_built = n;
         self.valid = true;
         self.builds += 1;
         self.build_seconds += t0.elapsed().as_secs_f64();

@@ -288,16 +288,16 @@ impl EnergyMeter {
         let mut e: f64 = (0..st.len())
             .map(|i| 0.5 * st.mass(i) * st.vel[i].norm_squared())
             .sum();
-        if nl.start.len() != st.len() + 1 {
+        if nl.start().len() != st.len() + 1 {
             return f64::NAN;
         }
         let offsets = nl.offsets(&st.bx);
         for i in 0..st.len() {
-            for k in nl.start[i] as usize..nl.start[i + 1] as usize {
-                let j = nl.j[k] as usize;
+            for k in nl.start()[i] as usize..nl.start()[i + 1] as usize {
+                let j = nl.j()[k] as usize;
                 let (si, sj) = (st.species[i] as usize, st.species[j] as usize);
                 let c = law.coeffs(si, sj);
-                let r = st.pos[i] - st.pos[j] - offsets[nl.img[k] as usize];
+                let r = st.pos[i] - st.pos[j] - offsets[nl.img()[k] as usize];
                 let delta = c.sigma - r.norm();
                 let key = (st.id[i].min(st.id[j]), st.id[i].max(st.id[j]));
                 let before = self.flags.get(&key).copied().unwrap_or(false);

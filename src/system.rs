@@ -5,10 +5,12 @@
 //! evaluation; FIRE commits only configurations it keeps, so a bridge never forms in a
 //! trial configuration that the minimiser rejects.
 
-use crate::force::{evaluate, Inputs, Measure};
+use rayon::prelude::*;
+
+use crate::force::{pair_forces, Inputs, Measure, Motion};
 use crate::guard::Guard;
 use crate::law::{ContactLaw, Law};
-use crate::neighbor::NeighborList;
+use crate::neighbor::{NeighborList, CHUNK};
 use crate::params::{check_min, ContactParams, ParamError};
 use crate::space::Vec3;
 use crate::state::{BridgeSet, State};
@@ -134,8 +136,9 @@ pub struct System {
     pub forces_current: bool,
     /// Runtime guards checked every few steps ([`crate::guard`]).
     pub guard: Guard,
-    /// Scratch: one force vector per list entry.
-    pair_f: Vec<Vec3>,
+    /// Scratch: one force vector per list entry (pass 1 of the force loop writes it, the
+    /// gather of pass 2 reads it).
+    pub(crate) pair_f: Vec<Vec3>,
 }
 
 impl System {
@@ -199,10 +202,7 @@ impl System {
         match self.nlist.needs_rebuild(&self.state) {
             Ok(false) => Ok(false),
             Ok(true) => {
-                self.check_finite()?;
-                let range = self.law.max_range();
-                let wet = self.law.is_wet();
-                self.nlist.build(&mut self.state, range, wet);
+                self.rebuild_neighbors()?;
                 Ok(true)
             }
             Err(slot) => Err(SimError::NonFinite {
@@ -211,6 +211,14 @@ impl System {
                 time: self.state.time,
             }),
         }
+    }
+
+    fn rebuild_neighbors(&mut self) -> Result<(), SimError> {
+        self.check_finite()?;
+        let range = self.law.max_range();
+        let wet = self.law.is_wet();
+        self.nlist.build(&mut self.state, range, wet);
+        Ok(())
     }
 
     fn check_finite(&self) -> Result<(), SimError> {
@@ -230,7 +238,45 @@ impl System {
     /// Forces at the current configuration into `state.force`; the bridge flags it implies
     /// are tentative until [`System::commit_bridges`].
     pub fn evaluate(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
-        self.ensure_neighbors()?;
+        let m = self.pair_forces(opts)?;
+        let (nl, pair_f) = (&self.nlist, self.pair_f.as_slice());
+        self.state
+            .force
+            .par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(c, f)| crate::force::gather_pass(nl, pair_f, c * CHUNK, f));
+        Ok(m)
+    }
+
+    /// Pass 1 of [`System::evaluate`] ([`crate::force::pair_forces`]) with the neighbour
+    /// list kept valid: a list that is stale, or already beyond its skin through strain or
+    /// deformation, is rebuilt first; otherwise the pass itself measures the displacements
+    /// since the build, and in the (rare) step where they exceed the skin the list is
+    /// rebuilt and the pass repeated. Leaves `state.force` without the second particles'
+    /// share, which [`crate::force::gather_pass`] adds from `pair_f`.
+    pub(crate) fn pair_forces(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
+        let fresh = !self.nlist.is_valid()
+            || self.nlist.built_for() != self.n()
+            || self.nlist.exceeds_skin(&self.state, 0.0);
+        if fresh {
+            self.rebuild_neighbors()?;
+        }
+        let (m, motion) = self.pass1(opts);
+        if !motion.finite {
+            self.check_finite()?;
+        }
+        if fresh
+            || !self
+                .nlist
+                .exceeds_skin(&self.state, motion.max_disp2.sqrt())
+        {
+            return Ok(m);
+        }
+        self.rebuild_neighbors()?;
+        Ok(self.pass1(opts).0)
+    }
+
+    fn pass1(&mut self, opts: EvalOpts) -> (Measure, crate::force::Motion) {
         let damp = opts.damping && self.law.xi_n() > 0.0;
         let shear = self.state.bx.gammadot != 0.0;
         let mut flags = std::mem::take(&mut self.nlist.bridge_next);
@@ -243,12 +289,12 @@ impl System {
         };
         let force = &mut self.state.force;
         let pf = &mut self.pair_f;
-        let m = match &self.law {
+        let r = match &self.law {
             Law::Dry(l) => eval_law(l, damp, shear, opts.measure, &inp, force, &mut flags, pf),
             Law::Wet(l) => eval_law(l, damp, shear, opts.measure, &inp, force, &mut flags, pf),
         };
         self.nlist.bridge_next = flags;
-        Ok(m)
+        r
     }
 
     /// Accept the bridge flags of the last evaluation.
@@ -337,15 +383,15 @@ fn eval_law<L: ContactLaw>(
     force: &mut [Vec3],
     flags: &mut [bool],
     pf: &mut Vec<Vec3>,
-) -> Measure {
+) -> (Measure, Motion) {
     match (damp, shear, measure) {
-        (false, false, false) => evaluate::<L, false, false, false>(law, inp, force, flags, pf),
-        (false, false, true) => evaluate::<L, false, false, true>(law, inp, force, flags, pf),
-        (false, true, false) => evaluate::<L, false, true, false>(law, inp, force, flags, pf),
-        (false, true, true) => evaluate::<L, false, true, true>(law, inp, force, flags, pf),
-        (true, false, false) => evaluate::<L, true, false, false>(law, inp, force, flags, pf),
-        (true, false, true) => evaluate::<L, true, false, true>(law, inp, force, flags, pf),
-        (true, true, false) => evaluate::<L, true, true, false>(law, inp, force, flags, pf),
-        (true, true, true) => evaluate::<L, true, true, true>(law, inp, force, flags, pf),
+        (false, false, false) => pair_forces::<L, false, false, false>(law, inp, force, flags, pf),
+        (false, false, true) => pair_forces::<L, false, false, true>(law, inp, force, flags, pf),
+        (false, true, false) => pair_forces::<L, false, true, false>(law, inp, force, flags, pf),
+        (false, true, true) => pair_forces::<L, false, true, true>(law, inp, force, flags, pf),
+        (true, false, false) => pair_forces::<L, true, false, false>(law, inp, force, flags, pf),
+        (true, false, true) => pair_forces::<L, true, false, true>(law, inp, force, flags, pf),
+        (true, true, false) => pair_forces::<L, true, true, false>(law, inp, force, flags, pf),
+        (true, true, true) => pair_forces::<L, true, true, true>(law, inp, force, flags, pf),
     }
 }

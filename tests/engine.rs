@@ -88,10 +88,10 @@ fn check_list_against_brute_force(sys: &System) {
     let range = sys.law.max_range();
     let mut checked = 0;
     for i in 0..st.len() {
-        let listed: Vec<(usize, Vec3)> = (nl.start[i] as usize..nl.start[i + 1] as usize)
+        let listed: Vec<(usize, Vec3)> = (nl.start()[i] as usize..nl.start()[i + 1] as usize)
             .map(|e| {
-                let j = nl.j[e] as usize;
-                (j, st.pos[i] - st.pos[j] - offs[nl.img[e] as usize])
+                let j = nl.j()[e] as usize;
+                (j, st.pos[i] - st.pos[j] - offs[nl.img()[e] as usize])
             })
             .collect();
         for j in i + 1..st.len() {
