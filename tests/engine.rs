@@ -352,3 +352,61 @@ fn force_loop_refuses_a_list_of_other_particles() {
     }
     unreachable!("the law of sheared_wet_system is wet");
 }
+
+/// Pairs of the current neighbour list, by particle id.
+fn listed_pairs(sys: &System) -> std::collections::HashSet<(u32, u32)> {
+    let (nl, id) = (&sys.nlist, &sys.state.id);
+    let mut set = std::collections::HashSet::new();
+    for i in 0..sys.n() {
+        for e in nl.start()[i] as usize..nl.start()[i + 1] as usize {
+            let (a, b) = (id[i], id[nl.j()[e] as usize]);
+            set.insert((a.min(b), a.max(b)));
+        }
+    }
+    set
+}
+
+#[test]
+fn a_move_beyond_the_skin_found_by_the_force_pass_rebuilds_and_repeats_it() {
+    // pass 1 measures the displacements since the list's build on its way; when they
+    // exceed the skin the list is rebuilt and the pass repeated within the same evaluation
+    let mut sys = sheared_wet_system(300, 11);
+    sys.evaluate_committed(EvalOpts::MD).unwrap();
+    let skin = sys.nlist.skin;
+    let shift = |sys: &mut System, amp: f64| {
+        for (i, p) in sys.state.pos.iter_mut().enumerate() {
+            let a = i as f64;
+            let u = Vec3::new(a.sin(), (1.7 * a).cos(), (2.3 * a + 0.5).sin()).normalize();
+            *p += u * amp;
+        }
+        sys.touch();
+    };
+    for (amp, rebuild) in [(0.2 * skin, false), (1.5 * skin, true)] {
+        let old_pairs = listed_pairs(&sys);
+        let builds = sys.nlist.builds;
+        shift(&mut sys, amp);
+        let (p, before) = (sys.params, sys.bridges());
+        let o = oracle(&sys, &p, &before, true);
+        sys.evaluate(EvalOpts::MD).unwrap();
+        assert_eq!(sys.nlist.builds - builds, rebuild as u64, "move of {amp}");
+        let err = max_rel_force_error(&sys, &o.force);
+        assert!(
+            err < 1e-12,
+            "move of {amp}: max relative force error {err:e}"
+        );
+        if rebuild {
+            // the old list would have missed interacting pairs
+            let contacts = sys.contacts().unwrap();
+            let id = &sys.state.id;
+            let missed = contacts
+                .iter()
+                .filter(|c| {
+                    let (a, b) = (id[c.i as usize], id[c.j as usize]);
+                    !old_pairs.contains(&(a.min(b), a.max(b)))
+                })
+                .count();
+            assert!(missed > 0, "the move must bring new pairs into range");
+        }
+        sys.commit_bridges();
+    }
+}
