@@ -206,6 +206,24 @@ fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
     for f in ["phi_c.csv", "inflections.csv"] {
         assert!(whole.join(f).exists(), "{f}");
     }
+    // phi_c.csv says whether the sweep brackets phi_c: "true" exactly when a lower scanned
+    // phi exists below phi_c_stable
+    let pc = Table::read(&whole.join("phi_c.csv")).unwrap();
+    let lowest = s
+        .rows
+        .iter()
+        .map(|r| get(r, "phi"))
+        .fold(f64::INFINITY, f64::min);
+    assert!(!pc.rows.is_empty());
+    for r in &pc.rows {
+        let stable = &r[pc.col("phi_c_stable").unwrap()];
+        let expect = match stable.parse::<f64>() {
+            Ok(v) if v > lowest + 1e-12 => "true",
+            Ok(_) => "false",
+            Err(_) => "",
+        };
+        assert_eq!(r[pc.col("phi_c_bracketed").unwrap()], expect, "{r:?}");
+    }
     // seed means: two seeds per (gamma_s, phi), mean of G equals the average of the rows
     let m = Table::read(&whole.join("summary_mean.csv")).unwrap();
     assert_eq!(m.rows.len(), 2 * 6);

@@ -692,6 +692,19 @@ pub fn phi_c_stable(phi: &[f64], g: &[f64], g_th: f64) -> Option<f64> {
     best
 }
 
+/// Is `phi_c` (from [`phi_c_stable`]) bracketed by the sweep, i.e. was some scanned `phi`
+/// below it unjammed (`"true"`)? `"false"` when it is the lowest scanned `phi`: the state
+/// was already rigid there and the true `phi_c` is at or below it (an upper bound); empty
+/// when there is no `phi_c`.
+pub fn phi_c_bracketed(phi: &[f64], phi_c: Option<f64>) -> &'static str {
+    let lowest = phi.iter().copied().fold(f64::INFINITY, f64::min);
+    match phi_c {
+        Some(pc) if pc > lowest => "true",
+        Some(_) => "false",
+        None => "",
+    }
+}
+
 /// Join all units' rows into `summary.csv` (with `B`), `phi_c.csv`, `inflections.csv`
 /// and the figures. Fails, naming them, if some units are unfinished.
 pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
@@ -771,7 +784,14 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
             .expect("known column")
     };
     let val = |r: &Vec<String>, c: &str| -> f64 { r[col(c)].parse().unwrap_or(f64::NAN) };
-    let mut phic = Table::new(&["gamma_s", "seed", "phi_c", "phi_c_stable", "g_th"]);
+    let mut phic = Table::new(&[
+        "gamma_s",
+        "seed",
+        "phi_c",
+        "phi_c_stable",
+        "phi_c_bracketed",
+        "g_th",
+    ]);
     let mut infl = Table::new(&["gamma_s", "quantity", "phi_inflection", "bandwidth"]);
     let o = &scene.observe;
     for (gs, group) in &curves {
@@ -793,6 +813,7 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
                 u.seed.to_string(),
                 pc.map_or("".into(), f),
                 ps.map_or("".into(), f),
+                phi_c_bracketed(&phis, ps).into(),
                 f(o.g_th),
             ]);
         }
@@ -804,6 +825,7 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
             "mean".into(),
             pc.map_or("".into(), f),
             ps.map_or("".into(), f),
+            phi_c_bracketed(&phis, ps).into(),
             f(o.g_th),
         ]);
         let pc = ps.or(pc);
@@ -839,4 +861,28 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
         crate::protocol::report::figures(out, scene, &summary, &phic, &infl, quiet)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn phi_c_is_bracketed_only_when_a_lower_scanned_phi_was_unjammed() {
+        let phi = [0.50, 0.52, 0.54, 0.56];
+        let g_th = 1e-3;
+        // unjammed at 0.50 and 0.52: phi_c = 0.54, bracketed
+        let g = [1e-5, 2e-4, 5e-3, 1e-2];
+        let pc = phi_c_stable(&phi, &g, g_th);
+        assert_eq!(pc, Some(0.54));
+        assert_eq!(phi_c_bracketed(&phi, pc), "true");
+        // rigid from the first scanned phi: phi_c <= 0.50, an upper bound
+        let g = [3e-3, 4e-3, 5e-3, 1e-2];
+        let pc = phi_c_stable(&phi, &g, g_th);
+        assert_eq!(pc, Some(0.50));
+        assert_eq!(phi_c_bracketed(&phi, pc), "false");
+        // never rigid at the top: no phi_c
+        let g = [3e-3, 4e-3, 5e-3, 1e-4];
+        assert_eq!(phi_c_bracketed(&phi, phi_c_stable(&phi, &g, g_th)), "");
+    }
 }
