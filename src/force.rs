@@ -108,12 +108,16 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
     pair_f: &mut Vec<Vec3>,
 ) -> Measure {
     let (m, _) = pair_forces::<L, DAMP, SHEAR, MEASURE>(law, inp, force, flags_out, pair_f);
-    let (nl, pair_f) = (inp.nlist, pair_f.as_slice());
+    gather_all(inp.nlist, pair_f, force);
+    m
+}
+
+/// Pass 2 of [`evaluate`] over all particles, in parallel ([`gather_pass`] per chunk).
+pub fn gather_all(nl: &NeighborList, pair_f: &[Vec3], force: &mut [Vec3]) {
     force
         .par_chunks_mut(CHUNK)
         .enumerate()
         .for_each(|(c, f_chunk)| gather_pass(nl, pair_f, c * CHUNK, f_chunk));
-    m
 }
 
 /// Pass 1 of [`evaluate`]: every pair's force into `pair_f`, their sums onto the first

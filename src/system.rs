@@ -5,12 +5,10 @@
 //! evaluation; FIRE commits only configurations it keeps, so a bridge never forms in a
 //! trial configuration that the minimiser rejects.
 
-use rayon::prelude::*;
-
 use crate::force::{pair_forces, Inputs, Measure, Motion};
 use crate::guard::Guard;
 use crate::law::{ContactLaw, Law};
-use crate::neighbor::{NeighborList, CHUNK};
+use crate::neighbor::NeighborList;
 use crate::params::{check_min, ContactParams, ParamError};
 use crate::space::Vec3;
 use crate::state::{BridgeSet, State};
@@ -239,12 +237,7 @@ impl System {
     /// are tentative until [`System::commit_bridges`].
     pub fn evaluate(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
         let m = self.pair_forces(opts)?;
-        let (nl, pair_f) = (&self.nlist, self.pair_f.as_slice());
-        self.state
-            .force
-            .par_chunks_mut(CHUNK)
-            .enumerate()
-            .for_each(|(c, f)| crate::force::gather_pass(nl, pair_f, c * CHUNK, f));
+        crate::force::gather_all(&self.nlist, &self.pair_f, &mut self.state.force);
         Ok(m)
     }
 
