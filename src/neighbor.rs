@@ -179,14 +179,18 @@ impl NeighborList {
 
     /// Does the list need a rebuild? `Err(slot)` names a particle with a non-finite position.
     pub fn needs_rebuild(&self, state: &State) -> Result<bool, usize> {
-        if !self.valid || self.x_build.len() != state.len() {
-            return Ok(true);
-        }
-        if self.exceeds_skin(state, 0.0) {
+        if self.is_stale(state) {
             return Ok(true);
         }
         let d = self.max_displacement(state)?;
         Ok(self.exceeds_skin(state, d))
+    }
+
+    /// Must the list be rebuilt whatever the particles' displacements: never built or
+    /// invalidated, built for another number of particles, or beyond its skin already
+    /// through strain or deformation?
+    pub fn is_stale(&self, state: &State) -> bool {
+        !self.valid || self.n_built != state.len() || self.exceeds_skin(state, 0.0)
     }
 
     /// The committed bridge set, by particle id.

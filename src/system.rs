@@ -248,9 +248,7 @@ impl System {
     /// rebuilt and the pass repeated. Leaves `state.force` without the second particles'
     /// share, which [`crate::force::gather_pass`] adds from `pair_f`.
     pub(crate) fn pair_forces(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
-        let fresh = !self.nlist.is_valid()
-            || self.nlist.built_for() != self.n()
-            || self.nlist.exceeds_skin(&self.state, 0.0);
+        let fresh = self.nlist.is_stale(&self.state);
         if fresh {
             self.rebuild_neighbors()?;
         }
