@@ -86,6 +86,8 @@ pub struct BenchConfig {
     pub state: Option<PathBuf>,
     /// Verlet skin of the neighbour list.
     pub skin: f64,
+    /// Implementation of the force loop's pass 1.
+    pub kernel: crate::simd::Kernel,
 }
 
 impl Default for BenchConfig {
@@ -103,6 +105,7 @@ impl Default for BenchConfig {
             seed: 1,
             state: None,
             skin: crate::system::DEFAULT_SKIN,
+            kernel: crate::simd::Kernel::Auto,
         }
     }
 }
@@ -157,6 +160,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
     if base.nlist.skin != cfg.skin {
         base.nlist = crate::neighbor::NeighborList::new(cfg.skin);
     }
+    base.kernel = cfg.kernel;
     let n = base.n();
     let mut rows = Vec::new();
     for &case in &cfg.cases {

@@ -205,6 +205,10 @@ pub struct BenchArgs {
     /// Verlet skin of the neighbour list.
     #[arg(long, default_value_t = wetjam::system::DEFAULT_SKIN)]
     skin: f64,
+    /// Pass 1 of the force loop: auto (the vector pass where the CPU has AVX-512) or
+    /// scalar; results are bitwise identical, for timing the two side by side.
+    #[arg(long, default_value = "auto")]
+    kernel: String,
     /// Time MD from this saved state instead of preparing one (--n, --phi ignored).
     #[arg(long)]
     state: Option<PathBuf>,
@@ -478,6 +482,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 dt: a.dt,
                 state: a.state,
                 skin: a.skin,
+                kernel: a.kernel.parse()?,
                 ..Default::default()
             };
             let rows = bench::run(&cfg)?;
@@ -492,6 +497,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "builds",
                 "neigh_share",
                 "peak_rss_kib",
+                "kernel",
             ])?;
             for r in &rows {
                 let runs: Vec<String> = r.runs.iter().map(|x| format!("{x:.4e}")).collect();
@@ -504,6 +510,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                     r.builds.to_string(),
                     format!("{:.4}", r.neigh_share),
                     rss.clone(),
+                    cfg.kernel.effective_name().to_string(),
                 ])?;
             }
             w.flush()?;

@@ -27,6 +27,7 @@ use rayon::prelude::*;
 
 use crate::law::ContactLaw;
 use crate::neighbor::{NeighborList, CHUNK};
+use crate::simd::Kernel;
 use crate::space::{LeBox, Vec3};
 
 /// What one evaluation measured (contact part only, sums over pairs `i < j`).
@@ -85,6 +86,9 @@ pub struct Inputs<'a> {
     pub species: &'a [u8],
     pub bx: LeBox,
     pub nlist: &'a NeighborList,
+    /// Which implementation of pass 1 to use ([`Kernel::Auto`]: the vector pass where it
+    /// applies); all give bitwise identical results.
+    pub kernel: Kernel,
 }
 
 /// How far the particles moved since the neighbour list was built, found by pass 1 on
@@ -135,7 +139,9 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     let nl = inp.nlist;
     let offsets = offsets128(nl, &inp.bx);
 
-    pair_f.resize(nl.entries(), Vec3::zeros());
+    // one force per entry, and a zero after them that `gather_pass` pads its sums with
+    pair_f.resize(nl.entries() + 1, Vec3::zeros());
+    pair_f[nl.entries()] = Vec3::zeros();
     // the passes index `pos`, `vel`, `species` by `j` and `pair_f` by `rentry` unchecked:
     // the list's indices are valid for exactly `built_for()` particles (only its build
     // writes them), so equal lengths are all there is to check
@@ -169,10 +175,30 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     }
 
     // each pair once; its force into pair_f and onto the first particle
+    let vector = !MEASURE
+        && law.single_species()
+        && inp.kernel == Kernel::Auto
+        && n <= crate::simd::MAX_VECTOR_PARTICLES
+        && Kernel::vector_available();
     let partial: Vec<(Measure, Motion)> = work
         .into_par_iter()
         .map(|(i0, f_chunk, b_chunk, p_chunk)| {
-            pair_pass::<L, DAMP, SHEAR, MEASURE>(law, inp, &offsets, i0, f_chunk, b_chunk, p_chunk)
+            if vector {
+                let m = Measure {
+                    max_overlap: f64::NEG_INFINITY,
+                    ..Default::default()
+                };
+                (
+                    m,
+                    pair_pass_vector::<L, DAMP, SHEAR>(
+                        law, inp, &offsets, i0, f_chunk, b_chunk, p_chunk,
+                    ),
+                )
+            } else {
+                pair_pass::<L, DAMP, SHEAR, MEASURE>(
+                    law, inp, &offsets, i0, f_chunk, b_chunk, p_chunk,
+                )
+            }
         })
         .collect();
 
@@ -331,21 +357,103 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
     )
 }
 
+/// Pass 1 over one chunk by the vector pass ([`crate::simd`]): outputs as [`pair_pass`]
+/// without measurements. The caller checked that the CPU supports it, that the law has
+/// one species and that `n` fits the vector pass's offsets.
+#[allow(clippy::too_many_arguments)]
+fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
+    law: &L,
+    inp: &Inputs,
+    offsets: &[Vec3; 128],
+    i0: usize,
+    f_chunk: &mut [Vec3],
+    b_chunk: &mut [bool],
+    p_chunk: &mut [Vec3],
+) -> Motion {
+    #[cfg(target_arch = "x86_64")]
+    {
+        let nl = inp.nlist;
+        let c = law.coeffs(0, 0);
+        let consts = crate::simd::Consts {
+            sigma: c.sigma,
+            range2_guard: c.range2_guard,
+            k_n: law.k_n(),
+            neg_xi_n: -law.xi_n(),
+            f0: c.f0,
+            sh_scale: c.sh_scale,
+            d_c: c.d_c,
+            gammadot: inp.bx.gammadot,
+        };
+        let chunk = crate::simd::Chunk {
+            pos: inp.pos,
+            vel: inp.vel,
+            x_build: &nl.x_build()[i0..i0 + f_chunk.len()],
+            start: nl.start(),
+            j: nl.j(),
+            img: nl.img(),
+            flags_in: if L::WET { &nl.bridge } else { &[] },
+            offsets,
+            i0,
+        };
+        // SAFETY: `pair_forces` checked the CPU features, that the list was built for
+        // `n = pos.len() <= MAX_VECTOR_PARTICLES` particles (so every `j < n`, every image
+        // code below 125) with flags beside its entries when wet, and cut the output slices
+        // at this chunk's first entry.
+        let (max_disp2, finite) = unsafe {
+            crate::simd::pair_pass_avx512::<L, DAMP, SHEAR>(
+                &consts, &chunk, f_chunk, b_chunk, p_chunk,
+            )
+        };
+        Motion { max_disp2, finite }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (law, inp, offsets, i0, f_chunk, b_chunk, p_chunk);
+        unreachable!("the vector pass is only selected on x86-64")
+    }
+}
+
+/// Entries per particle that [`gather_pass`] sums without a data-dependent branch.
+const GATHER_BLOCK: usize = 8;
+
 /// Pass 2 over the particles `j0..j0 + f_chunk.len()`: subtract the forces of the entries
 /// in which each is the second particle, in the order of the transposed index. `pair_f`
-/// must hold one force per entry of `nl` (as [`pair_forces`] leaves it).
+/// must hold one force per entry of `nl` and a zero after them (as [`pair_forces`] leaves
+/// it).
+///
+/// A particle with at most [`GATHER_BLOCK`] such entries (nearly all of them in a packing)
+/// is summed over exactly that many, the missing ones read as the zero at the end of
+/// `pair_f`: a fixed trip count, so no branch mispredicted per particle. The bits are those
+/// of the plain sum: it starts at +0 and so is never -0, and adding +0 leaves any other
+/// value unchanged.
 #[inline(never)]
 pub fn gather_pass(nl: &NeighborList, pair_f: &[Vec3], j0: usize, f_chunk: &mut [Vec3]) {
-    assert_eq!(pair_f.len(), nl.entries(), "one pair force per list entry");
+    let m = nl.entries();
+    assert!(
+        pair_f.len() == m + 1 && pair_f[m] == Vec3::zeros(),
+        "one pair force per list entry and a zero after them"
+    );
     let rs = &nl.rstart()[j0..j0 + f_chunk.len() + 1];
     let rentry = nl.rentry();
     for (k, f) in f_chunk.iter_mut().enumerate() {
+        let (a, b) = (rs[k] as usize, rs[k + 1] as usize);
         let mut s = Vec3::zeros();
-        for &e in &rentry[rs[k] as usize..rs[k + 1] as usize] {
-            debug_assert!((e as usize) < pair_f.len());
-            // SAFETY: every `rentry` value is an entry of the list (only its build writes
-            // them), and `pair_f` has one element per entry (asserted above).
-            s += unsafe { *pair_f.get_unchecked(e as usize) };
+        if b - a <= GATHER_BLOCK && a + GATHER_BLOCK <= rentry.len() {
+            let block = &rentry[a..a + GATHER_BLOCK];
+            for (l, &e) in block.iter().enumerate() {
+                let e = if a + l < b { e as usize } else { m };
+                debug_assert!(e < pair_f.len());
+                // SAFETY: every `rentry` value is an entry of the list (only its build
+                // writes them), `m` is the zero after them, and `pair_f` has `m + 1`
+                // elements (asserted above).
+                s += unsafe { *pair_f.get_unchecked(e) };
+            }
+        } else {
+            for &e in &rentry[a..b] {
+                debug_assert!((e as usize) < pair_f.len());
+                // SAFETY: as above
+                s += unsafe { *pair_f.get_unchecked(e as usize) };
+            }
         }
         *f -= s;
     }

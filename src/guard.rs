@@ -152,7 +152,7 @@ impl Guard {
     /// Is a check due after step number `step`?
     #[inline(always)]
     pub fn due(&self, step: u64) -> bool {
-        self.config.check_every > 0 && step % self.config.check_every == 0
+        self.config.check_every > 0 && step.is_multiple_of(self.config.check_every)
     }
 
     /// Forget the energy baseline (the state was changed from outside: affine step, new
@@ -344,8 +344,8 @@ impl System {
         }
         self.guard.baseline = Some(now);
         self.guard.passed += 1;
-        let snapshot_due =
-            self.guard.last_good.is_none() || self.guard.passed % SNAPSHOT_EVERY_CHECKS == 0;
+        let snapshot_due = self.guard.last_good.is_none()
+            || self.guard.passed.is_multiple_of(SNAPSHOT_EVERY_CHECKS);
         if self.guard.keep_last_good && snapshot_due {
             let bridges = self.bridges();
             self.guard.last_good = Some(Box::new(Snapshot {

@@ -34,6 +34,7 @@ pub mod params;
 pub mod protocol;
 pub mod rng;
 pub mod scene;
+pub mod simd;
 pub mod space;
 pub mod stability;
 pub mod stability_suite;

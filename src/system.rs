@@ -137,6 +137,8 @@ pub struct System {
     /// Scratch: one force vector per list entry (pass 1 of the force loop writes it, the
     /// gather of pass 2 reads it).
     pub(crate) pair_f: Vec<Vec3>,
+    /// Implementation of the force loop's pass 1 (results are bitwise the same).
+    pub kernel: crate::simd::Kernel,
 }
 
 impl System {
@@ -164,6 +166,7 @@ impl System {
             forces_current: false,
             guard: Guard::default(),
             pair_f: Vec::new(),
+            kernel: crate::simd::Kernel::Auto,
         })
     }
 
@@ -277,6 +280,7 @@ impl System {
             species: &self.state.species,
             bx: self.state.bx,
             nlist: &self.nlist,
+            kernel: self.kernel,
         };
         let force = &mut self.state.force;
         let pf = &mut self.pair_f;
@@ -341,6 +345,7 @@ impl System {
             species: &self.state.species,
             bx: self.state.bx,
             nlist: &self.nlist,
+            kernel: self.kernel,
         };
         Ok(match &self.law {
             Law::Dry(l) => crate::force::contact_list(l, &inp),

@@ -337,6 +337,7 @@ fn force_loop_refuses_a_list_of_other_particles() {
         species: &sys.state.species[..keep],
         bx: sys.state.bx,
         nlist: &sys.nlist,
+        kernel: wetjam::simd::Kernel::Auto,
     };
     let mut force = vec![Vec3::zeros(); keep];
     let mut flags = vec![false; sys.nlist.entries()];

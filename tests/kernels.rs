@@ -1,0 +1,100 @@
+//! The vector pass of the force loop (`wetjam::simd`) against the scalar pass: the same
+//! forces, bridge flags and trajectories, bit for bit, for every variant it compiles
+//! (dry / wet, with and without damping, with and without shear, both integrators).
+
+mod common;
+
+use common::sheared_wet_system;
+use wetjam::simd::Kernel;
+use wetjam::{ContactParams, Drive, EvalOpts, Integrator, System, Vec3};
+
+fn bits(v: &[Vec3]) -> Vec<[u64; 3]> {
+    v.iter()
+        .map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+        .collect()
+}
+
+fn note_if_scalar_only() {
+    if !Kernel::vector_available() {
+        eprintln!("this CPU has no AVX-512: both kernels run the scalar pass here");
+    }
+}
+
+/// Dry and wet versions of the sheared wet test system (bridges, stretched bridges,
+/// cross-boundary pairs, strain rate 0.01, random velocities).
+fn systems() -> Vec<(&'static str, System)> {
+    let wet = sheared_wet_system(400, 11);
+    let mut dry = wet.clone();
+    dry.set_params(ContactParams::default()).unwrap();
+    vec![("wet", wet), ("dry", dry)]
+}
+
+#[test]
+fn one_evaluation_gives_the_same_bits_in_every_variant() {
+    note_if_scalar_only();
+    for (name, base) in systems() {
+        for damping in [true, false] {
+            for gammadot in [0.01, 0.0] {
+                let eval = |kernel: Kernel| {
+                    let mut s = base.clone();
+                    s.state.bx.gammadot = gammadot;
+                    s.kernel = kernel;
+                    let opts = EvalOpts {
+                        damping,
+                        measure: false,
+                    };
+                    s.evaluate(opts).unwrap();
+                    (bits(&s.state.force), s.nlist.bridge_next.clone(), s)
+                };
+                let (fa, ba, sa) = eval(Kernel::Auto);
+                let (fb, bb, _) = eval(Kernel::Scalar);
+                let what = format!("{name}, damping {damping}, gammadot {gammadot}");
+                assert_eq!(fa, fb, "forces differ: {what}");
+                assert_eq!(ba, bb, "bridge flags differ: {what}");
+                // the comparison covers every branch of the law
+                let nonzero = sa.state.force.iter().filter(|f| f.norm() > 0.0).count();
+                assert!(
+                    nonzero > sa.n() / 2,
+                    "{what}: only {nonzero} particles feel a force"
+                );
+                if name == "wet" {
+                    let kept = ba.iter().filter(|&&b| b).count();
+                    assert!(kept > 100, "{what}: only {kept} bridges");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn trajectories_are_bitwise_identical_for_both_kernels() {
+    note_if_scalar_only();
+    let drive = Drive::Oscillatory {
+        gamma_0: 2e-2,
+        omega: 0.05,
+        t0: 0.0,
+    };
+    for (name, base) in systems() {
+        for integ in [Integrator::Adams, Integrator::VelocityVerlet] {
+            let run = |kernel: Kernel| {
+                let mut s = base.clone();
+                s.kernel = kernel;
+                let mut builds = 0;
+                for k in 0..300 {
+                    // a measured step every 25 (the measured pass is always scalar)
+                    s.step(integ, 0.005, &drive, k % 25 == 0).unwrap();
+                    builds = s.nlist.builds;
+                }
+                (s, builds)
+            };
+            let (a, builds) = run(Kernel::Auto);
+            let (b, _) = run(Kernel::Scalar);
+            let what = format!("{name}, {}", integ.name());
+            assert_eq!(a.state.id, b.state.id, "{what}");
+            assert_eq!(bits(&a.state.pos), bits(&b.state.pos), "positions: {what}");
+            assert_eq!(bits(&a.state.vel), bits(&b.state.vel), "velocities: {what}");
+            assert_eq!(a.bridges(), b.bridges(), "bridges: {what}");
+            assert!(builds >= 2, "{what}: the run should cross list rebuilds");
+        }
+    }
+}
