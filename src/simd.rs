@@ -16,7 +16,7 @@
 //!
 //! Used only where it applies: a single species (one coefficient set), no measurement (the
 //! measured evaluations are a small share of a run and keep the scalar pass), and a CPU
-//! with AVX-512 F/VL/BW, detected at run time. Everything else runs the scalar pass.
+//! with AVX-512 F/VL/BW/DQ, detected at run time. Everything else runs the scalar pass.
 
 use crate::space::Vec3;
 
@@ -38,6 +38,7 @@ impl Kernel {
             std::is_x86_feature_detected!("avx512f")
                 && std::is_x86_feature_detected!("avx512vl")
                 && std::is_x86_feature_detected!("avx512bw")
+                && std::is_x86_feature_detected!("avx512dq")
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
@@ -147,11 +148,11 @@ mod x86 {
     /// entries' forces, in entry order.
     ///
     /// # Safety
-    /// The CPU must support AVX-512 F, VL and BW. `c.j` must hold indices below
+    /// The CPU must support AVX-512 F, VL, BW and DQ. `c.j` must hold indices below
     /// `c.pos.len() = c.vel.len()` (at most [`super::MAX_VECTOR_PARTICLES`]), `c.img` image
     /// codes, `c.start` entry offsets for these particles within `c.j`, `c.img`, and (wet)
     /// `c.flags_in`; `p_chunk` (and `b_chunk`, wet) start at entry `c.start[c.i0]`.
-    #[target_feature(enable = "avx512f,avx512vl,avx512bw")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
     pub(crate) unsafe fn pair_pass_avx512<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
         k: &Consts,
         c: &Chunk,
@@ -344,7 +345,7 @@ mod x86 {
     /// Stage (b) of [`pair_pass_avx512`]: the law (SPEC §2) on the packed entries, their
     /// force vectors into `p_chunk` and (wet) their new flags into `b_chunk`.
     #[inline(never)]
-    #[target_feature(enable = "avx512f,avx512vl,avx512bw")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
     unsafe fn apply<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
         k: &Consts,
         c: &Chunk,
@@ -387,12 +388,17 @@ mod x86 {
                 let s = _mm512_xor_pd(delta, sign); // -delta, exactly
                 let within = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bridged & !touch, s, d_c);
                 let contact = _mm512_sub_pd(_mm512_mul_pd(k_n, delta), f0);
-                let sh = _mm512_mul_pd(s, sh_scale);
-                let den = _mm512_add_pd(
-                    _mm512_add_pd(one, _mm512_mul_pd(c105, sh)),
-                    _mm512_mul_pd(_mm512_mul_pd(c25, sh), sh),
-                );
-                let tail = _mm512_maskz_div_pd(within, neg_f0, den);
+                // stretched bridges are rare in a packing: skip the division without one
+                let tail = if within != 0 {
+                    let sh = _mm512_mul_pd(s, sh_scale);
+                    let den = _mm512_add_pd(
+                        _mm512_add_pd(one, _mm512_mul_pd(c105, sh)),
+                        _mm512_mul_pd(_mm512_mul_pd(c25, sh), sh),
+                    );
+                    _mm512_maskz_div_pd(within, neg_f0, den)
+                } else {
+                    zero
+                };
                 (_mm512_mask_blend_pd(touch, tail, contact), touch | within)
             } else {
                 (_mm512_maskz_mul_pd(touch, k_n, delta), 0)
