@@ -205,8 +205,9 @@ pub struct BenchArgs {
     /// Verlet skin of the neighbour list.
     #[arg(long, default_value_t = wetjam::system::DEFAULT_SKIN)]
     skin: f64,
-    /// Pass 1 of the force loop: auto (the vector pass where the CPU has AVX-512) or
-    /// scalar; results are bitwise identical, for timing the two side by side.
+    /// Pass 1 of the force loop: auto (the vector pass where the CPU has AVX-512 and
+    /// N >= 3000), vector (wherever the CPU has it) or scalar; results are bitwise
+    /// identical, for timing them side by side.
     #[arg(long, default_value = "auto")]
     kernel: String,
     /// Time MD from this saved state instead of preparing one (--n, --phi ignored).
@@ -510,7 +511,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                     r.builds.to_string(),
                     format!("{:.4}", r.neigh_share),
                     rss.clone(),
-                    cfg.kernel.effective_name().to_string(),
+                    cfg.kernel.effective_name(r.n).to_string(),
                 ])?;
             }
             w.flush()?;

@@ -86,8 +86,8 @@ pub struct Inputs<'a> {
     pub species: &'a [u8],
     pub bx: LeBox,
     pub nlist: &'a NeighborList,
-    /// Which implementation of pass 1 to use ([`Kernel::Auto`]: the vector pass where it
-    /// applies); all give bitwise identical results.
+    /// Which implementation of pass 1 to use ([`Kernel::Auto`]: the faster one for the
+    /// system where the CPU has both); all give bitwise identical results.
     pub kernel: Kernel,
 }
 
@@ -175,15 +175,11 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     }
 
     // each pair once; its force into pair_f and onto the first particle
-    let vector = !MEASURE
-        && law.single_species()
-        && inp.kernel == Kernel::Auto
-        && n <= crate::simd::MAX_VECTOR_PARTICLES
-        && Kernel::vector_available();
+    let vector = !MEASURE && law.single_species() && inp.kernel.uses_vector(n);
     let partial: Vec<(Measure, Motion)> = work
         .into_par_iter()
         .map(|(i0, f_chunk, b_chunk, p_chunk)| {
-            if vector {
+            if vector && p_chunk.len() < crate::simd::MAX_VECTOR_CHUNK_ENTRIES {
                 let m = Measure {
                     max_overlap: f64::NEG_INFINITY,
                     ..Default::default()

@@ -9,6 +9,7 @@
 //! * [`law`] — the contact law (the file a physicist opens first);
 //! * [`space`] — the Lees–Edwards box; [`state`] — particles and the bridge set;
 //! * [`neighbor`] — cell + Verlet lists carrying bridge flags; [`force`] — the force loop;
+//!   [`simd`] — its pass 1 eight entries at a time (AVX-512), bitwise equal to the scalar one;
 //! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
 //!   [`fire`] — FIRE 2.0 minimisation;
 //! * [`scene`] — scene files; [`stability`] — the preflight check of the time step;

@@ -15,20 +15,32 @@
 //! * damping `-xi_n v_n` for `D >= 0` (Eq. 3), `v_n` with the SLLOD image velocity.
 //!
 //! Used only where it applies: a single species (one coefficient set), no measurement (the
-//! measured evaluations are a small share of a run and keep the scalar pass), and a CPU
-//! with AVX-512 F/VL/BW/DQ, detected at run time. Everything else runs the scalar pass.
+//! measured evaluations are a small share of a run and keep the scalar pass), a CPU with
+//! AVX-512 F/VL/BW/DQ, detected at run time, and (by default) at least
+//! [`VECTOR_MIN_PARTICLES`] particles. Everything else runs the scalar pass.
 
 use crate::space::Vec3;
 
-/// Which implementation of pass 1 a force evaluation uses.
+/// Which implementation of pass 1 a force evaluation uses. Every choice gives bitwise
+/// identical results; only the speed differs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Kernel {
-    /// The vector pass where the CPU and the evaluation allow it, else the scalar one.
+    /// The vector pass where the CPU has it and the system has at least
+    /// [`VECTOR_MIN_PARTICLES`] particles, else the scalar one.
     #[default]
     Auto,
+    /// The vector pass wherever the CPU has it (for tests and timing at any size).
+    Vector,
     /// Always the scalar pass.
     Scalar,
 }
+
+/// Smallest system for which [`Kernel::Auto`] takes the vector pass. Below it the scalar
+/// pass is faster on the machines measured: its data-dependent branches repeat from step
+/// to step and a small system's are learnt by the branch predictor (N = 1000: scalar
+/// 3.4e7, vector 2.3e7 atom-steps/s dry; N = 3000 about equal; N = 1e5 vector 1.1–1.25x;
+/// validation/PERFORMANCE.md).
+pub const VECTOR_MIN_PARTICLES: usize = 3000;
 
 impl Kernel {
     /// Does this machine run the vector pass?
@@ -46,17 +58,30 @@ impl Kernel {
         }
     }
 
-    /// The pass an MD evaluation with this choice runs on this machine, by name.
-    pub fn effective_name(self) -> &'static str {
-        match self {
-            Kernel::Auto if Kernel::vector_available() => "avx512",
-            _ => "scalar",
+    /// Does an MD evaluation of `n` particles take the vector pass with this choice?
+    /// (Measured evaluations and mixtures of two species always take the scalar pass.)
+    pub fn uses_vector(self, n: usize) -> bool {
+        let wanted = match self {
+            Kernel::Auto => n >= VECTOR_MIN_PARTICLES,
+            Kernel::Vector => true,
+            Kernel::Scalar => false,
+        };
+        wanted && n <= MAX_VECTOR_PARTICLES && Kernel::vector_available()
+    }
+
+    /// The pass an MD evaluation of `n` particles runs on this machine, by name.
+    pub fn effective_name(self, n: usize) -> &'static str {
+        if self.uses_vector(n) {
+            "avx512"
+        } else {
+            "scalar"
         }
     }
 
     pub fn name(self) -> &'static str {
         match self {
             Kernel::Auto => "auto",
+            Kernel::Vector => "vector",
             Kernel::Scalar => "scalar",
         }
     }
@@ -67,11 +92,12 @@ impl std::str::FromStr for Kernel {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "auto" => Ok(Kernel::Auto),
+            "vector" => Ok(Kernel::Vector),
             "scalar" => Ok(Kernel::Scalar),
             o => Err(crate::params::ParamError::new(
                 "kernel",
                 o,
-                "one of \"auto\", \"scalar\"",
+                "one of \"auto\", \"vector\", \"scalar\"",
             )),
         }
     }
@@ -80,6 +106,10 @@ impl std::str::FromStr for Kernel {
 /// Largest particle count the vector pass handles: it gathers `pos[j]` with 32-bit
 /// element offsets `3 j`.
 pub const MAX_VECTOR_PARTICLES: usize = (i32::MAX / 3) as usize;
+
+/// Largest number of list entries of one work item (`CHUNK` particles) the vector pass
+/// handles: it packs an entry's offset in the item into 23 bits. (A packing has about 5.)
+pub const MAX_VECTOR_CHUNK_ENTRIES: usize = 1 << 23;
 
 /// The scalar constants of one evaluation of the vector pass (single species).
 #[derive(Debug, Clone, Copy)]
@@ -122,9 +152,15 @@ mod x86 {
     /// In-range entries gathered before the law is applied to them, eight lanes at a time.
     const BUF: usize = 512;
 
+    /// Bits 0..23 of a packed entry's code: its offset among the chunk's entries.
+    const CODE_ENTRY_MASK: i32 = (1 << CODE_OWNER_SHIFT) - 1;
+    /// Bits 23..31: its first particle within the chunk (`CHUNK <= 256`); bit 31: its flag.
+    const CODE_OWNER_SHIFT: i32 = 23;
+    const _: () = assert!(crate::neighbor::CHUNK <= 256);
+
     /// The entries of the current batch that lie within the interaction range, packed:
-    /// `r_ij`, `|r_ij|^2`, the entry's offset in the chunk with its bridge flag in bit 31,
-    /// and `3 j`, `3 i` for the velocity gathers.
+    /// `r_ij`, `|r_ij|^2`, a code (the entry's offset in the chunk, its first particle in
+    /// the chunk, its bridge flag) and `3 j` for the velocity gather.
     #[repr(C, align(64))]
     struct Packed {
         rx: [MaybeUninit<f64>; BUF + 8],
@@ -133,7 +169,6 @@ mod x86 {
         r2: [MaybeUninit<f64>; BUF + 8],
         code: [MaybeUninit<i32>; BUF + 8],
         j3: [MaybeUninit<i32>; BUF + 8],
-        i3: [MaybeUninit<i32>; BUF + 8],
         len: usize,
     }
 
@@ -182,7 +217,6 @@ mod x86 {
             r2: [MaybeUninit::uninit(); BUF + 8],
             code: [MaybeUninit::uninit(); BUF + 8],
             j3: [MaybeUninit::uninit(); BUF + 8],
-            i3: [MaybeUninit::uninit(); BUF + 8],
             len: 0,
         };
         let (mut max_d2, mut finite) = (0.0f64, true);
@@ -210,7 +244,7 @@ mod x86 {
                     _mm512_set1_pd(xi.y),
                     _mm512_set1_pd(xi.z),
                 );
-                let i3 = _mm256_set1_epi32(3 * i as i32);
+                let owner = _mm256_set1_epi32((q1 as i32) << CODE_OWNER_SHIFT);
                 let mut e = e0;
                 while e < e1 {
                     if buf.len + 8 > BUF {
@@ -284,7 +318,10 @@ mod x86 {
                         buf.r2.as_mut_ptr().cast::<f64>().add(at),
                         _mm512_maskz_compress_pd(in_range, r2),
                     );
-                    let mut code = _mm256_add_epi32(_mm256_set1_epi32((e - e_base) as i32), iota);
+                    let mut code = _mm256_or_si256(
+                        _mm256_add_epi32(_mm256_set1_epi32((e - e_base) as i32), iota),
+                        owner,
+                    );
                     if L::WET {
                         let flags = _mm_maskz_loadu_epi8(live as u16, fl_in_p.add(e));
                         let bridged = _mm_test_epi8_mask(flags, flags) as u8;
@@ -298,10 +335,6 @@ mod x86 {
                         _mm256_storeu_si256(
                             buf.j3.as_mut_ptr().add(at).cast(),
                             _mm256_maskz_compress_epi32(in_range, j3),
-                        );
-                        _mm256_storeu_si256(
-                            buf.i3.as_mut_ptr().add(at).cast(),
-                            _mm256_maskz_compress_epi32(in_range, i3),
                         );
                     }
                     buf.len += in_range.count_ones() as usize;
@@ -368,6 +401,10 @@ mod x86 {
         let gd = _mm512_set1_pd(k.gammadot);
         let sign = _mm512_set1_pd(-0.0);
         let flag_bit = _mm256_set1_epi32(i32::MIN);
+        let entry_mask = _mm256_set1_epi32(CODE_ENTRY_MASK);
+        let owner_mask = _mm256_set1_epi32(0xFF);
+        let three = _mm256_set1_epi32(3);
+        let i0_3 = _mm256_set1_epi32(3 * c.i0 as i32);
         let (mut fx, mut fy, mut fz) = ([0.0f64; 8], [0.0f64; 8], [0.0f64; 8]);
         let mut code_out = [0i32; 8];
         let mut p = 0;
@@ -406,7 +443,8 @@ mod x86 {
             let inv_r = _mm512_div_pd(one, rl);
             let f = if DAMP {
                 let j3 = _mm256_maskz_loadu_epi32(live, buf.j3.as_ptr().cast::<i32>().add(p));
-                let i3 = _mm256_maskz_loadu_epi32(live, buf.i3.as_ptr().cast::<i32>().add(p));
+                let q = _mm256_and_si256(_mm256_srli_epi32::<CODE_OWNER_SHIFT>(code), owner_mask);
+                let i3 = _mm256_add_epi32(_mm256_mullo_epi32(q, three), i0_3);
                 let g = |idx: __m256i, d: usize| {
                     _mm512_mask_i32gather_pd::<8>(zero, touch, idx, vel_p.add(d))
                 };
@@ -431,7 +469,7 @@ mod x86 {
             _mm512_storeu_pd(fz.as_mut_ptr(), _mm512_mul_pd(rz, scale));
             _mm256_storeu_si256(
                 code_out.as_mut_ptr() as *mut _,
-                _mm256_andnot_si256(flag_bit, code),
+                _mm256_and_si256(code, entry_mask),
             );
             for l in 0..lanes {
                 let e = code_out[l] as usize;
@@ -442,5 +480,31 @@ mod x86 {
             }
             p += lanes;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kernel_choice_by_size_and_name() {
+        for n in [1, VECTOR_MIN_PARTICLES - 1] {
+            assert!(!Kernel::Auto.uses_vector(n), "auto at n = {n}");
+            assert_eq!(Kernel::Auto.effective_name(n), "scalar");
+        }
+        assert!(!Kernel::Scalar.uses_vector(100_000));
+        let cpu = Kernel::vector_available();
+        assert_eq!(Kernel::Auto.uses_vector(VECTOR_MIN_PARTICLES), cpu);
+        assert_eq!(Kernel::Vector.uses_vector(8), cpu);
+        assert!(!Kernel::Vector.uses_vector(MAX_VECTOR_PARTICLES + 1));
+        for k in [Kernel::Auto, Kernel::Vector, Kernel::Scalar] {
+            assert_eq!(k.name().parse::<Kernel>().unwrap(), k);
+        }
+        let err = "avx".parse::<Kernel>().unwrap_err().to_string();
+        assert!(
+            err.contains("kernel") && err.contains("\"scalar\""),
+            "{err}"
+        );
     }
 }

@@ -46,7 +46,7 @@ fn one_evaluation_gives_the_same_bits_in_every_variant() {
                     s.evaluate(opts).unwrap();
                     (bits(&s.state.force), s.nlist.bridge_next.clone(), s)
                 };
-                let (fa, ba, sa) = eval(Kernel::Auto);
+                let (fa, ba, sa) = eval(Kernel::Vector);
                 let (fb, bb, _) = eval(Kernel::Scalar);
                 let what = format!("{name}, damping {damping}, gammadot {gammadot}");
                 assert_eq!(fa, fb, "forces differ: {what}");
@@ -87,7 +87,7 @@ fn trajectories_are_bitwise_identical_for_both_kernels() {
                 }
                 (s, builds)
             };
-            let (a, builds) = run(Kernel::Auto);
+            let (a, builds) = run(Kernel::Vector);
             let (b, _) = run(Kernel::Scalar);
             let what = format!("{name}, {}", integ.name());
             assert_eq!(a.state.id, b.state.id, "{what}");
@@ -97,4 +97,35 @@ fn trajectories_are_bitwise_identical_for_both_kernels() {
             assert!(builds >= 2, "{what}: the run should cross list rebuilds");
         }
     }
+}
+
+#[test]
+fn a_list_with_hundreds_of_entries_per_particle_gives_the_same_bits() {
+    // skin 5: about 520 entries per particle, so particles with more entries than the vector
+    // pass packs at once (512), several blocks of eight per particle, and long sums
+    note_if_scalar_only();
+    let st = wetjam::prepare::random_state(3000, 0.60, 5).unwrap();
+    let wet = ContactParams {
+        gamma_s: 3e-3,
+        v_b: 1e-6,
+        ..Default::default()
+    };
+    let mut base = System::new(st, wet, 5.0).unwrap();
+    base.guard.config.max_overlap = Some(f64::INFINITY);
+    base.state.bx.gammadot = 0.01;
+    let eval = |kernel: Kernel| {
+        let mut s = base.clone();
+        s.kernel = kernel;
+        s.evaluate(EvalOpts::MD).unwrap();
+        (bits(&s.state.force), s.nlist.bridge_next.clone(), s)
+    };
+    let (fa, ba, sa) = eval(Kernel::Vector);
+    let (fb, bb, _) = eval(Kernel::Scalar);
+    let most = (0..sa.n())
+        .map(|i| sa.nlist.start()[i + 1] - sa.nlist.start()[i])
+        .max()
+        .unwrap();
+    assert!(most > 512, "largest entry count {most}");
+    assert_eq!(fa, fb, "forces differ");
+    assert_eq!(ba, bb, "bridge flags differ");
 }
