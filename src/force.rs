@@ -112,16 +112,21 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
     pair_f: &mut Vec<Vec3>,
 ) -> Measure {
     let (m, _) = pair_forces::<L, DAMP, SHEAR, MEASURE>(law, inp, force, flags_out, pair_f);
-    gather_all(inp.nlist, pair_f, force);
+    gather_all(
+        inp.nlist,
+        pair_f,
+        force,
+        inp.kernel.uses_vector(inp.pos.len()),
+    );
     m
 }
 
 /// Pass 2 of [`evaluate`] over all particles, in parallel ([`gather_pass`] per chunk).
-pub fn gather_all(nl: &NeighborList, pair_f: &[Vec3], force: &mut [Vec3]) {
+pub fn gather_all(nl: &NeighborList, pair_f: &[Vec3], force: &mut [Vec3], vector: bool) {
     force
         .par_chunks_mut(CHUNK)
         .enumerate()
-        .for_each(|(c, f_chunk)| gather_pass(nl, pair_f, c * CHUNK, f_chunk));
+        .for_each(|(c, f_chunk)| gather_pass(nl, pair_f, c * CHUNK, f_chunk, vector));
 }
 
 /// Pass 1 of [`evaluate`]: every pair's force into `pair_f`, their sums onto the first
@@ -423,7 +428,13 @@ const GATHER_BLOCK: usize = 8;
 /// of the plain sum: it starts at +0 and so is never -0, and adding +0 leaves any other
 /// value unchanged.
 #[inline(never)]
-pub fn gather_pass(nl: &NeighborList, pair_f: &[Vec3], j0: usize, f_chunk: &mut [Vec3]) {
+pub fn gather_pass(
+    nl: &NeighborList,
+    pair_f: &[Vec3],
+    j0: usize,
+    f_chunk: &mut [Vec3],
+    vector: bool,
+) {
     let m = nl.entries();
     assert!(
         pair_f.len() == m + 1 && pair_f[m] == Vec3::zeros(),
@@ -431,6 +442,14 @@ pub fn gather_pass(nl: &NeighborList, pair_f: &[Vec3], j0: usize, f_chunk: &mut 
     );
     let rs = &nl.rstart()[j0..j0 + f_chunk.len() + 1];
     let rentry = nl.rentry();
+    #[cfg(target_arch = "x86_64")]
+    if vector && Kernel::vector_available() {
+        // SAFETY: the CPU has AVX-512 (checked); `rs` are offsets into `rentry`, whose
+        // values are entries of the list, below `m < pair_f.len()` (asserted above).
+        unsafe { crate::simd::gather_avx512(rs, rentry, pair_f, f_chunk) };
+        return;
+    }
+    let _ = vector;
     for (k, f) in f_chunk.iter_mut().enumerate() {
         let (a, b) = (rs[k] as usize, rs[k + 1] as usize);
         let mut s = Vec3::zeros();

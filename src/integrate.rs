@@ -264,6 +264,7 @@ fn adams_update<const SHEAR: bool>(
     first: bool,
 ) -> f64 {
     let inv_m = inv_masses(sys);
+    let vector = sys.kernel.uses_vector(sys.n());
     let (nl, pair_f) = (&sys.nlist, sys.pair_f.as_slice());
     let st = &mut sys.state;
     st.pos
@@ -274,7 +275,7 @@ fn adams_update<const SHEAR: bool>(
         .zip(st.species.par_chunks(CHUNK))
         .enumerate()
         .map(|(c, ((((pos, vel), hist), force), species))| {
-            gather_pass(nl, pair_f, c * CHUNK, force);
+            gather_pass(nl, pair_f, c * CHUNK, force, vector);
             let mut umax: f64 = 0.0;
             for k in 0..pos.len() {
                 let mut a = force[k] * inv_m[species[k] as usize];
@@ -336,6 +337,7 @@ fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gdh
 /// (the gather completes each chunk's forces first). Returns the largest `|u|^2`.
 fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) -> f64 {
     let inv_m = inv_masses(sys);
+    let vector = sys.kernel.uses_vector(sys.n());
     let (nl, pair_f) = (&sys.nlist, sys.pair_f.as_slice());
     let st = &mut sys.state;
     st.vel
@@ -344,7 +346,7 @@ fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) -> f64 {
         .zip(st.species.par_chunks(CHUNK))
         .enumerate()
         .map(|(c, ((vel, force), species))| {
-            gather_pass(nl, pair_f, c * CHUNK, force);
+            gather_pass(nl, pair_f, c * CHUNK, force, vector);
             let mut umax: f64 = 0.0;
             for k in 0..vel.len() {
                 let mut a: Vec3 = force[k] * inv_m[species[k] as usize];

@@ -139,7 +139,7 @@ pub(crate) struct Chunk<'a> {
 }
 
 #[cfg(target_arch = "x86_64")]
-pub(crate) use x86::pair_pass_avx512;
+pub(crate) use x86::{gather_avx512, pair_pass_avx512};
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
@@ -327,13 +327,17 @@ mod x86 {
                         let bridged = _mm_test_epi8_mask(flags, flags) as u8;
                         code = _mm256_mask_or_epi32(code, bridged, code, flag_bit);
                     }
-                    _mm256_storeu_si256(
+                    // masked stores (of at most the live lanes, the slack covers them): an
+                    // unmasked unaligned 256-bit store is split in two by generic tuning
+                    _mm256_mask_storeu_epi32(
                         buf.code.as_mut_ptr().add(at).cast(),
+                        live,
                         _mm256_maskz_compress_epi32(in_range, code),
                     );
                     if DAMP {
-                        _mm256_storeu_si256(
+                        _mm256_mask_storeu_epi32(
                             buf.j3.as_mut_ptr().add(at).cast(),
+                            live,
                             _mm256_maskz_compress_epi32(in_range, j3),
                         );
                     }
@@ -366,13 +370,55 @@ mod x86 {
                         acc = _mm256_add_pd(acc, _mm256_maskz_loadu_pd(0b111, pf.add(3 * e)));
                     }
                 }
-                let mut sum = [0.0f64; 4];
-                _mm256_storeu_pd(sum.as_mut_ptr(), acc);
-                *f_chunk.get_unchecked_mut(q) = Vec3::new(sum[0], sum[1], sum[2]);
+                // the three components straight into f_chunk[q] (Vec3 is three f64)
+                _mm256_mask_storeu_pd(f_chunk.as_mut_ptr().add(q).cast::<f64>(), 0b111, acc);
             }
             q0 = q1;
         }
         (max_d2, finite)
+    }
+
+    /// Pass 2 (`force::gather_pass`) with one 3-wide vector load and add per entry: for
+    /// each particle, `f -= sum of its entries' pair forces` in the transposed index's order.
+    /// Up to eight entries are summed branch-free, the missing lanes masked to +0 (the sum
+    /// starts at +0, so padding leaves its bits unchanged), as in the scalar gather.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F and VL; `rs` (one more than `f_chunk`) must be
+    /// offsets into `rentry`, whose values must be below `pair_f.len()`.
+    #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
+    pub(crate) unsafe fn gather_avx512(
+        rs: &[u32],
+        rentry: &[u32],
+        pair_f: &[Vec3],
+        f_chunk: &mut [Vec3],
+    ) {
+        let pf = pair_f.as_ptr() as *const f64;
+        let re = rentry.as_ptr();
+        for (k, f) in f_chunk.iter_mut().enumerate() {
+            let (a, b) = (
+                *rs.get_unchecked(k) as usize,
+                *rs.get_unchecked(k + 1) as usize,
+            );
+            let mut acc = _mm256_setzero_pd();
+            if b - a <= 8 && a + 8 <= rentry.len() {
+                for l in 0..8 {
+                    // lanes past the particle's entries read another particle's index (a
+                    // valid one) and load nothing
+                    let e = *re.add(a + l) as usize;
+                    let m = ((a + l < b) as u8) * 0b111;
+                    acc = _mm256_add_pd(acc, _mm256_maskz_loadu_pd(m, pf.add(3 * e)));
+                }
+            } else {
+                for q in a..b {
+                    let e = *re.add(q) as usize;
+                    acc = _mm256_add_pd(acc, _mm256_maskz_loadu_pd(0b111, pf.add(3 * e)));
+                }
+            }
+            let fp = (f as *mut Vec3).cast::<f64>();
+            let cur = _mm256_maskz_loadu_pd(0b111, fp);
+            _mm256_mask_storeu_pd(fp, 0b111, _mm256_sub_pd(cur, acc));
+        }
     }
 
     /// Stage (b) of [`pair_pass_avx512`]: the law (SPEC §2) on the packed entries, their
