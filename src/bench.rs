@@ -141,6 +141,12 @@ pub fn peak_rss_kib() -> Option<u64> {
     line.split_whitespace().nth(1)?.parse().ok()
 }
 
+/// The state in `slot`: taken on its last use, else a copy.
+fn take_or_clone(slot: &mut Option<System>, last: bool) -> System {
+    let s = if last { slot.take() } else { slot.clone() };
+    s.expect("a state is taken only on its last use")
+}
+
 /// Prepare (or load) the state once, then time each case for each thread count.
 pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error>> {
     if cfg.repeats == 0 {
@@ -163,11 +169,16 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
     base.kernel = cfg.kernel;
     let n = base.n();
     let mut rows = Vec::new();
-    for &case in &cfg.cases {
-        let mut start = base.clone();
+    // the last use of a state takes it instead of a copy, so that a process timing one
+    // case, one thread count and one repeat (as scripts/bench runs it) holds one system
+    // and its peak memory is the engine's
+    let mut base = Some(base);
+    for (ci, &case) in cfg.cases.iter().enumerate() {
+        let mut start = take_or_clone(&mut base, ci + 1 == cfg.cases.len());
         start.set_params(case.params())?;
         start.run(cfg.integrator, cfg.dt, &Drive::Fixed, cfg.warmup)?;
-        for &threads in &cfg.threads {
+        let mut start = Some(start);
+        for (ti, &threads) in cfg.threads.iter().enumerate() {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
@@ -175,8 +186,9 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
             let mut rates = Vec::new();
             let mut shares = Vec::new();
             let mut builds = 0;
-            for _ in 0..cfg.repeats {
-                let mut sys: System = start.clone();
+            for rep in 0..cfg.repeats {
+                let last = ti + 1 == cfg.threads.len() && rep + 1 == cfg.repeats;
+                let mut sys = take_or_clone(&mut start, last);
                 let (b0, tb0) = (sys.nlist.builds, sys.nlist.build_seconds);
                 let t = Instant::now();
                 pool.install(|| sys.run(cfg.integrator, cfg.dt, &Drive::Fixed, cfg.steps))?;
@@ -197,4 +209,34 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
         }
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_case_thread_count_and_repeat_is_timed() {
+        let cfg = BenchConfig {
+            n: 300,
+            steps: 5,
+            warmup: 5,
+            repeats: 2,
+            threads: vec![1, 2],
+            ..Default::default()
+        };
+        let rows = run(&cfg).unwrap();
+        let got: Vec<(&str, usize)> = rows.iter().map(|r| (r.case.as_str(), r.threads)).collect();
+        assert_eq!(got, [("dry", 1), ("dry", 2), ("wet", 1), ("wet", 2)]);
+        for r in &rows {
+            assert_eq!(r.n, 300);
+            assert_eq!(r.runs.len(), 2);
+            assert!(r.runs.iter().all(|x| x.is_finite() && *x > 0.0), "{r:?}");
+        }
+        let bad = BenchConfig {
+            repeats: 0,
+            ..cfg
+        };
+        assert!(run(&bad).unwrap_err().to_string().contains("repeats"));
+    }
 }
