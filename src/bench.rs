@@ -233,10 +233,7 @@ mod tests {
             assert_eq!(r.runs.len(), 2);
             assert!(r.runs.iter().all(|x| x.is_finite() && *x > 0.0), "{r:?}");
         }
-        let bad = BenchConfig {
-            repeats: 0,
-            ..cfg
-        };
+        let bad = BenchConfig { repeats: 0, ..cfg };
         assert!(run(&bad).unwrap_err().to_string().contains("repeats"));
     }
 }

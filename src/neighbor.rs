@@ -61,6 +61,21 @@ pub struct NeighborList {
     pub build_seconds: f64,
 }
 
+/// A cell index `raw` in `-nc..2 nc` wrapped into `0..nc`, with the image it lies in
+/// (`-1`, `0` or `1`); comparisons, not integer divisions, in the build's inner loop.
+#[inline(always)]
+fn wrap_cell(raw: i64, nc: usize) -> (usize, i32) {
+    let nc = nc as i64;
+    debug_assert!((-nc..2 * nc).contains(&raw));
+    if raw < 0 {
+        ((raw + nc) as usize, -1)
+    } else if raw >= nc {
+        ((raw - nc) as usize, 1)
+    } else {
+        (raw as usize, 0)
+    }
+}
+
 impl NeighborList {
     pub fn new(skin: f64) -> Self {
         Self {
@@ -305,21 +320,41 @@ impl NeighborList {
                     } else {
                         let ci = cell_of(&pos[i]);
                         for dz in -1i64..=1 {
-                            let cz = (ci[2] as i64 + dz).rem_euclid(nc as i64) as usize;
+                            let (cz, nz) = wrap_cell(ci[2] as i64 + dz, nc);
                             for dy in -1i64..=1 {
-                                let cy_raw = ci[1] as i64 + dy;
-                                let ny = cy_raw.div_euclid(nc as i64); // -1, 0 or +1
-                                let cy = cy_raw.rem_euclid(nc as i64) as usize;
+                                let (cy, ny) = wrap_cell(ci[1] as i64 + dy, nc);
                                 // images of row cy appear shifted by ny * shift in x
                                 let xc = pos[i].x - ny as f64 * shift;
                                 let lo = ((xc - cutoff) / w).floor() as i64;
                                 let hi = ((xc + cutoff) / w).floor() as i64;
-                                for cx_raw in lo..=hi {
-                                    let cx = cx_raw.rem_euclid(nc as i64) as usize;
-                                    let cell = flat([cx, cy, cz]);
-                                    for j in cell_start[cell]..cell_start[cell + 1] {
-                                        scan(i, j as usize, &mut js, &mut imgs);
+                                // the row's cells lo..=hi in at most three runs of one
+                                // image each (nx = -1, 0, 1); a run's cells are adjacent
+                                // in cell order, so its particles are one slot range
+                                let mut a = lo;
+                                while a <= hi {
+                                    let (cx, nx) = wrap_cell(a, nc);
+                                    let b = hi.min(a + (nc - 1 - cx) as i64);
+                                    let first = cell_start[flat([cx, cy, cz])] as usize;
+                                    let last = cell_start[flat([cx + (b - a) as usize, cy, cz]) + 1]
+                                        as usize;
+                                    // every particle of this run is seen through one image;
+                                    // within the cutoff (< L/2) it is the minimum image
+                                    // (`LeBox::min_image`)
+                                    let img = crate::space::pack_image(nx, ny, nz);
+                                    let off = Vec3::new(
+                                        nx as f64 * l + ny as f64 * shift,
+                                        ny as f64 * l,
+                                        nz as f64 * l,
+                                    );
+                                    let xi = pos[i] - off;
+                                    // each pair once, from its lower slot
+                                    for j in first.max(i + 1)..last.max(i + 1) {
+                                        if (xi - pos[j]).norm_squared() < rc2 {
+                                            js.push(j as u32);
+                                            imgs.push(img);
+                                        }
                                     }
+                                    a = b + 1;
                                 }
                             }
                         }

@@ -154,7 +154,7 @@ mod x86 {
 
     /// Bits 0..23 of a packed entry's code: its offset among the chunk's entries.
     const CODE_ENTRY_MASK: i32 = (1 << CODE_OWNER_SHIFT) - 1;
-    /// Bits 23..31: its first particle within the chunk (`CHUNK <= 256`); bit 31: its flag.
+    /// Bits 23..30: its first particle within the chunk (`CHUNK <= 256`); bit 31: its flag.
     const CODE_OWNER_SHIFT: i32 = 23;
     const _: () = assert!(crate::neighbor::CHUNK <= 256);
 
@@ -186,7 +186,8 @@ mod x86 {
     /// The CPU must support AVX-512 F, VL, BW and DQ. `c.j` must hold indices below
     /// `c.pos.len() = c.vel.len()` (at most [`super::MAX_VECTOR_PARTICLES`]), `c.img` image
     /// codes, `c.start` entry offsets for these particles within `c.j`, `c.img`, and (wet)
-    /// `c.flags_in`; `p_chunk` (and `b_chunk`, wet) start at entry `c.start[c.i0]`.
+    /// `c.flags_in`; `p_chunk` (and `b_chunk`, wet) start at entry `c.start[c.i0]` and hold
+    /// the chunk's entries, fewer than [`super::MAX_VECTOR_CHUNK_ENTRIES`].
     #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
     pub(crate) unsafe fn pair_pass_avx512<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
         k: &Consts,
