@@ -361,7 +361,6 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
 /// Pass 1 over one chunk by the vector pass ([`crate::simd`]): outputs as [`pair_pass`]
 /// without measurements. The caller checked that the CPU supports it, that the law has
 /// one species and that `n` fits the vector pass's offsets.
-#[allow(clippy::too_many_arguments)]
 fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
     law: &L,
     inp: &Inputs,
