@@ -16,7 +16,7 @@
 //! particle, the pair forces in which it is second, in the fixed order of the transposed
 //! index. Measurement partial sums are added in chunk order.
 //!
-//! The hot loops ([`pair_pass`], [`gather_pass`]) load `pos[j]`, `vel[j]` and `pair_f[e]`
+//! The hot loops (`pair_pass`, [`gather_pass`]) load `pos[j]`, `vel[j]` and `pair_f[e]`
 //! without bounds checks: the list's index arrays are written only by its build, for a
 //! known number of particles, and [`pair_forces`] checks once per call that the arrays it
 //! is given have that length. Pass 1 also returns how far the particles moved since the
@@ -421,7 +421,7 @@ const GATHER_BLOCK: usize = 8;
 /// must hold one force per entry of `nl` and a zero after them (as [`pair_forces`] leaves
 /// it).
 ///
-/// A particle with at most [`GATHER_BLOCK`] such entries (nearly all of them in a packing)
+/// A particle with at most `GATHER_BLOCK` (eight) such entries (nearly all of them in a packing)
 /// is summed over exactly that many, the missing ones read as the zero at the end of
 /// `pair_f`: a fixed trip count, so no branch mispredicted per particle. The bits are those
 /// of the plain sum: it starts at +0 and so is never -0, and adding +0 leaves any other
