@@ -341,12 +341,7 @@ impl NeighborList {
                                     // within the cutoff (< L/2) it is the minimum image
                                     // (`LeBox::min_image`)
                                     let img = crate::space::pack_image(nx, ny, nz);
-                                    let off = Vec3::new(
-                                        nx as f64 * l + ny as f64 * shift,
-                                        ny as f64 * l,
-                                        nz as f64 * l,
-                                    );
-                                    let xi = pos[i] - off;
+                                    let xi = pos[i] - bx.image_offset_of(nx, ny, nz, gamma_ref);
                                     // each pair once, from its lower slot
                                     for j in first.max(i + 1)..last.max(i + 1) {
                                         if (xi - pos[j]).norm_squared() < rc2 {

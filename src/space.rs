@@ -67,6 +67,12 @@ impl LeBox {
     #[inline(always)]
     pub fn image_offset(&self, img: Image, gamma_ref: f64) -> Vec3 {
         let (nx, ny, nz) = unpack_image(img);
+        self.image_offset_of(nx, ny, nz, gamma_ref)
+    }
+
+    /// [`LeBox::image_offset`] of the image `(nx, ny, nz)` given by its indices.
+    #[inline(always)]
+    pub fn image_offset_of(&self, nx: i32, ny: i32, nz: i32, gamma_ref: f64) -> Vec3 {
         let (nx, ny, nz) = (nx as f64, ny as f64, nz as f64);
         Vec3::new(
             nx * self.l + ny * self.shift_rel(gamma_ref),
