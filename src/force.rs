@@ -187,7 +187,7 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     let partial: Vec<(Measure, Motion)> = work
         .into_par_iter()
         .map(|(i0, f_chunk, b_chunk, p_chunk)| {
-            if vector && p_chunk.len() < crate::simd::MAX_VECTOR_CHUNK_ENTRIES {
+            if vector {
                 let m = Measure {
                     max_overlap: f64::NEG_INFINITY,
                     ..Default::default()
@@ -394,6 +394,7 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
             start: nl.start(),
             j: nl.j(),
             img: nl.img(),
+            owner: nl.owner(),
             flags_in: if L::WET { &nl.bridge } else { &[] },
             offsets,
             i0,

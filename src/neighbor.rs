@@ -39,6 +39,9 @@ pub struct NeighborList {
     start: Vec<u32>,
     j: Vec<u32>,
     img: Vec<Image>,
+    /// First particle of each entry, counted from the first particle of its work item of
+    /// [`CHUNK`] particles (so that a `u8` holds it), for the vector pass's entry stream.
+    owner: Vec<u8>,
     /// Entries in which particle `j` is the second member: `rentry[rstart[j]..rstart[j+1]]`.
     rstart: Vec<u32>,
     rentry: Vec<u32>,
@@ -84,6 +87,7 @@ impl NeighborList {
             start: Vec::new(),
             j: Vec::new(),
             img: Vec::new(),
+            owner: Vec::new(),
             rstart: Vec::new(),
             rentry: Vec::new(),
             n_built: 0,
@@ -126,6 +130,12 @@ impl NeighborList {
     /// Periodic image code of each entry's second particle (see [`LeBox::offset_table`]).
     pub fn img(&self) -> &[Image] {
         &self.img
+    }
+
+    /// First particle of each entry less the first particle of its chunk: entry `e` of
+    /// the chunk starting at particle `i0` belongs to particle `i0 + owner()[e]`.
+    pub fn owner(&self) -> &[u8] {
+        &self.owner
     }
 
     /// Transposed index: the entries in which particle `j` is second are
@@ -293,6 +303,7 @@ impl NeighborList {
         let shift = bx.shift_rel(gamma_ref);
         let rc2 = cutoff * cutoff;
         let nchunks = n.div_ceil(CHUNK);
+        const _: () = assert!(CHUNK <= 256, "chunk-relative owners are u8");
         let parts: Vec<(Vec<u32>, Vec<u32>, Vec<Image>)> = (0..nchunks)
             .into_par_iter()
             .map(|c| {
@@ -365,10 +376,12 @@ impl NeighborList {
         self.start.push(0);
         self.j.clear();
         self.img.clear();
+        self.owner.clear();
         for (counts, js, imgs) in parts {
-            for c in counts {
+            for (q, c) in counts.into_iter().enumerate() {
                 let last = *self.start.last().expect("start is non-empty");
                 self.start.push(last + c);
+                self.owner.extend(std::iter::repeat_n(q as u8, c as usize));
             }
             self.j.extend_from_slice(&js);
             self.img.extend_from_slice(&imgs);

@@ -14,6 +14,15 @@
 //! * zero otherwise, and the flag clears;
 //! * damping `-xi_n v_n` for `D >= 0` (Eq. 3), `v_n` with the SLLOD image velocity.
 //!
+//! The entries of a work item are one stream, eight consecutive entries per step whatever
+//! particles they belong to (a packing has about five per particle, so all lanes are live
+//! but in a work item's last step). Gathers are the pass's main cost, so `pos[i]` (and
+//! `vel[i]`) are not gathered when the eight entries' first particles lie within eight
+//! consecutive ones (nearly always): those eight particles' 24 doubles are loaded and each
+//! lane's picked by permutes. The offset gathers are skipped when all eight entries are in
+//! the zero image. Forces leave in the list's layout (three interleaving permutes, three
+//! full stores); each particle's sum is then added from them in entry order.
+//!
 //! Used only where it applies: a single species (one coefficient set), no measurement (the
 //! measured evaluations are a small share of a run and keep the scalar pass), a CPU with
 //! AVX-512 F/VL/BW/DQ, detected at run time, and (by default) at least
@@ -107,10 +116,6 @@ impl std::str::FromStr for Kernel {
 /// element offsets `3 j`.
 pub const MAX_VECTOR_PARTICLES: usize = (i32::MAX / 3) as usize;
 
-/// Largest number of list entries of one work item (`CHUNK` particles) the vector pass
-/// handles: it packs an entry's offset in the item into 23 bits. (A packing has about 5.)
-pub const MAX_VECTOR_CHUNK_ENTRIES: usize = 1 << 23;
-
 /// The scalar constants of one evaluation of the vector pass (single species).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Consts {
@@ -133,6 +138,7 @@ pub(crate) struct Chunk<'a> {
     pub start: &'a [u32],
     pub j: &'a [u32],
     pub img: &'a [u8],
+    pub owner: &'a [u8],
     pub flags_in: &'a [bool],
     pub offsets: &'a [Vec3; 128],
     pub i0: usize,
@@ -147,47 +153,25 @@ mod x86 {
     use crate::law::ContactLaw;
     use crate::space::Vec3;
     use std::arch::x86_64::*;
-    use std::mem::MaybeUninit;
-
-    /// In-range entries gathered before the law is applied to them, eight lanes at a time.
-    const BUF: usize = 512;
-
-    /// Bits 0..23 of a packed entry's code: its offset among the chunk's entries.
-    const CODE_ENTRY_MASK: i32 = (1 << CODE_OWNER_SHIFT) - 1;
-    /// Bits 23..30: its first particle within the chunk (`CHUNK <= 256`); bit 31: its flag.
-    const CODE_OWNER_SHIFT: i32 = 23;
-    const _: () = assert!(crate::neighbor::CHUNK <= 256);
-
-    /// The entries of the current batch that lie within the interaction range, packed:
-    /// `r_ij`, `|r_ij|^2`, a code (the entry's offset in the chunk, its first particle in
-    /// the chunk, its bridge flag) and `3 j` for the velocity gather.
-    #[repr(C, align(64))]
-    struct Packed {
-        rx: [MaybeUninit<f64>; BUF + 8],
-        ry: [MaybeUninit<f64>; BUF + 8],
-        rz: [MaybeUninit<f64>; BUF + 8],
-        r2: [MaybeUninit<f64>; BUF + 8],
-        code: [MaybeUninit<i32>; BUF + 8],
-        j3: [MaybeUninit<i32>; BUF + 8],
-        len: usize,
-    }
 
     /// Pass 1 over the particles `c.i0..c.i0 + f_chunk.len()`; outputs as the scalar
     /// `force::pair_pass` without measurements. Returns the largest squared displacement
     /// since the list's build and whether all were finite.
     ///
-    /// Three stages per batch of particles: (a) per particle, eight entries at a time,
-    /// `r_ij` and `|r_ij|^2`; entries beyond the range get a zero force and a cleared flag,
-    /// the others are packed ([`Packed`]); (b) the law on the packed entries, eight per
-    /// step with every lane live, forces into `p_chunk`; (c) each particle's sum of its
-    /// entries' forces, in entry order.
+    /// The chunk's entries are one stream, eight consecutive entries per step whatever
+    /// particles they belong to (a particle has about five), so every lane is live but in
+    /// the last step: `pos[i]` and `pos[j]` gathered by the entries' first particle
+    /// ([`crate::neighbor::NeighborList::owner`]) and second; the law (SPEC §2) on the
+    /// lanes within the range, zero force and a cleared flag on the others; the eight
+    /// force vectors interleaved into `p_chunk`'s layout and stored whole. Then each
+    /// particle's sum of its entries' forces, in entry order, from `p_chunk` (still in L1).
     ///
     /// # Safety
     /// The CPU must support AVX-512 F, VL, BW and DQ. `c.j` must hold indices below
     /// `c.pos.len() = c.vel.len()` (at most [`super::MAX_VECTOR_PARTICLES`]), `c.img` image
-    /// codes, `c.start` entry offsets for these particles within `c.j`, `c.img`, and (wet)
-    /// `c.flags_in`; `p_chunk` (and `b_chunk`, wet) start at entry `c.start[c.i0]` and hold
-    /// the chunk's entries, fewer than [`super::MAX_VECTOR_CHUNK_ENTRIES`].
+    /// codes, `c.owner` owners below `f_chunk.len()`, `c.start` entry offsets for these
+    /// particles within `c.j`, `c.img`, `c.owner` and (wet) `c.flags_in`; `p_chunk` (and
+    /// `b_chunk`, wet) start at entry `c.start[c.i0]` and hold the chunk's entries.
     #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
     pub(crate) unsafe fn pair_pass_avx512<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
         k: &Consts,
@@ -196,187 +180,251 @@ mod x86 {
         b_chunk: &mut [bool],
         p_chunk: &mut [Vec3],
     ) -> (f64, bool) {
-        let pos_p = c.pos.as_ptr() as *const f64;
-        let off_p = c.offsets.as_ptr() as *const f64;
-        let j_p = c.j.as_ptr() as *const i32;
-        let img_p = c.img.as_ptr() as *const i8;
-        let fl_in_p = c.flags_in.as_ptr() as *const i8;
+        let n = f_chunk.len();
+        let (mut max_d2, mut finite) = (0.0f64, true);
+        for q in 0..n {
+            let d2 = (*c.pos.get_unchecked(c.i0 + q) - *c.x_build.get_unchecked(q)).norm_squared();
+            finite &= d2.is_finite();
+            max_d2 = max_d2.max(d2);
+        }
+
         let e_base = c.start[c.i0] as usize;
+        let m = p_chunk.len();
+        let n_all = c.pos.len();
+        let pos_p = c.pos.as_ptr() as *const f64;
+        let vel_p = c.vel.as_ptr() as *const f64;
+        let off_p = c.offsets.as_ptr() as *const f64;
+        let j_p = (c.j.as_ptr() as *const i32).add(e_base);
+        let img_p = (c.img.as_ptr() as *const i8).add(e_base);
+        let own_p = (c.owner.as_ptr() as *const i8).add(e_base);
+        let fl_in_p = (c.flags_in.as_ptr() as *const i8).wrapping_add(e_base);
+        let pf_p = p_chunk.as_mut_ptr() as *mut f64;
+        let fl_out_p = b_chunk.as_mut_ptr() as *mut i8;
 
         let zero = _mm512_setzero_pd();
+        let one = _mm512_set1_pd(1.0);
         let range2 = _mm512_set1_pd(k.range2_guard);
+        let sigma = _mm512_set1_pd(k.sigma);
+        let k_n = _mm512_set1_pd(k.k_n);
+        let neg_xi = _mm512_set1_pd(k.neg_xi_n);
+        let f0 = _mm512_set1_pd(k.f0);
+        let neg_f0 = _mm512_set1_pd(-k.f0);
+        let sh_scale = _mm512_set1_pd(k.sh_scale);
+        let d_c = _mm512_set1_pd(k.d_c);
+        let c105 = _mm512_set1_pd(1.05);
+        let c25 = _mm512_set1_pd(2.5);
+        let gd = _mm512_set1_pd(k.gammadot);
+        let sign = _mm512_set1_pd(-0.0);
         let three = _mm256_set1_epi32(3);
+        let i0_3 = _mm256_set1_epi32(3 * c.i0 as i32);
         let img_mask = _mm256_set1_epi32(127);
         let img_zero = _mm256_set1_epi32(crate::space::IMAGE_ZERO as i32);
-        let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-        let flag_bit = _mm256_set1_epi32(i32::MIN);
+        // (x0..x7, y0..y7, z0..z7) -> x0 y0 z0 x1 ... z7 in three vectors: two
+        // two-source permutes each (index bit 3 picks the second source)
+        let (t0, o0) = (
+            _mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10),
+            _mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7),
+        );
+        let (t1, o1) = (
+            _mm512_setr_epi64(0, 3, 11, 0, 4, 12, 0, 5),
+            _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7),
+        );
+        let (t2, o2) = (
+            _mm512_setr_epi64(13, 0, 6, 14, 0, 7, 15, 0),
+            _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15),
+        );
 
-        let mut buf = Packed {
-            rx: [MaybeUninit::uninit(); BUF + 8],
-            ry: [MaybeUninit::uninit(); BUF + 8],
-            rz: [MaybeUninit::uninit(); BUF + 8],
-            r2: [MaybeUninit::uninit(); BUF + 8],
-            code: [MaybeUninit::uninit(); BUF + 8],
-            j3: [MaybeUninit::uninit(); BUF + 8],
-            len: 0,
-        };
-        let (mut max_d2, mut finite) = (0.0f64, true);
-        let n = f_chunk.len();
-        let mut q0 = 0; // first particle of the batch
-        while q0 < n {
-            buf.len = 0;
-            let mut q1 = q0;
-            // (a) pack the in-range entries of particles q0..q1
-            while q1 < n {
-                let i = c.i0 + q1;
-                let (e0, e1) = (
-                    *c.start.get_unchecked(i) as usize,
-                    *c.start.get_unchecked(i + 1) as usize,
-                );
-                if buf.len + (e1 - e0) > BUF && q1 > q0 {
-                    break; // the batch is full; a particle with more entries goes alone
-                }
-                let xi = *c.pos.get_unchecked(i);
-                let d2 = (xi - *c.x_build.get_unchecked(q1)).norm_squared();
-                finite &= d2.is_finite();
-                max_d2 = max_d2.max(d2);
-                let (xix, xiy, xiz) = (
-                    _mm512_set1_pd(xi.x),
-                    _mm512_set1_pd(xi.y),
-                    _mm512_set1_pd(xi.z),
-                );
-                let owner = _mm256_set1_epi32((q1 as i32) << CODE_OWNER_SHIFT);
-                let mut e = e0;
-                while e < e1 {
-                    if buf.len + 8 > BUF {
-                        apply::<L, DAMP, SHEAR>(k, c, &buf, b_chunk, p_chunk);
-                        buf.len = 0;
-                    }
-                    let lanes = (e1 - e).min(8);
-                    let live: __mmask8 = (0xFFu16 >> (8 - lanes)) as u8;
-                    let j3 = _mm256_mullo_epi32(_mm256_maskz_loadu_epi32(live, j_p.add(e)), three);
-                    let xj = _mm512_mask_i32gather_pd::<8>(zero, live, j3, pos_p);
-                    let yj = _mm512_mask_i32gather_pd::<8>(zero, live, j3, pos_p.add(1));
-                    let zj = _mm512_mask_i32gather_pd::<8>(zero, live, j3, pos_p.add(2));
-                    let im = _mm256_and_si256(
-                        _mm256_cvtepu8_epi32(_mm_maskz_loadu_epi8(live as u16, img_p.add(e))),
-                        img_mask,
+        let mut e = 0;
+        while e < m {
+            let lanes = (m - e).min(8);
+            let live: __mmask8 = (0xFFu16 >> (8 - lanes)) as u8;
+            let q8 = _mm_maskz_loadu_epi8(live as u16, own_p.add(e));
+            let q = _mm256_cvtepu8_epi32(q8);
+            let i3 = _mm256_add_epi32(_mm256_mullo_epi32(q, three), i0_3);
+            let j3 = _mm256_mullo_epi32(_mm256_maskz_loadu_epi32(live, j_p.add(e)), three);
+            let g = |base: *const f64, idx: __m256i, mask: __mmask8| {
+                _mm512_mask_i32gather_pd::<8>(zero, mask, idx, base)
+            };
+            // the entries' first particles are a few consecutive ones: when they lie
+            // within eight, load those eight (24 doubles) and pick each lane's from them,
+            // instead of gathering
+            let q_first = *own_p.add(e) as u8 as usize;
+            let q_last = *own_p.add(e + lanes - 1) as u8 as usize;
+            let window = q_last - q_first < 8 && c.i0 + q_first + 8 <= n_all;
+            let i_at = 3 * (c.i0 + q_first);
+            let pick_i = if window {
+                let d =
+                    _mm512_sub_epi64(_mm512_cvtepu8_epi64(q8), _mm512_set1_epi64(q_first as i64));
+                _mm512_add_epi64(d, _mm512_add_epi64(d, d))
+            } else {
+                _mm512_setzero_si512()
+            };
+            let (xi, yi, zi) = if window {
+                rows(pos_p.add(i_at), pick_i)
+            } else {
+                (
+                    g(pos_p, i3, live),
+                    g(pos_p.add(1), i3, live),
+                    g(pos_p.add(2), i3, live),
+                )
+            };
+            let rx = _mm512_sub_pd(xi, g(pos_p, j3, live));
+            let ry = _mm512_sub_pd(yi, g(pos_p.add(1), j3, live));
+            let rz = _mm512_sub_pd(zi, g(pos_p.add(2), j3, live));
+            let im = _mm256_and_si256(
+                _mm256_cvtepu8_epi32(_mm_maskz_loadu_epi8(live as u16, img_p.add(e))),
+                img_mask,
+            );
+            // the zero image's offset is +0, and x - (+0) = x exactly: skip the offset
+            // gathers when every entry is in the same image
+            let moved = _mm256_mask_cmpneq_epi32_mask(live, im, img_zero);
+            let (rx, ry, rz) = if moved == 0 {
+                (rx, ry, rz)
+            } else {
+                let im3 = _mm256_mullo_epi32(im, three);
+                (
+                    _mm512_sub_pd(rx, g(off_p, im3, live)),
+                    _mm512_sub_pd(ry, g(off_p.add(1), im3, live)),
+                    _mm512_sub_pd(rz, g(off_p.add(2), im3, live)),
+                )
+            };
+            let r2 = _mm512_add_pd(
+                _mm512_add_pd(_mm512_mul_pd(rx, rx), _mm512_mul_pd(ry, ry)),
+                _mm512_mul_pd(rz, rz),
+            );
+            // the scalar pass skips `r2 > guard` (zero force, flag cleared); NaN goes on
+            // to the law, as there
+            let in_range = _mm512_mask_cmp_pd_mask::<_CMP_NGT_UQ>(live, r2, range2);
+            let rl = _mm512_sqrt_pd(r2);
+            let delta = _mm512_sub_pd(sigma, rl);
+            let touch = _mm512_mask_cmp_pd_mask::<_CMP_GE_OQ>(in_range, delta, zero);
+            // static force (SPEC §2, crate::law)
+            let f_s = if L::WET {
+                let flags = _mm_maskz_loadu_epi8(live as u16, fl_in_p.add(e));
+                let bridged = _mm_mask_test_epi8_mask(in_range as u16, flags, flags) as u8;
+                let s = _mm512_xor_pd(delta, sign); // -delta, exactly
+                let within = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bridged & !touch, s, d_c);
+                let contact = _mm512_sub_pd(_mm512_mul_pd(k_n, delta), f0);
+                // stretched bridges are rare in a packing: skip the division without one
+                let tail = if within != 0 {
+                    let sh = _mm512_mul_pd(s, sh_scale);
+                    let den = _mm512_add_pd(
+                        _mm512_add_pd(one, _mm512_mul_pd(c105, sh)),
+                        _mm512_mul_pd(_mm512_mul_pd(c25, sh), sh),
                     );
-                    // the zero image's offset is +0, and x - (+0) = x exactly: skip the
-                    // offset gathers when every entry is in the same image
-                    let moved = _mm256_mask_cmpneq_epi32_mask(live, im, img_zero);
-                    let (rx, ry, rz) = if moved == 0 {
-                        (
-                            _mm512_sub_pd(xix, xj),
-                            _mm512_sub_pd(xiy, yj),
-                            _mm512_sub_pd(xiz, zj),
-                        )
-                    } else {
-                        let im3 = _mm256_mullo_epi32(im, three);
-                        let ox = _mm512_mask_i32gather_pd::<8>(zero, live, im3, off_p);
-                        let oy = _mm512_mask_i32gather_pd::<8>(zero, live, im3, off_p.add(1));
-                        let oz = _mm512_mask_i32gather_pd::<8>(zero, live, im3, off_p.add(2));
-                        (
-                            _mm512_sub_pd(_mm512_sub_pd(xix, xj), ox),
-                            _mm512_sub_pd(_mm512_sub_pd(xiy, yj), oy),
-                            _mm512_sub_pd(_mm512_sub_pd(xiz, zj), oz),
-                        )
-                    };
-                    let r2 = _mm512_add_pd(
-                        _mm512_add_pd(_mm512_mul_pd(rx, rx), _mm512_mul_pd(ry, ry)),
-                        _mm512_mul_pd(rz, rz),
-                    );
-                    // the scalar pass skips `r2 > guard`; NaN goes on to the law, as there
-                    let in_range = _mm512_mask_cmp_pd_mask::<_CMP_NGT_UQ>(live, r2, range2);
-                    // every live entry's force and flag cleared here, branch-free; stage
-                    // (b) overwrites the in-range ones
-                    let pz = p_chunk.as_mut_ptr().add(e - e_base) as *mut f64;
-                    let words = 0xFF_FFFFu32 >> (24 - 3 * lanes);
-                    _mm512_mask_storeu_pd(pz, words as u8, zero);
-                    _mm512_mask_storeu_pd(pz.add(8), (words >> 8) as u8, zero);
-                    _mm512_mask_storeu_pd(pz.add(16), (words >> 16) as u8, zero);
-                    if L::WET {
-                        _mm_mask_storeu_epi8(
-                            b_chunk.as_mut_ptr().add(e - e_base) as *mut i8,
-                            live as u16,
-                            _mm_setzero_si128(),
-                        );
-                    }
-                    let at = buf.len;
-                    _mm512_storeu_pd(
-                        buf.rx.as_mut_ptr().cast::<f64>().add(at),
-                        _mm512_maskz_compress_pd(in_range, rx),
-                    );
-                    _mm512_storeu_pd(
-                        buf.ry.as_mut_ptr().cast::<f64>().add(at),
-                        _mm512_maskz_compress_pd(in_range, ry),
-                    );
-                    _mm512_storeu_pd(
-                        buf.rz.as_mut_ptr().cast::<f64>().add(at),
-                        _mm512_maskz_compress_pd(in_range, rz),
-                    );
-                    _mm512_storeu_pd(
-                        buf.r2.as_mut_ptr().cast::<f64>().add(at),
-                        _mm512_maskz_compress_pd(in_range, r2),
-                    );
-                    let mut code = _mm256_or_si256(
-                        _mm256_add_epi32(_mm256_set1_epi32((e - e_base) as i32), iota),
-                        owner,
-                    );
-                    if L::WET {
-                        let flags = _mm_maskz_loadu_epi8(live as u16, fl_in_p.add(e));
-                        let bridged = _mm_test_epi8_mask(flags, flags) as u8;
-                        code = _mm256_mask_or_epi32(code, bridged, code, flag_bit);
-                    }
-                    // masked stores (of at most the live lanes, the slack covers them): an
-                    // unmasked unaligned 256-bit store is split in two by generic tuning
-                    _mm256_mask_storeu_epi32(
-                        buf.code.as_mut_ptr().add(at).cast(),
-                        live,
-                        _mm256_maskz_compress_epi32(in_range, code),
-                    );
-                    if DAMP {
-                        _mm256_mask_storeu_epi32(
-                            buf.j3.as_mut_ptr().add(at).cast(),
-                            live,
-                            _mm256_maskz_compress_epi32(in_range, j3),
-                        );
-                    }
-                    buf.len += in_range.count_ones() as usize;
-                    e += lanes;
-                }
-                q1 += 1;
-            }
-            // (b) the law on the packed entries
-            apply::<L, DAMP, SHEAR>(k, c, &buf, b_chunk, p_chunk);
-            // (c) each particle's sum, in entry order as the scalar pass adds them; up to
-            // eight entries branch-free, padded with +0 (the running sum starts at +0, so
-            // it is never -0 and adding +0 leaves its bits unchanged)
-            let pf = p_chunk.as_ptr() as *const f64;
-            for q in q0..q1 {
-                let i = c.i0 + q;
-                let (e0, e1) = (
-                    *c.start.get_unchecked(i) as usize - e_base,
-                    *c.start.get_unchecked(i + 1) as usize - e_base,
-                );
-                let len = e1 - e0;
-                let mut acc = _mm256_setzero_pd();
-                if len <= 8 {
-                    for l in 0..8 {
-                        let m = ((l < len) as u8) * 0b111;
-                        acc = _mm256_add_pd(acc, _mm256_maskz_loadu_pd(m, pf.add(3 * (e0 + l))));
-                    }
+                    _mm512_maskz_div_pd(within, neg_f0, den)
                 } else {
-                    for e in e0..e1 {
-                        acc = _mm256_add_pd(acc, _mm256_maskz_loadu_pd(0b111, pf.add(3 * e)));
-                    }
+                    zero
+                };
+                // the new flags: a contact, or a bridge still within d_c
+                let keep = touch | within;
+                _mm_mask_storeu_epi8(
+                    fl_out_p.add(e),
+                    live as u16,
+                    _mm_maskz_set1_epi8(keep as u16, 1),
+                );
+                _mm512_mask_blend_pd(touch, tail, contact)
+            } else {
+                _mm512_maskz_mul_pd(touch, k_n, delta)
+            };
+            let inv_r = _mm512_div_pd(one, rl);
+            let f = if DAMP && touch != 0 {
+                // lanes out of contact are masked off below
+                let (vix, viy, viz) = if window {
+                    rows(vel_p.add(i_at), pick_i)
+                } else {
+                    (
+                        g(vel_p, i3, touch),
+                        g(vel_p.add(1), i3, touch),
+                        g(vel_p.add(2), i3, touch),
+                    )
+                };
+                let mut dux = _mm512_sub_pd(vix, g(vel_p, j3, touch));
+                if SHEAR {
+                    dux = _mm512_add_pd(dux, _mm512_mul_pd(gd, ry));
                 }
-                // the three components straight into f_chunk[q] (Vec3 is three f64)
-                _mm256_mask_storeu_pd(f_chunk.as_mut_ptr().add(q).cast::<f64>(), 0b111, acc);
+                let duy = _mm512_sub_pd(viy, g(vel_p.add(1), j3, touch));
+                let duz = _mm512_sub_pd(viz, g(vel_p.add(2), j3, touch));
+                let dot = _mm512_add_pd(
+                    _mm512_add_pd(_mm512_mul_pd(dux, rx), _mm512_mul_pd(duy, ry)),
+                    _mm512_mul_pd(duz, rz),
+                );
+                let v_n = _mm512_mul_pd(dot, inv_r);
+                _mm512_mask_add_pd(f_s, touch, f_s, _mm512_mul_pd(neg_xi, v_n))
+            } else {
+                f_s
+            };
+            // beyond the range the scalar pass stores +0 (a product here could be -0)
+            let scale = _mm512_mul_pd(f, inv_r);
+            let fx = _mm512_maskz_mul_pd(in_range, rx, scale);
+            let fy = _mm512_maskz_mul_pd(in_range, ry, scale);
+            let fz = _mm512_maskz_mul_pd(in_range, rz, scale);
+            let out = |ti: __m512i, oi: __m512i| {
+                _mm512_permutex2var_pd(_mm512_permutex2var_pd(fx, ti, fy), oi, fz)
+            };
+            let pz = pf_p.add(3 * e);
+            if lanes == 8 {
+                _mm512_storeu_pd(pz, out(t0, o0));
+                _mm512_storeu_pd(pz.add(8), out(t1, o1));
+                _mm512_storeu_pd(pz.add(16), out(t2, o2));
+            } else {
+                let words = 0xFF_FFFFu32 >> (24 - 3 * lanes);
+                _mm512_mask_storeu_pd(pz, words as u8, out(t0, o0));
+                _mm512_mask_storeu_pd(pz.add(8), (words >> 8) as u8, out(t1, o1));
+                _mm512_mask_storeu_pd(pz.add(16), (words >> 16) as u8, out(t2, o2));
             }
-            q0 = q1;
+            e += lanes;
+        }
+
+        // each particle's sum, in entry order as the scalar pass adds them; up to eight
+        // entries branch-free, padded with +0 (the running sum starts at +0, so it is
+        // never -0 and adding +0 leaves its bits unchanged)
+        let pf = p_chunk.as_ptr() as *const f64;
+        for q in 0..n {
+            let i = c.i0 + q;
+            let (e0, e1) = (
+                *c.start.get_unchecked(i) as usize - e_base,
+                *c.start.get_unchecked(i + 1) as usize - e_base,
+            );
+            let len = e1 - e0;
+            let mut acc = _mm256_setzero_pd();
+            if len <= 8 {
+                for l in 0..8 {
+                    let m = ((l < len) as u8) * 0b111;
+                    acc = _mm256_add_pd(acc, _mm256_maskz_loadu_pd(m, pf.add(3 * (e0 + l))));
+                }
+            } else {
+                for e in e0..e1 {
+                    acc = _mm256_add_pd(acc, _mm256_maskz_loadu_pd(0b111, pf.add(3 * e)));
+                }
+            }
+            // the three components straight into f_chunk[q] (Vec3 is three f64)
+            _mm256_mask_storeu_pd(f_chunk.as_mut_ptr().add(q).cast::<f64>(), 0b111, acc);
         }
         (max_d2, finite)
+    }
+
+    /// From eight consecutive particles' vectors at `p` (24 doubles, `x y z x y z ...`),
+    /// each lane's `x`, `y` and `z` of the particle `d` where `pick = 3 d` (0 <= d < 8).
+    #[inline(always)]
+    unsafe fn rows(p: *const f64, pick: __m512i) -> (__m512d, __m512d, __m512d) {
+        let (a, b, c) = (
+            _mm512_loadu_pd(p),
+            _mm512_loadu_pd(p.add(8)),
+            _mm512_loadu_pd(p.add(16)),
+        );
+        let one = _mm512_set1_epi64(1);
+        let sixteen = _mm512_set1_epi64(16);
+        let at = |k: __m512i| {
+            // doubles 0..16 by a two-source permute (low four bits), 16..24 from `c`
+            // (low three bits: k - 16)
+            let lo = _mm512_permutex2var_pd(a, k, b);
+            let hi = _mm512_permutexvar_pd(k, c);
+            _mm512_mask_blend_pd(_mm512_cmpge_epi64_mask(k, sixteen), lo, hi)
+        };
+        let ky = _mm512_add_epi64(pick, one);
+        let kz = _mm512_add_epi64(ky, one);
+        (at(pick), at(ky), at(kz))
     }
 
     /// Pass 2 (`force::gather_pass`) with one 3-wide vector load and add per entry: for
@@ -419,113 +467,6 @@ mod x86 {
             let fp = (f as *mut Vec3).cast::<f64>();
             let cur = _mm256_maskz_loadu_pd(0b111, fp);
             _mm256_mask_storeu_pd(fp, 0b111, _mm256_sub_pd(cur, acc));
-        }
-    }
-
-    /// Stage (b) of [`pair_pass_avx512`]: the law (SPEC §2) on the packed entries, their
-    /// force vectors into `p_chunk` and (wet) their new flags into `b_chunk`.
-    #[inline(never)]
-    #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
-    unsafe fn apply<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
-        k: &Consts,
-        c: &Chunk,
-        buf: &Packed,
-        b_chunk: &mut [bool],
-        p_chunk: &mut [Vec3],
-    ) {
-        let vel_p = c.vel.as_ptr() as *const f64;
-        let zero = _mm512_setzero_pd();
-        let one = _mm512_set1_pd(1.0);
-        let sigma = _mm512_set1_pd(k.sigma);
-        let k_n = _mm512_set1_pd(k.k_n);
-        let neg_xi = _mm512_set1_pd(k.neg_xi_n);
-        let f0 = _mm512_set1_pd(k.f0);
-        let neg_f0 = _mm512_set1_pd(-k.f0);
-        let sh_scale = _mm512_set1_pd(k.sh_scale);
-        let d_c = _mm512_set1_pd(k.d_c);
-        let c105 = _mm512_set1_pd(1.05);
-        let c25 = _mm512_set1_pd(2.5);
-        let gd = _mm512_set1_pd(k.gammadot);
-        let sign = _mm512_set1_pd(-0.0);
-        let flag_bit = _mm256_set1_epi32(i32::MIN);
-        let entry_mask = _mm256_set1_epi32(CODE_ENTRY_MASK);
-        let owner_mask = _mm256_set1_epi32(0xFF);
-        let three = _mm256_set1_epi32(3);
-        let i0_3 = _mm256_set1_epi32(3 * c.i0 as i32);
-        let (mut fx, mut fy, mut fz) = ([0.0f64; 8], [0.0f64; 8], [0.0f64; 8]);
-        let mut code_out = [0i32; 8];
-        let mut p = 0;
-        while p < buf.len {
-            let lanes = (buf.len - p).min(8);
-            let live: __mmask8 = (0xFFu16 >> (8 - lanes)) as u8;
-            let rx = _mm512_maskz_loadu_pd(live, buf.rx.as_ptr().cast::<f64>().add(p));
-            let ry = _mm512_maskz_loadu_pd(live, buf.ry.as_ptr().cast::<f64>().add(p));
-            let rz = _mm512_maskz_loadu_pd(live, buf.rz.as_ptr().cast::<f64>().add(p));
-            let r2 = _mm512_maskz_loadu_pd(live, buf.r2.as_ptr().cast::<f64>().add(p));
-            let code = _mm256_maskz_loadu_epi32(live, buf.code.as_ptr().cast::<i32>().add(p));
-            let rl = _mm512_sqrt_pd(r2);
-            let delta = _mm512_sub_pd(sigma, rl);
-            let touch = _mm512_mask_cmp_pd_mask::<_CMP_GE_OQ>(live, delta, zero);
-            // static force (SPEC §2, crate::law)
-            let (f_s, keep) = if L::WET {
-                let bridged = _mm256_mask_test_epi32_mask(live, code, flag_bit);
-                let s = _mm512_xor_pd(delta, sign); // -delta, exactly
-                let within = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(bridged & !touch, s, d_c);
-                let contact = _mm512_sub_pd(_mm512_mul_pd(k_n, delta), f0);
-                // stretched bridges are rare in a packing: skip the division without one
-                let tail = if within != 0 {
-                    let sh = _mm512_mul_pd(s, sh_scale);
-                    let den = _mm512_add_pd(
-                        _mm512_add_pd(one, _mm512_mul_pd(c105, sh)),
-                        _mm512_mul_pd(_mm512_mul_pd(c25, sh), sh),
-                    );
-                    _mm512_maskz_div_pd(within, neg_f0, den)
-                } else {
-                    zero
-                };
-                (_mm512_mask_blend_pd(touch, tail, contact), touch | within)
-            } else {
-                (_mm512_maskz_mul_pd(touch, k_n, delta), 0)
-            };
-            let inv_r = _mm512_div_pd(one, rl);
-            let f = if DAMP {
-                let j3 = _mm256_maskz_loadu_epi32(live, buf.j3.as_ptr().cast::<i32>().add(p));
-                let q = _mm256_and_si256(_mm256_srli_epi32::<CODE_OWNER_SHIFT>(code), owner_mask);
-                let i3 = _mm256_add_epi32(_mm256_mullo_epi32(q, three), i0_3);
-                let g = |idx: __m256i, d: usize| {
-                    _mm512_mask_i32gather_pd::<8>(zero, touch, idx, vel_p.add(d))
-                };
-                let mut dux = _mm512_sub_pd(g(i3, 0), g(j3, 0));
-                if SHEAR {
-                    dux = _mm512_add_pd(dux, _mm512_mul_pd(gd, ry));
-                }
-                let duy = _mm512_sub_pd(g(i3, 1), g(j3, 1));
-                let duz = _mm512_sub_pd(g(i3, 2), g(j3, 2));
-                let dot = _mm512_add_pd(
-                    _mm512_add_pd(_mm512_mul_pd(dux, rx), _mm512_mul_pd(duy, ry)),
-                    _mm512_mul_pd(duz, rz),
-                );
-                let v_n = _mm512_mul_pd(dot, inv_r);
-                _mm512_mask_add_pd(f_s, touch, f_s, _mm512_mul_pd(neg_xi, v_n))
-            } else {
-                f_s
-            };
-            let scale = _mm512_mul_pd(f, inv_r);
-            _mm512_storeu_pd(fx.as_mut_ptr(), _mm512_mul_pd(rx, scale));
-            _mm512_storeu_pd(fy.as_mut_ptr(), _mm512_mul_pd(ry, scale));
-            _mm512_storeu_pd(fz.as_mut_ptr(), _mm512_mul_pd(rz, scale));
-            _mm256_storeu_si256(
-                code_out.as_mut_ptr() as *mut _,
-                _mm256_and_si256(code, entry_mask),
-            );
-            for l in 0..lanes {
-                let e = code_out[l] as usize;
-                *p_chunk.get_unchecked_mut(e) = Vec3::new(fx[l], fy[l], fz[l]);
-                if L::WET {
-                    *b_chunk.get_unchecked_mut(e) = keep & (1 << l) != 0;
-                }
-            }
-            p += lanes;
         }
     }
 }

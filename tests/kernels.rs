@@ -101,8 +101,8 @@ fn trajectories_are_bitwise_identical_for_both_kernels() {
 
 #[test]
 fn a_list_with_hundreds_of_entries_per_particle_gives_the_same_bits() {
-    // skin 5: about 520 entries per particle, so particles with more entries than the vector
-    // pass packs at once (512), several blocks of eight per particle, and long sums
+    // skin 5: about 520 entries per particle, so many blocks of eight entries within one
+    // particle and long per-particle sums
     note_if_scalar_only();
     let st = wetjam::prepare::random_state(3000, 0.60, 5).unwrap();
     let wet = ContactParams {
@@ -126,6 +126,55 @@ fn a_list_with_hundreds_of_entries_per_particle_gives_the_same_bits() {
         .max()
         .unwrap();
     assert!(most > 512, "largest entry count {most}");
+    assert_eq!(fa, fb, "forces differ");
+    assert_eq!(ba, bb, "bridge flags differ");
+}
+
+#[test]
+fn a_dilute_gas_with_entries_spread_over_many_particles_gives_the_same_bits() {
+    // phi = 0.05, skin 0.5: most particles have no entry, so eight consecutive entries often
+    // belong to particles more than eight apart, and the vector pass gathers `pos[i]`
+    // instead of picking it from eight consecutive particles
+    note_if_scalar_only();
+    let st = wetjam::prepare::random_state(3000, 0.05, 7).unwrap();
+    let wet = ContactParams {
+        gamma_s: 3e-3,
+        ..Default::default()
+    };
+    let mut base = System::new(st, wet, 0.5).unwrap();
+    base.guard.config.max_overlap = Some(f64::INFINITY);
+    base.state.bx.gammadot = 0.01;
+    let eval = |kernel: Kernel| {
+        let mut s = base.clone();
+        s.kernel = kernel;
+        s.evaluate(EvalOpts::MD).unwrap();
+        (bits(&s.state.force), s.nlist.bridge_next.clone(), s)
+    };
+    let (fa, ba, sa) = eval(Kernel::Vector);
+    let (fb, bb, _) = eval(Kernel::Scalar);
+    // both ways of loading `pos[i]` occur: spans of eight entries' owners within one
+    // work item of 256 particles, below eight and beyond it
+    let (start, owner) = (sa.nlist.start(), sa.nlist.owner());
+    let (mut near, mut far) = (0, 0);
+    for c in 0..sa.n().div_ceil(256) {
+        let (e0, e1) = (
+            start[c * 256] as usize,
+            start[((c + 1) * 256).min(sa.n())] as usize,
+        );
+        for e in (e0..e1.saturating_sub(7)).step_by(8) {
+            if owner[e + 7] - owner[e] < 8 {
+                near += 1;
+            } else {
+                far += 1;
+            }
+        }
+    }
+    assert!(
+        near > 0 && far > 0,
+        "spans below eight: {near}, beyond: {far}"
+    );
+    let nonzero = sa.state.force.iter().filter(|f| f.norm() > 0.0).count();
+    assert!(nonzero > 50, "only {nonzero} particles feel a force");
     assert_eq!(fa, fb, "forces differ");
     assert_eq!(ba, bb, "bridge flags differ");
 }
