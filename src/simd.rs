@@ -181,8 +181,37 @@ mod x86 {
         p_chunk: &mut [Vec3],
     ) -> (f64, bool) {
         let n = f_chunk.len();
+        // the largest |x_i - x_build,i|^2, eight particles at a time (the order of a max
+        // over finite values does not change it; a non-finite one is reported as such)
         let (mut max_d2, mut finite) = (0.0f64, true);
-        for q in 0..n {
+        let (x_p, xb_p) = (
+            (c.pos.as_ptr() as *const f64).add(3 * c.i0),
+            c.x_build.as_ptr() as *const f64,
+        );
+        let every3 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 18, 21);
+        let mut vmax = _mm512_setzero_pd();
+        let mut q = 0;
+        while q + 8 <= n {
+            let d = |k: usize| {
+                _mm512_sub_pd(
+                    _mm512_loadu_pd(x_p.add(3 * q + k)),
+                    _mm512_loadu_pd(xb_p.add(3 * q + k)),
+                )
+            };
+            let (dx, dy, dz) = pick3(d(0), d(8), d(16), every3);
+            // as Vec3::norm_squared: (x^2 + y^2) + z^2
+            let d2 = _mm512_add_pd(
+                _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                _mm512_mul_pd(dz, dz),
+            );
+            // finite: d2 - d2 is 0 exactly, NaN for an infinity or a NaN
+            finite &= _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(_mm512_sub_pd(d2, d2), _mm512_setzero_pd())
+                == 0xFF;
+            vmax = _mm512_max_pd(vmax, d2);
+            q += 8;
+        }
+        max_d2 = max_d2.max(_mm512_reduce_max_pd(vmax));
+        for q in q..n {
             let d2 = (*c.pos.get_unchecked(c.i0 + q) - *c.x_build.get_unchecked(q)).norm_squared();
             finite &= d2.is_finite();
             max_d2 = max_d2.max(d2);
@@ -408,11 +437,22 @@ mod x86 {
     /// each lane's `x`, `y` and `z` of the particle `d` where `pick = 3 d` (0 <= d < 8).
     #[inline(always)]
     unsafe fn rows(p: *const f64, pick: __m512i) -> (__m512d, __m512d, __m512d) {
-        let (a, b, c) = (
+        pick3(
             _mm512_loadu_pd(p),
             _mm512_loadu_pd(p.add(8)),
             _mm512_loadu_pd(p.add(16)),
-        );
+            pick,
+        )
+    }
+
+    /// [`rows`] on 24 doubles already in `a`, `b`, `c`.
+    #[inline(always)]
+    unsafe fn pick3(
+        a: __m512d,
+        b: __m512d,
+        c: __m512d,
+        pick: __m512i,
+    ) -> (__m512d, __m512d, __m512d) {
         let one = _mm512_set1_epi64(1);
         let sixteen = _mm512_set1_epi64(16);
         let at = |k: __m512i| {
