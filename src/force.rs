@@ -224,6 +224,84 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     (total, motion)
 }
 
+/// One step's forces and update in a single sweep over the chunks, for one thread: pass 1
+/// of chunk `c`, then pass 2 of chunk `c` and `update(c, pos, vel, force)` on its
+/// particles' slices, chunk after chunk. Returns the largest displacement since the build.
+///
+/// Valid because the list is a half list in slot order (`j > i`): pass 1 of a chunk reads
+/// the positions and velocities of its own particles and of later ones only, so updating a
+/// chunk once its own pass 1 is done changes nothing a later chunk reads; and the entries
+/// in which a chunk's particles are second belong to it or to earlier chunks, so pass 2 of
+/// a chunk after its pass 1 has every pair force it sums. The per-chunk computations and
+/// the order of every sum are those of [`pair_forces`] then [`gather_pass`], so the result
+/// is bitwise the same; what changes is that pass 2 reads pair forces written a moment
+/// before (within about one layer of cells), still in cache, and the update finds the
+/// chunk's positions, velocities and forces there too.
+///
+/// The caller must have brought the list up to date (no rebuild can happen mid-sweep):
+/// the motion returned is for checking only. No measurements.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sweep<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
+    law: &L,
+    pos: &mut [Vec3],
+    vel: &mut [Vec3],
+    species: &[u8],
+    bx: LeBox,
+    nl: &NeighborList,
+    kernel: Kernel,
+    force: &mut [Vec3],
+    flags_out: &mut [bool],
+    pair_f: &mut Vec<Vec3>,
+    mut update: impl FnMut(usize, &mut [Vec3], &mut [Vec3], &mut [Vec3]),
+) -> Motion {
+    let n = pos.len();
+    let offsets = offsets128(nl, &bx);
+    pair_f.resize(nl.entries() + 1, Vec3::zeros());
+    pair_f[nl.entries()] = Vec3::zeros();
+    assert!(
+        nl.built_for() == n
+            && vel.len() == n
+            && species.len() == n
+            && force.len() == n
+            && (!L::WET || (nl.bridge.len() == nl.entries() && flags_out.len() == nl.entries())),
+        "force evaluation with a neighbour list built for other particles"
+    );
+    let vector = law.single_species() && kernel.uses_vector(n);
+    let start = nl.start();
+    let mut motion = Motion {
+        max_disp2: 0.0,
+        finite: true,
+    };
+    for c in 0..n.div_ceil(CHUNK) {
+        let (i0, i1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+        let (e0, e1) = (start[i0] as usize, start[i1] as usize);
+        let b_chunk = if L::WET {
+            &mut flags_out[e0..e1]
+        } else {
+            &mut []
+        };
+        let inp = Inputs {
+            pos,
+            vel,
+            species,
+            bx,
+            nlist: nl,
+            kernel,
+        };
+        let (f_chunk, p_chunk) = (&mut force[i0..i1], &mut pair_f[e0..e1]);
+        let d = if vector {
+            pair_pass_vector::<L, DAMP, SHEAR>(law, &inp, &offsets, i0, f_chunk, b_chunk, p_chunk)
+        } else {
+            pair_pass::<L, DAMP, SHEAR, false>(law, &inp, &offsets, i0, f_chunk, b_chunk, p_chunk).1
+        };
+        motion.max_disp2 = motion.max_disp2.max(d.max_disp2);
+        motion.finite &= d.finite;
+        gather_pass(nl, pair_f, i0, f_chunk, kernel.uses_vector(n));
+        update(c, &mut pos[i0..i1], &mut vel[i0..i1], f_chunk);
+    }
+    motion
+}
+
 /// The image offsets of the list's entries in a table of 128 (image codes are below 125),
 /// so that `img & 127` indexes it without a bounds check.
 fn offsets128(nl: &NeighborList, bx: &LeBox) -> [Vec3; 128] {

@@ -177,18 +177,44 @@ impl System {
             damping: true,
             measure,
         };
-        // pass 1 of the forces here; their gather (pass 2) is fused with the update below
-        let m = self.pair_forces(opts)?;
-        self.commit_bridges();
         let t = self.state.time;
         let gd0 = self.state.bx.gammadot;
         let gd1 = drive.gammadot(t + dt, gd0);
         let shear = gd0 != 0.0 || gd1 != 0.0;
         let first = !self.state.history_valid;
-        let u2 = if shear {
-            adams_update::<true>(self, dt, gd0, gd1, first)
+        let (m, u2) = if !measure && rayon::current_num_threads() == 1 {
+            // one thread: forces and update in one sweep over the chunks, so that pass 2
+            // and the update find their data in cache (bitwise the same result)
+            let inv_m = inv_masses(self);
+            let (gd0, gd1) = if shear { (gd0, gd1) } else { (0.0, 0.0) };
+            let k = AdamsStep {
+                inv_m: &inv_m,
+                dt,
+                gd0,
+                gd1,
+                first,
+            };
+            let mut umax: f64 = 0.0;
+            self.sweep(opts.damping, |pos, vel, f, hist, species| {
+                let u = if shear {
+                    k.update::<true>(pos, vel, f, hist, species)
+                } else {
+                    k.update::<false>(pos, vel, f, hist, species)
+                };
+                umax = umax.max(u);
+            })?;
+            self.commit_bridges();
+            (Measure::default(), umax)
         } else {
-            adams_update::<false>(self, dt, 0.0, 0.0, first)
+            // pass 1 of the forces here; their gather (pass 2) is fused with the update
+            let m = self.pair_forces(opts)?;
+            self.commit_bridges();
+            let u2 = if shear {
+                adams_update::<true>(self, dt, gd0, gd1, first)
+            } else {
+                adams_update::<false>(self, dt, 0.0, 0.0, first)
+            };
+            (m, u2)
         };
         self.check_speed(u2, dt)?;
         self.state.history_valid = true;
@@ -276,31 +302,64 @@ fn adams_update<const SHEAR: bool>(
         .enumerate()
         .map(|(c, ((((pos, vel), hist), force), species))| {
             gather_pass(nl, pair_f, c * CHUNK, force, vector);
-            let mut umax: f64 = 0.0;
-            for k in 0..pos.len() {
-                let mut a = force[k] * inv_m[species[k] as usize];
-                let u0 = vel[k];
-                if SHEAR {
-                    a.x -= gd0 * u0.y;
-                }
-                let a_old = if first { a } else { hist[k] };
-                let u1 = u0 + (1.5 * a - 0.5 * a_old) * dt;
-                let r = &mut pos[k];
-                let y0 = r.y;
-                r.y += 0.5 * dt * (u0.y + u1.y);
-                r.z += 0.5 * dt * (u0.z + u1.z);
-                r.x += if SHEAR {
-                    0.5 * dt * (u0.x + gd0 * y0 + u1.x + gd1 * r.y)
-                } else {
-                    0.5 * dt * (u0.x + u1.x)
-                };
-                vel[k] = u1;
-                hist[k] = a;
-                umax = umax.max(u1.norm_squared());
-            }
-            umax
+            let k = AdamsStep {
+                inv_m: &inv_m,
+                dt,
+                gd0,
+                gd1,
+                first,
+            };
+            k.update::<SHEAR>(pos, vel, force, hist, species)
         })
         .reduce(|| 0.0, f64::max)
+}
+
+/// The Adams update of one step (SPEC §1, paper Eqs. 1–2) on a run of particles.
+struct AdamsStep<'a> {
+    inv_m: &'a [f64; crate::law::MAX_SPECIES],
+    dt: f64,
+    gd0: f64,
+    gd1: f64,
+    first: bool,
+}
+
+impl AdamsStep<'_> {
+    /// `u_{n+1} = u_n + dt (3/2 a_n - 1/2 a_{n-1})`, `r_{n+1} = r_n + dt/2 (u_n + u_{n+1})`
+    /// plus the SLLOD streaming terms; `hist` takes `a_n`. Returns the largest `|u_{n+1}|^2`.
+    #[inline(always)]
+    fn update<const SHEAR: bool>(
+        &self,
+        pos: &mut [Vec3],
+        vel: &mut [Vec3],
+        force: &[Vec3],
+        hist: &mut [Vec3],
+        species: &[u8],
+    ) -> f64 {
+        let (dt, gd0, gd1) = (self.dt, self.gd0, self.gd1);
+        let mut umax: f64 = 0.0;
+        for k in 0..pos.len() {
+            let mut a = force[k] * self.inv_m[species[k] as usize];
+            let u0 = vel[k];
+            if SHEAR {
+                a.x -= gd0 * u0.y;
+            }
+            let a_old = if self.first { a } else { hist[k] };
+            let u1 = u0 + (1.5 * a - 0.5 * a_old) * dt;
+            let r = &mut pos[k];
+            let y0 = r.y;
+            r.y += 0.5 * dt * (u0.y + u1.y);
+            r.z += 0.5 * dt * (u0.z + u1.z);
+            r.x += if SHEAR {
+                0.5 * dt * (u0.x + gd0 * y0 + u1.x + gd1 * r.y)
+            } else {
+                0.5 * dt * (u0.x + u1.x)
+            };
+            vel[k] = u1;
+            hist[k] = a;
+            umax = umax.max(u1.norm_squared());
+        }
+        umax
+    }
 }
 
 /// Kick `u += dt/2 a(r_n, u)` then drift `r += dt (u + gammadot y e_x)`.

@@ -5,10 +5,10 @@
 //! evaluation; FIRE commits only configurations it keeps, so a bridge never forms in a
 //! trial configuration that the minimiser rejects.
 
-use crate::force::{pair_forces, Inputs, Measure, Motion};
+use crate::force::{pair_forces, sweep, Inputs, Measure, Motion};
 use crate::guard::Guard;
 use crate::law::{ContactLaw, Law};
-use crate::neighbor::NeighborList;
+use crate::neighbor::{NeighborList, CHUNK};
 use crate::params::{check_min, ContactParams, ParamError};
 use crate::space::Vec3;
 use crate::state::{BridgeSet, State};
@@ -291,6 +291,61 @@ impl System {
         };
         self.nlist.bridge_next = flags;
         r
+    }
+
+    /// One step's forces and update in a single sweep over the chunks, on one thread
+    /// ([`crate::force::sweep`]): `update(pos, vel, force, history, species)` is called on
+    /// each chunk's slices once its forces are complete. The list is brought up to date
+    /// first (the sweep cannot rebuild it midway). The new bridge flags are tentative until
+    /// [`System::commit_bridges`].
+    pub(crate) fn sweep(
+        &mut self,
+        damping: bool,
+        mut update: impl FnMut(&mut [Vec3], &mut [Vec3], &mut [Vec3], &mut [Vec3], &[u8]),
+    ) -> Result<(), SimError> {
+        self.ensure_neighbors()?;
+        let damp = damping && self.law.xi_n() > 0.0;
+        let shear = self.state.bx.gammadot != 0.0;
+        let mut flags = std::mem::take(&mut self.nlist.bridge_next);
+        let st = &mut self.state;
+        let (hist, species) = (&mut st.history, &st.species);
+        let upd = |c: usize, pos: &mut [Vec3], vel: &mut [Vec3], f: &mut [Vec3]| {
+            let (i0, i1) = (c * CHUNK, c * CHUNK + pos.len());
+            update(pos, vel, f, &mut hist[i0..i1], &species[i0..i1])
+        };
+        let (pos, vel, force) = (&mut st.pos, &mut st.vel, &mut st.force);
+        let (bx, nl, kernel, pf) = (st.bx, &self.nlist, self.kernel, &mut self.pair_f);
+        macro_rules! go {
+            ($l:expr) => {
+                match (damp, shear) {
+                    (false, false) => sweep::<_, false, false>(
+                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, upd,
+                    ),
+                    (false, true) => sweep::<_, false, true>(
+                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, upd,
+                    ),
+                    (true, false) => sweep::<_, true, false>(
+                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, upd,
+                    ),
+                    (true, true) => sweep::<_, true, true>(
+                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, upd,
+                    ),
+                }
+            };
+        }
+        let motion = match &self.law {
+            Law::Dry(l) => go!(l),
+            Law::Wet(l) => go!(l),
+        };
+        self.nlist.bridge_next = flags;
+        debug_assert!(
+            !motion.finite
+                || !self
+                    .nlist
+                    .exceeds_skin(&self.state, motion.max_disp2.sqrt()),
+            "the list was brought up to date before the sweep"
+        );
+        Ok(())
     }
 
     /// Accept the bridge flags of the last evaluation.

@@ -178,3 +178,46 @@ fn a_dilute_gas_with_entries_spread_over_many_particles_gives_the_same_bits() {
     assert_eq!(fa, fb, "forces differ");
     assert_eq!(ba, bb, "bridge flags differ");
 }
+
+#[test]
+fn the_one_thread_sweep_gives_the_same_bits_as_the_two_pass_step() {
+    // one thread runs Adams steps as one sweep over the chunks (pass 1, pass 2 and the
+    // update chunk by chunk); more threads run pass 1 over all chunks, then pass 2 with
+    // the update: the same trajectory, bit for bit, with either kernel, through rebuilds
+    let drive = Drive::Oscillatory {
+        gamma_0: 2e-2,
+        omega: 0.05,
+        t0: 0.0,
+    };
+    for (name, base) in systems() {
+        for kernel in [Kernel::Vector, Kernel::Scalar] {
+            let run = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let mut s = base.clone();
+                s.kernel = kernel;
+                pool.install(|| {
+                    for k in 0..300 {
+                        s.step(Integrator::Adams, 0.005, &drive, k % 25 == 0)
+                            .unwrap();
+                    }
+                });
+                s
+            };
+            let (a, b) = (run(1), run(2));
+            let what = format!("{name}, {}", kernel.name());
+            assert!(
+                a.nlist.builds >= 2,
+                "{what}: the run should cross list rebuilds"
+            );
+            assert_eq!(a.nlist.builds, b.nlist.builds, "{what}");
+            assert_eq!(a.state.id, b.state.id, "{what}");
+            assert_eq!(bits(&a.state.pos), bits(&b.state.pos), "positions: {what}");
+            assert_eq!(bits(&a.state.vel), bits(&b.state.vel), "velocities: {what}");
+            assert_eq!(bits(&a.state.force), bits(&b.state.force), "forces: {what}");
+            assert_eq!(a.bridges(), b.bridges(), "bridges: {what}");
+        }
+    }
+}
