@@ -14,7 +14,10 @@
 //! each pair's force vector once (parallel over fixed chunks of [`CHUNK`] particles, each
 //! owning its entries) and sums it into the first particle; pass 2 subtracts, for every
 //! particle, the pair forces in which it is second, in the fixed order of the transposed
-//! index. Measurement partial sums are added in chunk order.
+//! index. Measurement partial sums are added in chunk order. On one thread the MD steps
+//! of the Adams integrator run both passes and the update chunk by chunk in one sweep
+//! (`sweep`): the same computations in the same order, with pass 2 reading pair forces
+//! still in cache.
 //!
 //! The hot loops (`pair_pass`, [`gather_pass`]) load `pos[j]`, `vel[j]` and `pair_f[e]`
 //! without bounds checks: the list's index arrays are written only by its build, for a
