@@ -181,19 +181,17 @@ impl System {
         let gd0 = self.state.bx.gammadot;
         let gd1 = drive.gammadot(t + dt, gd0);
         let shear = gd0 != 0.0 || gd1 != 0.0;
-        let first = !self.state.history_valid;
+        let (gd0, gd1) = if shear { (gd0, gd1) } else { (0.0, 0.0) };
+        let k = AdamsStep {
+            inv_m: inv_masses(self),
+            dt,
+            gd0,
+            gd1,
+            first: !self.state.history_valid,
+        };
         let (m, u2) = if !measure && rayon::current_num_threads() == 1 {
             // one thread: forces and update in one sweep over the chunks, so that pass 2
             // and the update find their data in cache (bitwise the same result)
-            let inv_m = inv_masses(self);
-            let (gd0, gd1) = if shear { (gd0, gd1) } else { (0.0, 0.0) };
-            let k = AdamsStep {
-                inv_m: &inv_m,
-                dt,
-                gd0,
-                gd1,
-                first,
-            };
             let mut umax: f64 = 0.0;
             self.sweep(opts.damping, |pos, vel, f, hist, species| {
                 let u = if shear {
@@ -210,9 +208,9 @@ impl System {
             let m = self.pair_forces(opts)?;
             self.commit_bridges();
             let u2 = if shear {
-                adams_update::<true>(self, dt, gd0, gd1, first)
+                adams_update::<true>(self, &k)
             } else {
-                adams_update::<false>(self, dt, 0.0, 0.0, first)
+                adams_update::<false>(self, &k)
             };
             (m, u2)
         };
@@ -282,14 +280,7 @@ fn inv_masses(sys: &System) -> [f64; crate::law::MAX_SPECIES] {
 /// (the pair forces of pass 1 no longer depend on positions, so moving a particle before
 /// another chunk's gather is safe), then updates them while they are in cache.
 /// Returns the largest `|u_{n+1}|^2`.
-fn adams_update<const SHEAR: bool>(
-    sys: &mut System,
-    dt: f64,
-    gd0: f64,
-    gd1: f64,
-    first: bool,
-) -> f64 {
-    let inv_m = inv_masses(sys);
+fn adams_update<const SHEAR: bool>(sys: &mut System, k: &AdamsStep) -> f64 {
     let vector = sys.kernel.uses_vector(sys.n());
     let (nl, pair_f) = (&sys.nlist, sys.pair_f.as_slice());
     let st = &mut sys.state;
@@ -302,28 +293,21 @@ fn adams_update<const SHEAR: bool>(
         .enumerate()
         .map(|(c, ((((pos, vel), hist), force), species))| {
             gather_pass(nl, pair_f, c * CHUNK, force, vector);
-            let k = AdamsStep {
-                inv_m: &inv_m,
-                dt,
-                gd0,
-                gd1,
-                first,
-            };
             k.update::<SHEAR>(pos, vel, force, hist, species)
         })
         .reduce(|| 0.0, f64::max)
 }
 
 /// The Adams update of one step (SPEC §1, paper Eqs. 1–2) on a run of particles.
-struct AdamsStep<'a> {
-    inv_m: &'a [f64; crate::law::MAX_SPECIES],
+struct AdamsStep {
+    inv_m: [f64; crate::law::MAX_SPECIES],
     dt: f64,
     gd0: f64,
     gd1: f64,
     first: bool,
 }
 
-impl AdamsStep<'_> {
+impl AdamsStep {
     /// `u_{n+1} = u_n + dt (3/2 a_n - 1/2 a_{n-1})`, `r_{n+1} = r_n + dt/2 (u_n + u_{n+1})`
     /// plus the SLLOD streaming terms; `hist` takes `a_n`. Returns the largest `|u_{n+1}|^2`.
     #[inline(always)]

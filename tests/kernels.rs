@@ -29,6 +29,33 @@ fn systems() -> Vec<(&'static str, System)> {
     vec![("wet", wet), ("dry", dry)]
 }
 
+/// 3000 particles placed at random at `phi` (overlaps kept, the overlap guard off), sheared
+/// at a strain rate of 0.01.
+fn random_system(phi: f64, seed: u64, params: ContactParams, skin: f64) -> System {
+    let st = wetjam::prepare::random_state(3000, phi, seed).unwrap();
+    let mut sys = System::new(st, params, skin).unwrap();
+    sys.guard.config.max_overlap = Some(f64::INFINITY);
+    sys.state.bx.gammadot = 0.01;
+    sys
+}
+
+/// Forces (as bits) and new bridge flags of one evaluation.
+type Outcome = (Vec<[u64; 3]>, Vec<bool>);
+
+/// One MD evaluation of `base` with each kernel: the two outcomes, and the system after
+/// the vector pass's evaluation.
+fn both_kernels(base: &System) -> (Outcome, Outcome, System) {
+    let eval = |kernel: Kernel| {
+        let mut s = base.clone();
+        s.kernel = kernel;
+        s.evaluate(EvalOpts::MD).unwrap();
+        ((bits(&s.state.force), s.nlist.bridge_next.clone()), s)
+    };
+    let (vector, after) = eval(Kernel::Vector);
+    let (scalar, _) = eval(Kernel::Scalar);
+    (vector, scalar, after)
+}
+
 #[test]
 fn one_evaluation_gives_the_same_bits_in_every_variant() {
     note_if_scalar_only();
@@ -104,23 +131,12 @@ fn a_list_with_hundreds_of_entries_per_particle_gives_the_same_bits() {
     // skin 5: about 520 entries per particle, so many blocks of eight entries within one
     // particle and long per-particle sums
     note_if_scalar_only();
-    let st = wetjam::prepare::random_state(3000, 0.60, 5).unwrap();
     let wet = ContactParams {
         gamma_s: 3e-3,
         v_b: 1e-6,
         ..Default::default()
     };
-    let mut base = System::new(st, wet, 5.0).unwrap();
-    base.guard.config.max_overlap = Some(f64::INFINITY);
-    base.state.bx.gammadot = 0.01;
-    let eval = |kernel: Kernel| {
-        let mut s = base.clone();
-        s.kernel = kernel;
-        s.evaluate(EvalOpts::MD).unwrap();
-        (bits(&s.state.force), s.nlist.bridge_next.clone(), s)
-    };
-    let (fa, ba, sa) = eval(Kernel::Vector);
-    let (fb, bb, _) = eval(Kernel::Scalar);
+    let ((fa, ba), (fb, bb), sa) = both_kernels(&random_system(0.60, 5, wet, 5.0));
     let most = (0..sa.n())
         .map(|i| sa.nlist.start()[i + 1] - sa.nlist.start()[i])
         .max()
@@ -136,22 +152,11 @@ fn a_dilute_gas_with_entries_spread_over_many_particles_gives_the_same_bits() {
     // belong to particles more than eight apart, and the vector pass gathers `pos[i]`
     // instead of picking it from eight consecutive particles
     note_if_scalar_only();
-    let st = wetjam::prepare::random_state(3000, 0.05, 7).unwrap();
     let wet = ContactParams {
         gamma_s: 3e-3,
         ..Default::default()
     };
-    let mut base = System::new(st, wet, 0.5).unwrap();
-    base.guard.config.max_overlap = Some(f64::INFINITY);
-    base.state.bx.gammadot = 0.01;
-    let eval = |kernel: Kernel| {
-        let mut s = base.clone();
-        s.kernel = kernel;
-        s.evaluate(EvalOpts::MD).unwrap();
-        (bits(&s.state.force), s.nlist.bridge_next.clone(), s)
-    };
-    let (fa, ba, sa) = eval(Kernel::Vector);
-    let (fb, bb, _) = eval(Kernel::Scalar);
+    let ((fa, ba), (fb, bb), sa) = both_kernels(&random_system(0.05, 7, wet, 0.5));
     // both ways of loading `pos[i]` occur: spans of eight entries' owners within one
     // work item of 256 particles, below eight and beyond it
     let (start, owner) = (sa.nlist.start(), sa.nlist.owner());
