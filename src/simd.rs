@@ -45,10 +45,10 @@ pub enum Kernel {
 }
 
 /// Smallest system for which [`Kernel::Auto`] takes the vector pass. Below it the scalar
-/// pass is faster on the machines measured: its data-dependent branches repeat from step
-/// to step and a small system's are learnt by the branch predictor (N = 1000: scalar
-/// 3.4e7, vector 2.3e7 atom-steps/s dry; N = 3000 about equal; N = 1e5 vector 1.1–1.25x;
-/// validation/PERFORMANCE.md).
+/// pass is as fast on the machines measured: its data-dependent branches repeat from step
+/// to step and a small system's are learnt by the branch predictor (vector / scalar on one
+/// thread: 0.99–1.00 at N = 1000, 1.2–1.5 at 3000, 1.3–1.7 at 1e4–1e5;
+/// validation/PERFORMANCE.md, fourth round).
 pub const VECTOR_MIN_PARTICLES: usize = 3000;
 
 impl Kernel {
