@@ -150,20 +150,7 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     let nl = inp.nlist;
     let offsets = offsets128(nl, &inp.bx);
 
-    // one force per entry, and a zero after them that `gather_pass` pads its sums with
-    pair_f.resize(nl.entries() + 1, Vec3::zeros());
-    pair_f[nl.entries()] = Vec3::zeros();
-    // the passes index `pos`, `vel`, `species` by `j` and `pair_f` by `rentry` unchecked:
-    // the list's indices are valid for exactly `built_for()` particles (only its build
-    // writes them), so equal lengths are all there is to check
-    assert!(
-        nl.built_for() == n
-            && inp.vel.len() == n
-            && inp.species.len() == n
-            && force.len() == n
-            && (!L::WET || (nl.bridge.len() == nl.entries() && flags_out.len() == nl.entries())),
-        "force evaluation with a neighbour list built for other particles"
-    );
+    prepare_pass1::<L>(nl, n, inp.vel, inp.species, force, flags_out, pair_f);
 
     // split outputs into fixed chunks: particles [i0, i1) own entries [start[i0], start[i1])
     let start = nl.start();
@@ -227,6 +214,32 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     (total, motion)
 }
 
+/// Before pass 1 of `n` particles: one pair force per entry in `pair_f`, and a zero after
+/// them that `gather_pass` pads its sums with; and the lengths the passes rely on. The
+/// passes index `pos`, `vel`, `species` by `j` and `pair_f` by `rentry` unchecked: the
+/// list's indices are valid for exactly `built_for()` particles (only its build writes
+/// them), so equal lengths are all there is to check.
+fn prepare_pass1<L: ContactLaw>(
+    nl: &NeighborList,
+    n: usize,
+    vel: &[Vec3],
+    species: &[u8],
+    force: &[Vec3],
+    flags_out: &[bool],
+    pair_f: &mut Vec<Vec3>,
+) {
+    pair_f.resize(nl.entries() + 1, Vec3::zeros());
+    pair_f[nl.entries()] = Vec3::zeros();
+    assert!(
+        nl.built_for() == n
+            && vel.len() == n
+            && species.len() == n
+            && force.len() == n
+            && (!L::WET || (nl.bridge.len() == nl.entries() && flags_out.len() == nl.entries())),
+        "force evaluation with a neighbour list built for other particles"
+    );
+}
+
 /// One step's forces and update in a single sweep over the chunks, for one thread: pass 1
 /// of chunk `c`, then pass 2 of chunk `c` and `update(c, pos, vel, force)` on its
 /// particles' slices, chunk after chunk. Returns the largest displacement since the build.
@@ -259,16 +272,7 @@ pub(crate) fn sweep<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
 ) -> Motion {
     let n = pos.len();
     let offsets = offsets128(nl, &bx);
-    pair_f.resize(nl.entries() + 1, Vec3::zeros());
-    pair_f[nl.entries()] = Vec3::zeros();
-    assert!(
-        nl.built_for() == n
-            && vel.len() == n
-            && species.len() == n
-            && force.len() == n
-            && (!L::WET || (nl.bridge.len() == nl.entries() && flags_out.len() == nl.entries())),
-        "force evaluation with a neighbour list built for other particles"
-    );
+    prepare_pass1::<L>(nl, n, vel, species, force, flags_out, pair_f);
     let vector = law.single_species() && kernel.uses_vector(n);
     let start = nl.start();
     let mut motion = Motion {

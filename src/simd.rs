@@ -288,15 +288,19 @@ mod x86 {
             } else {
                 _mm512_setzero_si512()
             };
-            let (xi, yi, zi) = if window {
-                rows(pos_p.add(i_at), pick_i)
-            } else {
-                (
-                    g(pos_p, i3, live),
-                    g(pos_p.add(1), i3, live),
-                    g(pos_p.add(2), i3, live),
-                )
+            // the first particles' vectors of `base` (positions or velocities)
+            let of_i = |base: *const f64, mask: __mmask8| {
+                if window {
+                    rows(base.add(i_at), pick_i)
+                } else {
+                    (
+                        g(base, i3, mask),
+                        g(base.add(1), i3, mask),
+                        g(base.add(2), i3, mask),
+                    )
+                }
             };
+            let (xi, yi, zi) = of_i(pos_p, live);
             let rx = _mm512_sub_pd(xi, g(pos_p, j3, live));
             let ry = _mm512_sub_pd(yi, g(pos_p.add(1), j3, live));
             let rz = _mm512_sub_pd(zi, g(pos_p.add(2), j3, live));
@@ -359,15 +363,7 @@ mod x86 {
             let inv_r = _mm512_div_pd(one, rl);
             let f = if DAMP && touch != 0 {
                 // lanes out of contact are masked off below
-                let (vix, viy, viz) = if window {
-                    rows(vel_p.add(i_at), pick_i)
-                } else {
-                    (
-                        g(vel_p, i3, touch),
-                        g(vel_p.add(1), i3, touch),
-                        g(vel_p.add(2), i3, touch),
-                    )
-                };
+                let (vix, viy, viz) = of_i(vel_p, touch);
                 let mut dux = _mm512_sub_pd(vix, g(vel_p, j3, touch));
                 if SHEAR {
                     dux = _mm512_add_pd(dux, _mm512_mul_pd(gd, ry));
