@@ -14,10 +14,12 @@
 //! each pair's force vector once (parallel over fixed chunks of [`CHUNK`] particles, each
 //! owning its entries) and sums it into the first particle; pass 2 subtracts, for every
 //! particle, the pair forces in which it is second, in the fixed order of the transposed
-//! index. Measurement partial sums are added in chunk order. On one thread the MD steps
-//! of the Adams integrator run both passes and the update chunk by chunk in one sweep
-//! (`sweep`): the same computations in the same order, with pass 2 reading pair forces
-//! still in cache.
+//! index. Measurement partial sums are added in chunk order. The unmeasured MD steps of
+//! the Adams integrator run both passes and the update as one sweep over the chunks
+//! (`sweep`, on any number of threads, `src/par.rs`): each chunk's pass 2 and update as
+//! soon as pass 1 is done for the chunks that read it — the same computations in the same
+//! order, with pass 2 reading pair forces still in cache, one parallel region per step,
+//! and the next step's rebuild check from the displacements the update left.
 //!
 //! The hot loops (`pair_pass`, [`gather_pass`]) load `pos[j]`, `vel[j]` and `pair_f[e]`
 //! without bounds checks: the list's index arrays are written only by its build, for a
@@ -32,7 +34,8 @@
 use rayon::prelude::*;
 
 use crate::law::ContactLaw;
-use crate::neighbor::{NeighborList, CHUNK};
+use crate::neighbor::{displacement, NeighborList, CHUNK};
+use crate::par::{Parts, Progress, Rows, Task};
 use crate::simd::Kernel;
 use crate::space::{LeBox, Vec3};
 
@@ -107,6 +110,31 @@ pub struct Motion {
     pub finite: bool,
 }
 
+impl Motion {
+    const NONE: Motion = Motion {
+        max_disp2: 0.0,
+        finite: true,
+    };
+
+    fn merge(&mut self, o: Motion) {
+        self.max_disp2 = self.max_disp2.max(o.max_disp2);
+        self.finite &= o.finite;
+    }
+}
+
+/// What pass 1 of a chunk reads: positions and velocities as [`Rows`], since in a sweep
+/// other workers update chunks behind it meanwhile (the list is a half list in slot
+/// order, so pass 1 of particle `i` reads particles `i` and beyond only).
+#[derive(Clone, Copy)]
+struct Reads<'a> {
+    pos: Rows<'a, Vec3>,
+    vel: Rows<'a, Vec3>,
+    species: &'a [u8],
+    bx: LeBox,
+    nl: &'a NeighborList,
+    offsets: &'a [Vec3; 128],
+}
+
 /// Compute `force[i]` for every particle; wet laws write the pairs' new bridge flags into
 /// `flags_out` (same layout as the list). `pair_f` is scratch of one vector per entry.
 /// Returns the measurements when `MEASURE`.
@@ -149,8 +177,15 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     let n = inp.pos.len();
     let nl = inp.nlist;
     let offsets = offsets128(nl, &inp.bx);
-
     prepare_pass1::<L>(nl, n, inp.vel, inp.species, force, flags_out, pair_f);
+    let rd = Reads {
+        pos: Rows::of(inp.pos),
+        vel: Rows::of(inp.vel),
+        species: inp.species,
+        bx: inp.bx,
+        nl,
+        offsets: &offsets,
+    };
 
     // split outputs into fixed chunks: particles [i0, i1) own entries [start[i0], start[i1])
     let start = nl.start();
@@ -182,16 +217,10 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
                     max_overlap: f64::NEG_INFINITY,
                     ..Default::default()
                 };
-                (
-                    m,
-                    pair_pass_vector::<L, DAMP, SHEAR>(
-                        law, inp, &offsets, i0, f_chunk, b_chunk, p_chunk,
-                    ),
-                )
+                let d = pair_pass_vector::<L, DAMP, SHEAR>(law, &rd, i0, f_chunk, b_chunk, p_chunk);
+                (m, d)
             } else {
-                pair_pass::<L, DAMP, SHEAR, MEASURE>(
-                    law, inp, &offsets, i0, f_chunk, b_chunk, p_chunk,
-                )
+                pair_pass::<L, DAMP, SHEAR, MEASURE>(law, &rd, i0, f_chunk, b_chunk, p_chunk)
             }
         })
         .collect();
@@ -200,16 +229,12 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
         max_overlap: f64::NEG_INFINITY,
         ..Default::default()
     };
-    let mut motion = Motion {
-        max_disp2: 0.0,
-        finite: true,
-    };
+    let mut motion = Motion::NONE;
     for (m, d) in &partial {
         if MEASURE {
             total.add(m);
         }
-        motion.max_disp2 = motion.max_disp2.max(d.max_disp2);
-        motion.finite &= d.finite;
+        motion.merge(*d);
     }
     (total, motion)
 }
@@ -240,24 +265,31 @@ fn prepare_pass1<L: ContactLaw>(
     );
 }
 
-/// One step's forces and update in a single sweep over the chunks, for one thread: pass 1
-/// of chunk `c`, then pass 2 of chunk `c` and `update(c, pos, vel, force)` on its
-/// particles' slices, chunk after chunk. Returns the largest displacement since the build.
+/// One step's forces and update in a single sweep over the chunks, on any number of
+/// threads: pass 1 of every chunk, and each chunk's completion — its pass 2, then
+/// `update(c, pos, vel, force, aux)` on its particles' slices — as soon as pass 1 is done
+/// for it and for every chunk before it. Workers claim chunks in order ([`Progress`]), so
+/// on one thread this is pass 1, pass 2 and update of chunk 0, then of chunk 1, and so on.
+/// Returns the displacements since the build before and after the step, and the largest
+/// value `update` returned ([`Swept`]).
 ///
 /// Valid because the list is a half list in slot order (`j > i`): pass 1 of a chunk reads
-/// the positions and velocities of its own particles and of later ones only, so updating a
-/// chunk once its own pass 1 is done changes nothing a later chunk reads; and the entries
-/// in which a chunk's particles are second belong to it or to earlier chunks, so pass 2 of
-/// a chunk after its pass 1 has every pair force it sums. The per-chunk computations and
-/// the order of every sum are those of [`pair_forces`] then [`gather_pass`], so the result
-/// is bitwise the same; what changes is that pass 2 reads pair forces written a moment
-/// before (within about one layer of cells), still in cache, and the update finds the
-/// chunk's positions, velocities and forces there too.
+/// the positions and velocities of its own particles and of later ones only, so a chunk
+/// whose pass 1 and every earlier chunk's pass 1 are done is read by no pass 1 still to
+/// run or running, and may be updated; and the entries in which a chunk's particles are
+/// second belong to it or to earlier chunks, so its pass 2 then has every pair force it
+/// sums. Each chunk's computations and the order of every sum are those of
+/// [`pair_forces`] then [`gather_pass`], whichever worker runs them, so the result is
+/// bitwise the same for any number of threads. What changes is that pass 2 reads pair
+/// forces written a moment before (within about one layer of cells), still in cache, the
+/// update finds the chunk's positions, velocities and forces there too, and a step is one
+/// parallel region instead of two.
 ///
-/// The caller must have brought the list up to date (no rebuild can happen mid-sweep):
-/// the motion returned is for checking only. No measurements.
+/// `aux` is a per-particle array only the update touches (the integrator's history). The
+/// caller must have brought the list up to date (no rebuild can happen mid-sweep): the
+/// motion returned is for checking only. No measurements.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn sweep<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
+pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, const SHEAR: bool>(
     law: &L,
     pos: &mut [Vec3],
     vel: &mut [Vec3],
@@ -268,45 +300,140 @@ pub(crate) fn sweep<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
     force: &mut [Vec3],
     flags_out: &mut [bool],
     pair_f: &mut Vec<Vec3>,
-    mut update: impl FnMut(usize, &mut [Vec3], &mut [Vec3], &mut [Vec3]),
-) -> Motion {
+    aux: &mut [A],
+    update: impl Fn(usize, &mut [Vec3], &mut [Vec3], &mut [Vec3], &mut [A]) -> f64 + Sync,
+) -> Swept {
     let n = pos.len();
     let offsets = offsets128(nl, &bx);
     prepare_pass1::<L>(nl, n, vel, species, force, flags_out, pair_f);
+    assert_eq!(aux.len(), n, "one auxiliary value per particle");
     let vector = law.single_species() && kernel.uses_vector(n);
+    let gather_vector = kernel.uses_vector(n);
     let start = nl.start();
-    let mut motion = Motion {
-        max_disp2: 0.0,
-        finite: true,
+    let (pos, vel, force) = (Parts::of(pos), Parts::of(vel), Parts::of(force));
+    let (flags, pair_f, aux) = (Parts::of(flags_out), Parts::of(pair_f), Parts::of(aux));
+    let rd = Reads {
+        pos: pos.rows(),
+        vel: vel.rows(),
+        species,
+        bx,
+        nl,
+        offsets: &offsets,
     };
-    for c in 0..n.div_ceil(CHUNK) {
-        let (i0, i1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
-        let (e0, e1) = (start[i0] as usize, start[i1] as usize);
-        let b_chunk = if L::WET {
-            &mut flags_out[e0..e1]
-        } else {
-            &mut []
-        };
-        let inp = Inputs {
-            pos,
-            vel,
-            species,
-            bx,
-            nlist: nl,
-            kernel,
-        };
-        let (f_chunk, p_chunk) = (&mut force[i0..i1], &mut pair_f[e0..e1]);
-        let d = if vector {
-            pair_pass_vector::<L, DAMP, SHEAR>(law, &inp, &offsets, i0, f_chunk, b_chunk, p_chunk)
-        } else {
-            pair_pass::<L, DAMP, SHEAR, false>(law, &inp, &offsets, i0, f_chunk, b_chunk, p_chunk).1
-        };
-        motion.max_disp2 = motion.max_disp2.max(d.max_disp2);
-        motion.finite &= d.finite;
-        gather_pass(nl, pair_f, i0, f_chunk, kernel.uses_vector(n));
-        update(c, &mut pos[i0..i1], &mut vel[i0..i1], f_chunk);
+    let progress = Progress::new(nl.first_reader(), rayon::current_num_threads());
+    let particles = |c: usize| c * CHUNK..((c + 1) * CHUNK).min(n);
+    let entries = |c: usize| {
+        let p = particles(c);
+        start[p.start] as usize..start[p.end] as usize
+    };
+    let worker = |w: usize| {
+        let (mut motion, mut after, mut most) = (Motion::NONE, Motion::NONE, 0.0f64);
+        progress.enter();
+        let mut finished = None;
+        while let Some(task) = progress.next(w, finished.take()) {
+            match task {
+                Task::Pass1(c) => {
+                    let (p, e) = (particles(c), entries(c));
+                    // SAFETY: this worker alone claimed chunk c's pass 1; until it is
+                    // reported done, no other worker touches the chunk's forces, flags or
+                    // pair forces (its completion waits for it; other chunks' ranges are
+                    // disjoint from these). The particles it reads, its own and later
+                    // ones, are not updated before it is done ([`Progress`]).
+                    let (f_chunk, b_chunk, p_chunk) = unsafe {
+                        (
+                            force.part(p.clone()),
+                            if L::WET {
+                                flags.part(e.clone())
+                            } else {
+                                &mut []
+                            },
+                            pair_f.part(e),
+                        )
+                    };
+                    let d = if vector {
+                        pair_pass_vector::<L, DAMP, SHEAR>(
+                            law, &rd, p.start, f_chunk, b_chunk, p_chunk,
+                        )
+                    } else {
+                        pair_pass::<L, DAMP, SHEAR, false>(
+                            law, &rd, p.start, f_chunk, b_chunk, p_chunk,
+                        )
+                        .1
+                    };
+                    motion.merge(d);
+                    finished = Some(c);
+                }
+                Task::Complete(s) => {
+                    let p = particles(s);
+                    // SAFETY: pass 1 is done for every chunk that reads chunk s's positions
+                    // or velocities or writes pair forces its pass 2 sums ([`Progress`]), so
+                    // none of them touches it again, and this worker alone claimed its
+                    // completion. The pair forces read were all written by those passes
+                    // and none is written again (pass 1 of each chunk runs once).
+                    let (most_here, (d2, finite)) = unsafe {
+                        let (f_chunk, x_chunk) = (force.part(p.clone()), pos.part(p.clone()));
+                        gather_chunk(nl, pair_f.rows(), p.start, f_chunk, gather_vector);
+                        let v_chunk = vel.part(p.clone());
+                        let u = update(s, &mut *x_chunk, v_chunk, f_chunk, aux.part(p.clone()));
+                        (
+                            u,
+                            chunk_displacement(x_chunk, &nl.x_build()[p], gather_vector),
+                        )
+                    };
+                    most = most.max(most_here);
+                    after.merge(Motion {
+                        max_disp2: d2,
+                        finite,
+                    });
+                }
+            }
+        }
+        progress.leave();
+        (motion, after, most)
+    };
+    let (before, after, most) = match progress.workers() {
+        1 => worker(0),
+        t => (0..t).into_par_iter().map(worker).reduce(
+            || (Motion::NONE, Motion::NONE, 0.0),
+            |(mut m0, mut m1, a), (d0, d1, b)| {
+                m0.merge(d0);
+                m1.merge(d1);
+                (m0, m1, a.max(b))
+            },
+        ),
+    };
+    assert!(
+        progress.all_completed(),
+        "every chunk completed by the sweep"
+    );
+    Swept {
+        before,
+        after,
+        most,
     }
-    motion
+}
+
+/// [`displacement`] of a run of particles, eight at a time where the CPU allows it
+/// (`vector`): the same figures.
+fn chunk_displacement(x: &[Vec3], x_build: &[Vec3], vector: bool) -> (f64, bool) {
+    assert_eq!(x.len(), x_build.len());
+    #[cfg(target_arch = "x86_64")]
+    if vector && Kernel::vector_available() {
+        // SAFETY: the CPU features checked; both runs have `x.len()` vectors, borrowed here
+        return unsafe { crate::simd::displacement_avx512(x.as_ptr(), x_build.as_ptr(), x.len()) };
+    }
+    let _ = vector;
+    displacement(x, x_build)
+}
+
+/// What a [`sweep`] found.
+pub(crate) struct Swept {
+    /// Displacements since the build of the positions the step started from.
+    pub before: Motion,
+    /// Displacements since the build of the positions it left.
+    pub after: Motion,
+    /// The largest value the update returned.
+    pub most: f64,
 }
 
 /// The image offsets of the list's entries in a table of 128 (image codes are below 125),
@@ -328,15 +455,14 @@ fn offsets128(nl: &NeighborList, bx: &LeBox) -> [Vec3; 128] {
 #[inline(never)]
 fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: bool>(
     law: &L,
-    inp: &Inputs,
-    offsets: &[Vec3; 128],
+    rd: &Reads,
     i0: usize,
     f_chunk: &mut [Vec3],
     b_chunk: &mut [bool],
     p_chunk: &mut [Vec3],
 ) -> (Measure, Motion) {
-    let nl = inp.nlist;
-    let (pos, vel, species) = (inp.pos, inp.vel, inp.species);
+    let (nl, offsets) = (rd.nl, rd.offsets);
+    let (pos, vel, species) = (rd.pos, rd.vel, rd.species);
     let n = pos.len();
     let mut m = Measure {
         max_overlap: f64::NEG_INFINITY,
@@ -351,11 +477,18 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
     let flags_in: &[bool] = if L::WET { &nl.bridge } else { &[] };
     for (k, f_out) in f_chunk.iter_mut().enumerate() {
         let i = i0 + k;
-        let xi = pos[i];
+        // SAFETY: `i < n`, a particle of this chunk, which no one writes before this pass
+        // is done (`sweep`)
+        let xi = unsafe { pos.at(i) };
         let d2 = (xi - x_build[k]).norm_squared();
         finite &= d2.is_finite();
         max_d2 = max_d2.max(d2);
-        let vi = if DAMP { vel[i] } else { Vec3::zeros() };
+        // SAFETY: as above
+        let vi = if DAMP {
+            unsafe { vel.at(i) }
+        } else {
+            Vec3::zeros()
+        };
         let si = species[i] as usize;
         let mut fi = Vec3::zeros();
         let (e0, e1) = (start[i] as usize, start[i + 1] as usize);
@@ -375,10 +508,14 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
         for q in 0..len {
             let j = js[q] as usize;
             let pf_q = &mut pf[q];
-            debug_assert!(j < n, "list entry {j} beyond {n} particles");
-            // SAFETY: the list was built for `n` particles (checked by `pair_forces`), so
-            // `j < n` = the length of `pos`, `vel` and `species`.
-            let xj = unsafe { *pos.get_unchecked(j) };
+            debug_assert!(
+                j > i && j < n,
+                "list entry {j} of particle {i}, {n} particles"
+            );
+            // SAFETY: the list was built for `n` particles (checked by `prepare_pass1`), so
+            // `j < n` = the length of `pos`, `vel` and `species`; and `j > i` (a half list
+            // in slot order), a particle no one writes before this pass is done (`sweep`).
+            let xj = unsafe { pos.at(j) };
             let r = xi - xj - offsets[(imgs[q] & 127) as usize];
             let r2 = r.norm_squared();
             let c = if mono {
@@ -406,9 +543,9 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
             let mut f = f_s;
             if DAMP && delta >= 0.0 {
                 // SAFETY: as above
-                let du = vi - unsafe { *vel.get_unchecked(j) };
+                let du = vi - unsafe { vel.at(j) };
                 let dv = if SHEAR {
-                    inp.bx.lab_relative_velocity(du, r)
+                    rd.bx.lab_relative_velocity(du, r)
                 } else {
                     du
                 };
@@ -451,8 +588,7 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
 /// one species and that `n` fits the vector pass's offsets.
 fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
     law: &L,
-    inp: &Inputs,
-    offsets: &[Vec3; 128],
+    rd: &Reads,
     i0: usize,
     f_chunk: &mut [Vec3],
     b_chunk: &mut [bool],
@@ -460,7 +596,7 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
 ) -> Motion {
     #[cfg(target_arch = "x86_64")]
     {
-        let nl = inp.nlist;
+        let nl = rd.nl;
         let c = law.coeffs(0, 0);
         let consts = crate::simd::Consts {
             sigma: c.sigma,
@@ -470,24 +606,25 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
             f0: c.f0,
             sh_scale: c.sh_scale,
             d_c: c.d_c,
-            gammadot: inp.bx.gammadot,
+            gammadot: rd.bx.gammadot,
         };
         let chunk = crate::simd::Chunk {
-            pos: inp.pos,
-            vel: inp.vel,
+            pos: rd.pos,
+            vel: rd.vel,
             x_build: &nl.x_build()[i0..i0 + f_chunk.len()],
             start: nl.start(),
             j: nl.j(),
             img: nl.img(),
             owner: nl.owner(),
             flags_in: if L::WET { &nl.bridge } else { &[] },
-            offsets,
+            offsets: rd.offsets,
             i0,
         };
-        // SAFETY: `pair_forces` checked the CPU features, that the list was built for
+        // SAFETY: the callers checked the CPU features, that the list was built for
         // `n = pos.len() <= MAX_VECTOR_PARTICLES` particles (so every `j < n`, every image
         // code below 125) with flags beside its entries when wet, and cut the output slices
-        // at this chunk's first entry.
+        // at this chunk's first entry; the particles it reads, this chunk's and later ones,
+        // are not written before the pass is done (`sweep`).
         let (max_disp2, finite) = unsafe {
             crate::simd::pair_pass_avx512::<L, DAMP, SHEAR>(
                 &consts, &chunk, f_chunk, b_chunk, p_chunk,
@@ -497,7 +634,7 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (law, inp, offsets, i0, f_chunk, b_chunk, p_chunk);
+        let _ = (law, rd, i0, f_chunk, b_chunk, p_chunk);
         unreachable!("the vector pass is only selected on x86-64")
     }
 }
@@ -515,7 +652,6 @@ const GATHER_BLOCK: usize = 8;
 /// `pair_f`: a fixed trip count, so no branch mispredicted per particle. The bits are those
 /// of the plain sum: it starts at +0 and so is never -0, and adding +0 leaves any other
 /// value unchanged.
-#[inline(never)]
 pub fn gather_pass(
     nl: &NeighborList,
     pair_f: &[Vec3],
@@ -528,12 +664,32 @@ pub fn gather_pass(
         pair_f.len() == m + 1 && pair_f[m] == Vec3::zeros(),
         "one pair force per list entry and a zero after them"
     );
+    // SAFETY: the length asserted above; nobody writes `pair_f` while it is borrowed here
+    unsafe { gather_chunk(nl, Rows::of(pair_f), j0, f_chunk, vector) }
+}
+
+/// [`gather_pass`] on pair forces that may be written elsewhere meanwhile.
+///
+/// # Safety
+/// `pair_f` holds one force per entry of `nl` and a zero after them; no thread writes
+/// the entries in which these particles are second, nor that zero, during the pass.
+#[inline(never)]
+unsafe fn gather_chunk(
+    nl: &NeighborList,
+    pair_f: Rows<Vec3>,
+    j0: usize,
+    f_chunk: &mut [Vec3],
+    vector: bool,
+) {
+    let m = nl.entries();
+    debug_assert_eq!(pair_f.len(), m + 1);
     let rs = &nl.rstart()[j0..j0 + f_chunk.len() + 1];
     let rentry = nl.rentry();
     #[cfg(target_arch = "x86_64")]
     if vector && Kernel::vector_available() {
         // SAFETY: the CPU has AVX-512 (checked); `rs` are offsets into `rentry`, whose
-        // values are entries of the list, below `m < pair_f.len()` (asserted above).
+        // values are entries of the list, below `m < pair_f.len()`, not written meanwhile
+        // (the caller's guarantee).
         unsafe { crate::simd::gather_avx512(rs, rentry, pair_f, f_chunk) };
         return;
     }
@@ -545,17 +701,15 @@ pub fn gather_pass(
             let block = &rentry[a..a + GATHER_BLOCK];
             for (l, &e) in block.iter().enumerate() {
                 let e = if a + l < b { e as usize } else { m };
-                debug_assert!(e < pair_f.len());
                 // SAFETY: every `rentry` value is an entry of the list (only its build
                 // writes them), `m` is the zero after them, and `pair_f` has `m + 1`
-                // elements (asserted above).
-                s += unsafe { *pair_f.get_unchecked(e) };
+                // elements, not written meanwhile (the caller's guarantee).
+                s += unsafe { pair_f.at(e) };
             }
         } else {
             for &e in &rentry[a..b] {
-                debug_assert!((e as usize) < pair_f.len());
                 // SAFETY: as above
-                s += unsafe { *pair_f.get_unchecked(e as usize) };
+                s += unsafe { pair_f.at(e as usize) };
             }
         }
         *f -= s;

@@ -189,22 +189,21 @@ impl System {
             gd1,
             first: !self.state.history_valid,
         };
-        let (m, u2) = if !measure && rayon::current_num_threads() == 1 {
-            // one thread: forces and update in one sweep over the chunks, so that pass 2
-            // and the update find their data in cache (bitwise the same result)
-            let mut umax: f64 = 0.0;
-            self.sweep(opts.damping, |pos, vel, f, hist, species| {
-                let u = if shear {
+        let (m, u2) = if !measure {
+            // forces and update in one sweep over the chunks, so that pass 2 and the update
+            // find their data in cache (bitwise the same result as the two passes below)
+            let u2 = self.sweep(opts.damping, |pos, vel, f, hist, species| {
+                if shear {
                     k.update::<true>(pos, vel, f, hist, species)
                 } else {
                     k.update::<false>(pos, vel, f, hist, species)
-                };
-                umax = umax.max(u);
+                }
             })?;
             self.commit_bridges();
-            (Measure::default(), umax)
+            (Measure::default(), u2)
         } else {
-            // pass 1 of the forces here; their gather (pass 2) is fused with the update
+            // pass 1 of the forces (with the measurements) here; their gather (pass 2) is
+            // fused with the update
             let m = self.pair_forces(opts)?;
             self.commit_bridges();
             let u2 = if shear {

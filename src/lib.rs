@@ -10,6 +10,7 @@
 //! * [`space`] — the Lees–Edwards box; [`state`] — particles and the bridge set;
 //! * [`neighbor`] — cell + Verlet lists carrying bridge flags; [`force`] — the force loop;
 //!   [`simd`] — its pass 1 eight entries at a time (AVX-512), bitwise equal to the scalar one;
+//!   `par` — what the threads of one sweep over the chunks share;
 //! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
 //!   [`fire`] — FIRE 2.0 minimisation;
 //! * [`scene`] — scene files; [`stability`] — the preflight check of the time step;
@@ -31,6 +32,7 @@ pub mod law;
 pub mod linear;
 pub mod neighbor;
 pub mod observe;
+mod par;
 pub mod params;
 pub mod protocol;
 pub mod rng;

@@ -42,6 +42,9 @@ pub struct NeighborList {
     /// First particle of each entry, counted from the first particle of its work item of
     /// [`CHUNK`] particles (so that a `u8` holds it), for the vector pass's entry stream.
     owner: Vec<u8>,
+    /// Per chunk of [`CHUNK`] particles, the first chunk with an entry whose second
+    /// particle is in it (the chunk itself if none is earlier).
+    first_reader: Vec<u32>,
     /// Entries in which particle `j` is the second member: `rentry[rstart[j]..rstart[j+1]]`.
     rstart: Vec<u32>,
     rentry: Vec<u32>,
@@ -58,6 +61,9 @@ pub struct NeighborList {
     deformation: f64,
     pending: Option<BridgeSet>,
     valid: bool,
+    /// Largest `|x - x_build|^2` of the positions a sweep left, for the next step's
+    /// rebuild check ([`NeighborList::take_displacement_hint`]).
+    hint: Option<f64>,
     /// Number of builds so far.
     pub builds: u64,
     /// Wall time spent in builds so far, in seconds (for the benchmark's neighbour share).
@@ -79,6 +85,18 @@ fn wrap_cell(raw: i64, nc: usize) -> (usize, i32) {
     }
 }
 
+/// The largest `|x - x_build|^2` over a run of particles, and whether all were finite
+/// (`max` alone would skip a NaN); branch-free, so the loop vectorises.
+pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
+    let (mut m, mut finite) = (0.0f64, true);
+    for (x, x0) in x.iter().zip(x_build) {
+        let d2 = (x - x0).norm_squared();
+        finite &= d2.is_finite();
+        m = m.max(d2);
+    }
+    (m, finite)
+}
+
 impl NeighborList {
     pub fn new(skin: f64) -> Self {
         Self {
@@ -88,6 +106,7 @@ impl NeighborList {
             j: Vec::new(),
             img: Vec::new(),
             owner: Vec::new(),
+            first_reader: Vec::new(),
             rstart: Vec::new(),
             rentry: Vec::new(),
             n_built: 0,
@@ -99,6 +118,7 @@ impl NeighborList {
             deformation: 0.0,
             pending: None,
             valid: false,
+            hint: None,
             builds: 0,
             build_seconds: 0.0,
         }
@@ -138,6 +158,14 @@ impl NeighborList {
         &self.owner
     }
 
+    /// Per chunk `c` of [`CHUNK`] particles (`c * CHUNK..`), the first chunk owning an
+    /// entry whose second particle lies in `c` (at most `c`): the chunks whose pass 1 reads
+    /// `c`'s particles and writes pair forces its pass 2 sums are among those from this one
+    /// to `c` (a half list in slot order), for the one-sweep step of the force loop.
+    pub fn first_reader(&self) -> &[u32] {
+        &self.first_reader
+    }
+
     /// Transposed index: the entries in which particle `j` is second are
     /// `rentry()[rstart()[j]..rstart()[j + 1]]`, in entry order.
     pub fn rstart(&self) -> &[u32] {
@@ -173,27 +201,34 @@ impl NeighborList {
             *x *= factor;
         }
         self.deformation += (factor - 1.0).abs() * self.cutoff;
+        self.hint = None;
+    }
+
+    /// The squared displacement the last sweep left, if nothing else has happened since
+    /// (taken: the hint serves one step). Set by [`NeighborList::set_displacement_hint`],
+    /// dropped by a build and by [`NeighborList::drop_displacement_hint`], which
+    /// [`crate::system::System`] calls wherever positions may change outside a sweep.
+    pub(crate) fn take_displacement_hint(&mut self) -> Option<f64> {
+        self.hint.take()
+    }
+
+    pub(crate) fn set_displacement_hint(&mut self, max_disp2: f64) {
+        self.hint = Some(max_disp2);
+    }
+
+    pub(crate) fn drop_displacement_hint(&mut self) {
+        self.hint = None;
     }
 
     /// Largest displacement since the build, or the first non-finite position.
     fn max_displacement(&self, state: &State) -> Result<f64, usize> {
-        // per chunk: the largest |x - x_build|^2 and whether any was not finite (`max`
-        // alone would skip a NaN); branch-free, so the loop vectorises
-        let (m, bad) = state
+        let (m, finite) = state
             .pos
             .par_chunks(DISPLACEMENT_CHUNK)
             .zip(self.x_build.par_chunks(DISPLACEMENT_CHUNK))
-            .map(|(x, x0)| {
-                let (mut m, mut bad) = (0.0f64, false);
-                for (x, x0) in x.iter().zip(x0) {
-                    let d2 = (x - x0).norm_squared();
-                    bad |= !d2.is_finite();
-                    m = m.max(d2);
-                }
-                (m, bad)
-            })
-            .reduce(|| (0.0, false), |a, b| (a.0.max(b.0), a.1 | b.1));
-        if bad {
+            .map(|(x, x0)| displacement(x, x0))
+            .reduce(|| (0.0, true), |a, b| (a.0.max(b.0), a.1 & b.1));
+        if !finite {
             let i = (0..state.len())
                 .find(|&i| !(state.pos[i] - self.x_build[i]).norm_squared().is_finite())
                 .unwrap_or(0);
@@ -377,11 +412,17 @@ impl NeighborList {
         self.j.clear();
         self.img.clear();
         self.owner.clear();
-        for (counts, js, imgs) in parts {
+        self.first_reader.clear();
+        self.first_reader.extend(0..nchunks as u32);
+        for (c, (counts, js, imgs)) in parts.into_iter().enumerate() {
             for (q, c) in counts.into_iter().enumerate() {
                 let last = *self.start.last().expect("start is non-empty");
                 self.start.push(last + c);
                 self.owner.extend(std::iter::repeat_n(q as u8, c as usize));
+            }
+            for &j in &js {
+                let r = &mut self.first_reader[j as usize / CHUNK];
+                *r = (*r).min(c as u32);
             }
             self.j.extend_from_slice(&js);
             self.img.extend_from_slice(&imgs);
@@ -420,6 +461,7 @@ impl NeighborList {
         self.gamma_build = bx.gamma;
         self.deformation = 0.0;
         self.x_build = state.pos.clone();
+        self.hint = None;
         self.n_built = n;
         self.valid = true;
         self.builds += 1;

@@ -28,6 +28,7 @@
 //! AVX-512 F/VL/BW/DQ, detected at run time, and (by default) at least
 //! [`VECTOR_MIN_PARTICLES`] particles. Everything else runs the scalar pass.
 
+use crate::par::Rows;
 use crate::space::Vec3;
 
 /// Which implementation of pass 1 a force evaluation uses. Every choice gives bitwise
@@ -132,8 +133,8 @@ pub(crate) struct Consts {
 
 /// The per-chunk slices of one call (as the scalar pass takes them).
 pub(crate) struct Chunk<'a> {
-    pub pos: &'a [Vec3],
-    pub vel: &'a [Vec3],
+    pub pos: Rows<'a, Vec3>,
+    pub vel: Rows<'a, Vec3>,
     pub x_build: &'a [Vec3],
     pub start: &'a [u32],
     pub j: &'a [u32],
@@ -145,12 +146,13 @@ pub(crate) struct Chunk<'a> {
 }
 
 #[cfg(target_arch = "x86_64")]
-pub(crate) use x86::{gather_avx512, pair_pass_avx512};
+pub(crate) use x86::{displacement_avx512, gather_avx512, pair_pass_avx512};
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::{Chunk, Consts};
     use crate::law::ContactLaw;
+    use crate::par::Rows;
     use crate::space::Vec3;
     use std::arch::x86_64::*;
 
@@ -181,41 +183,7 @@ mod x86 {
         p_chunk: &mut [Vec3],
     ) -> (f64, bool) {
         let n = f_chunk.len();
-        // the largest |x_i - x_build,i|^2, eight particles at a time (the order of a max
-        // over finite values does not change it; a non-finite one is reported as such)
-        let (mut max_d2, mut finite) = (0.0f64, true);
-        let (x_p, xb_p) = (
-            (c.pos.as_ptr() as *const f64).add(3 * c.i0),
-            c.x_build.as_ptr() as *const f64,
-        );
-        let every3 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 18, 21);
-        let mut vmax = _mm512_setzero_pd();
-        let mut q = 0;
-        while q + 8 <= n {
-            let d = |k: usize| {
-                _mm512_sub_pd(
-                    _mm512_loadu_pd(x_p.add(3 * q + k)),
-                    _mm512_loadu_pd(xb_p.add(3 * q + k)),
-                )
-            };
-            let (dx, dy, dz) = pick3(d(0), d(8), d(16), every3);
-            // as Vec3::norm_squared: (x^2 + y^2) + z^2
-            let d2 = _mm512_add_pd(
-                _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
-                _mm512_mul_pd(dz, dz),
-            );
-            // finite: d2 - d2 is 0 exactly, NaN for an infinity or a NaN
-            finite &= _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(_mm512_sub_pd(d2, d2), _mm512_setzero_pd())
-                == 0xFF;
-            vmax = _mm512_max_pd(vmax, d2);
-            q += 8;
-        }
-        max_d2 = max_d2.max(_mm512_reduce_max_pd(vmax));
-        for q in q..n {
-            let d2 = (*c.pos.get_unchecked(c.i0 + q) - *c.x_build.get_unchecked(q)).norm_squared();
-            finite &= d2.is_finite();
-            max_d2 = max_d2.max(d2);
-        }
+        let (max_d2, finite) = displacement_avx512(c.pos.as_ptr().add(c.i0), c.x_build.as_ptr(), n);
 
         let e_base = c.start[c.i0] as usize;
         let m = p_chunk.len();
@@ -429,6 +397,52 @@ mod x86 {
         (max_d2, finite)
     }
 
+    /// The largest `|x_k - x_build,k|^2` over `n` particles, eight at a time (the order of
+    /// a max over finite values does not change it; a non-finite one is reported as such),
+    /// each as `Vec3::norm_squared` computes it; and whether all were finite.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F and DQ; `x` and `x_build` must point to `n` vectors
+    /// each, which no thread writes meanwhile.
+    #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
+    pub(crate) unsafe fn displacement_avx512(
+        x: *const Vec3,
+        x_build: *const Vec3,
+        n: usize,
+    ) -> (f64, bool) {
+        let (x_p, xb_p) = (x as *const f64, x_build as *const f64);
+        let (mut max_d2, mut finite) = (0.0f64, true);
+        let every3 = _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 18, 21);
+        let mut vmax = _mm512_setzero_pd();
+        let mut q = 0;
+        while q + 8 <= n {
+            let d = |k: usize| {
+                _mm512_sub_pd(
+                    _mm512_loadu_pd(x_p.add(3 * q + k)),
+                    _mm512_loadu_pd(xb_p.add(3 * q + k)),
+                )
+            };
+            let (dx, dy, dz) = pick3(d(0), d(8), d(16), every3);
+            // as Vec3::norm_squared: (x^2 + y^2) + z^2
+            let d2 = _mm512_add_pd(
+                _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                _mm512_mul_pd(dz, dz),
+            );
+            // finite: d2 - d2 is 0 exactly, NaN for an infinity or a NaN
+            finite &= _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(_mm512_sub_pd(d2, d2), _mm512_setzero_pd())
+                == 0xFF;
+            vmax = _mm512_max_pd(vmax, d2);
+            q += 8;
+        }
+        max_d2 = max_d2.max(_mm512_reduce_max_pd(vmax));
+        for q in q..n {
+            let d2 = (*x.add(q) - *x_build.add(q)).norm_squared();
+            finite &= d2.is_finite();
+            max_d2 = max_d2.max(d2);
+        }
+        (max_d2, finite)
+    }
+
     /// From eight consecutive particles' vectors at `p` (24 doubles, `x y z x y z ...`),
     /// each lane's `x`, `y` and `z` of the particle `d` where `pick = 3 d` (0 <= d < 8).
     #[inline(always)]
@@ -470,12 +484,13 @@ mod x86 {
     ///
     /// # Safety
     /// The CPU must support AVX-512 F and VL; `rs` (one more than `f_chunk`) must be
-    /// offsets into `rentry`, whose values must be below `pair_f.len()`.
+    /// offsets into `rentry`, whose values must be below `pair_f.len()`, and no thread may
+    /// write those pair forces during the pass.
     #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
     pub(crate) unsafe fn gather_avx512(
         rs: &[u32],
         rentry: &[u32],
-        pair_f: &[Vec3],
+        pair_f: Rows<Vec3>,
         f_chunk: &mut [Vec3],
     ) {
         let pf = pair_f.as_ptr() as *const f64;

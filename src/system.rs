@@ -252,6 +252,8 @@ impl System {
     /// rebuilt and the pass repeated. Leaves `state.force` without the second particles'
     /// share, which [`crate::force::gather_pass`] adds from `pair_f`.
     pub(crate) fn pair_forces(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
+        // the positions may have been moved before this call (another integrator, FIRE)
+        self.nlist.drop_displacement_hint();
         let fresh = self.nlist.is_stale(&self.state);
         if fresh {
             self.rebuild_neighbors()?;
@@ -293,59 +295,82 @@ impl System {
         r
     }
 
-    /// One step's forces and update in a single sweep over the chunks, on one thread
-    /// ([`crate::force::sweep`]): `update(pos, vel, force, history, species)` is called on
-    /// each chunk's slices once its forces are complete. The list is brought up to date
-    /// first (the sweep cannot rebuild it midway). The new bridge flags are tentative until
+    /// One step's forces and update in a single sweep over the chunks, on the current
+    /// thread pool ([`crate::force::sweep`]): `update(pos, vel, force, history, species)`
+    /// is called on each chunk's slices once its forces are complete, and returns a value
+    /// of which the largest is returned. The list is brought up to date first (the sweep
+    /// cannot rebuild it midway). The new bridge flags are tentative until
     /// [`System::commit_bridges`].
     pub(crate) fn sweep(
         &mut self,
         damping: bool,
-        mut update: impl FnMut(&mut [Vec3], &mut [Vec3], &mut [Vec3], &mut [Vec3], &[u8]),
-    ) -> Result<(), SimError> {
-        self.ensure_neighbors()?;
+        update: impl Fn(&mut [Vec3], &mut [Vec3], &mut [Vec3], &mut [Vec3], &[u8]) -> f64 + Sync,
+    ) -> Result<f64, SimError> {
+        // the list brought up to date: from the displacements the last sweep left, if
+        // nothing has moved the particles since (checked below), else by a pass over them
+        match self.nlist.take_displacement_hint() {
+            Some(d2) if !self.nlist.is_stale(&self.state) => {
+                if self.nlist.exceeds_skin(&self.state, d2.sqrt()) {
+                    self.rebuild_neighbors()?;
+                }
+            }
+            _ => {
+                self.ensure_neighbors()?;
+            }
+        }
         let damp = damping && self.law.xi_n() > 0.0;
         let shear = self.state.bx.gammadot != 0.0;
         let mut flags = std::mem::take(&mut self.nlist.bridge_next);
         let st = &mut self.state;
-        let (hist, species) = (&mut st.history, &st.species);
-        let upd = |c: usize, pos: &mut [Vec3], vel: &mut [Vec3], f: &mut [Vec3]| {
-            let (i0, i1) = (c * CHUNK, c * CHUNK + pos.len());
-            update(pos, vel, f, &mut hist[i0..i1], &species[i0..i1])
+        let species = &st.species;
+        let upd = |c: usize, pos: &mut [Vec3], vel: &mut [Vec3], f: &mut [Vec3], h: &mut [Vec3]| {
+            let i0 = c * CHUNK;
+            update(pos, vel, f, h, &species[i0..i0 + pos.len()])
         };
-        let (pos, vel, force) = (&mut st.pos, &mut st.vel, &mut st.force);
+        let (pos, vel, force, hist) = (&mut st.pos, &mut st.vel, &mut st.force, &mut st.history);
         let (bx, nl, kernel, pf) = (st.bx, &self.nlist, self.kernel, &mut self.pair_f);
         macro_rules! go {
             ($l:expr) => {
                 match (damp, shear) {
-                    (false, false) => sweep::<_, false, false>(
-                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, upd,
+                    (false, false) => sweep::<_, _, false, false>(
+                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, hist, upd,
                     ),
-                    (false, true) => sweep::<_, false, true>(
-                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, upd,
+                    (false, true) => sweep::<_, _, false, true>(
+                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, hist, upd,
                     ),
-                    (true, false) => sweep::<_, true, false>(
-                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, upd,
+                    (true, false) => sweep::<_, _, true, false>(
+                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, hist, upd,
                     ),
-                    (true, true) => sweep::<_, true, true>(
-                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, upd,
+                    (true, true) => sweep::<_, _, true, true>(
+                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, hist, upd,
                     ),
                 }
             };
         }
-        let motion = match &self.law {
+        let swept = match &self.law {
             Law::Dry(l) => go!(l),
             Law::Wet(l) => go!(l),
         };
         self.nlist.bridge_next = flags;
-        debug_assert!(
-            !motion.finite
-                || !self
-                    .nlist
-                    .exceeds_skin(&self.state, motion.max_disp2.sqrt()),
-            "the list was brought up to date before the sweep"
-        );
-        Ok(())
+        // pass 1 measured the displacements it read: beyond the skin only if the particles
+        // were moved since the last step without `System::touch` (the hint was stale)
+        if !swept.before.finite {
+            self.check_finite()?;
+        }
+        if self
+            .nlist
+            .exceeds_skin(&self.state, swept.before.max_disp2.sqrt())
+        {
+            return Err(SimError::Failed(
+                "particles were moved between two steps without System::touch(): the \
+                 neighbour list was out of date for this step's forces"
+                    .into(),
+            ));
+        }
+        if swept.after.finite {
+            self.nlist.set_displacement_hint(swept.after.max_disp2);
+        }
+        Ok(swept.most)
     }
 
     /// Accept the bridge flags of the last evaluation.
@@ -376,6 +401,7 @@ impl System {
     /// Declare that positions or velocities were changed from outside: forces are stale and
     /// the multistep history restarts.
     pub fn touch(&mut self) {
+        self.nlist.drop_displacement_hint();
         self.forces_current = false;
         self.state.history_valid = false;
         self.guard.reset();

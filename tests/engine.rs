@@ -411,3 +411,35 @@ fn a_move_beyond_the_skin_found_by_the_force_pass_rebuilds_and_repeats_it() {
         sys.commit_bridges();
     }
 }
+
+#[test]
+fn particles_moved_between_steps_need_touch() {
+    // an unmeasured Adams step checks the neighbour list against the displacements the
+    // previous step left; particles moved since without `System::touch` are caught by
+    // the step's own pass, never used with a stale list
+    let mut sys = sheared_wet_system(400, 17);
+    for _ in 0..5 {
+        sys.step(Integrator::Adams, 0.005, &Drive::Fixed, false)
+            .unwrap();
+    }
+    let jump = Vec3::new(sys.nlist.skin, 0.0, 0.0);
+
+    let mut untold = sys.clone();
+    untold.state.pos[7] += jump;
+    let err = untold
+        .step(Integrator::Adams, 0.005, &Drive::Fixed, false)
+        .unwrap_err();
+    assert!(err.to_string().contains("System::touch"), "{err}");
+
+    let mut told = sys.clone();
+    told.state.pos[7] += jump;
+    told.touch();
+    let builds = told.nlist.builds;
+    told.step(Integrator::Adams, 0.005, &Drive::Fixed, false)
+        .unwrap();
+    assert_eq!(
+        told.nlist.builds,
+        builds + 1,
+        "the list is rebuilt for the move"
+    );
+}

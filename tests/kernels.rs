@@ -185,18 +185,27 @@ fn a_dilute_gas_with_entries_spread_over_many_particles_gives_the_same_bits() {
 }
 
 #[test]
-fn the_one_thread_sweep_gives_the_same_bits_as_the_two_pass_step() {
-    // one thread runs Adams steps as one sweep over the chunks (pass 1, pass 2 and the
-    // update chunk by chunk); more threads run pass 1 over all chunks, then pass 2 with
-    // the update: the same trajectory, bit for bit, with either kernel, through rebuilds
+fn the_sweep_gives_the_same_bits_as_the_two_pass_step_on_any_number_of_threads() {
+    // unmeasured Adams steps run as one sweep over the chunks, each chunk's pass 2 and
+    // update as soon as pass 1 is done for it and every chunk before it, by whichever
+    // worker; measured steps run pass 1 over all chunks, then pass 2 with the update. The
+    // same trajectory, bit for bit, on 1 to 5 threads (more than the cores, so that the
+    // workers interleave in many ways), with either kernel, through rebuilds.
     let drive = Drive::Oscillatory {
         gamma_0: 2e-2,
         omega: 0.05,
         t0: 0.0,
     };
-    for (name, base) in systems() {
+    let wet = ContactParams {
+        gamma_s: 3e-3,
+        ..Default::default()
+    };
+    let mut cases = systems();
+    // twelve chunks of 256 particles
+    cases.push(("wet, 3000 at phi = 0.62", random_system(0.62, 3, wet, 0.1)));
+    for (name, base) in cases {
         for kernel in [Kernel::Vector, Kernel::Scalar] {
-            let run = |threads: usize| {
+            let run = |threads: usize, measure: bool| {
                 let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
@@ -204,25 +213,27 @@ fn the_one_thread_sweep_gives_the_same_bits_as_the_two_pass_step() {
                 let mut s = base.clone();
                 s.kernel = kernel;
                 pool.install(|| {
-                    for k in 0..300 {
-                        s.step(Integrator::Adams, 0.005, &drive, k % 25 == 0)
-                            .unwrap();
+                    for _ in 0..300 {
+                        s.step(Integrator::Adams, 0.005, &drive, measure).unwrap();
                     }
                 });
                 s
             };
-            let (a, b) = (run(1), run(2));
-            let what = format!("{name}, {}", kernel.name());
+            let a = run(1, true);
             assert!(
-                a.nlist.builds >= 2,
-                "{what}: the run should cross list rebuilds"
+                a.nlist.builds >= 3,
+                "{name}: the run should cross list rebuilds"
             );
-            assert_eq!(a.nlist.builds, b.nlist.builds, "{what}");
-            assert_eq!(a.state.id, b.state.id, "{what}");
-            assert_eq!(bits(&a.state.pos), bits(&b.state.pos), "positions: {what}");
-            assert_eq!(bits(&a.state.vel), bits(&b.state.vel), "velocities: {what}");
-            assert_eq!(bits(&a.state.force), bits(&b.state.force), "forces: {what}");
-            assert_eq!(a.bridges(), b.bridges(), "bridges: {what}");
+            for threads in [1, 2, 3, 5] {
+                let b = run(threads, false);
+                let what = format!("{name}, {}, {threads} threads", kernel.name());
+                assert_eq!(a.nlist.builds, b.nlist.builds, "{what}");
+                assert_eq!(a.state.id, b.state.id, "{what}");
+                assert_eq!(bits(&a.state.pos), bits(&b.state.pos), "positions: {what}");
+                assert_eq!(bits(&a.state.vel), bits(&b.state.vel), "velocities: {what}");
+                assert_eq!(bits(&a.state.force), bits(&b.state.force), "forces: {what}");
+                assert_eq!(a.bridges(), b.bridges(), "bridges: {what}");
+            }
         }
     }
 }
