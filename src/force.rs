@@ -35,7 +35,7 @@ use rayon::prelude::*;
 
 use crate::law::ContactLaw;
 use crate::neighbor::{displacement, NeighborList, CHUNK};
-use crate::par::{Parts, Progress, Rows, Task};
+use crate::par::{Parts, Progress, Rows};
 use crate::simd::Kernel;
 use crate::space::{LeBox, Vec3};
 
@@ -320,72 +320,61 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         nl,
         offsets: &offsets,
     };
-    let progress = Progress::new(nl.first_reader(), rayon::current_num_threads());
+    let (reads_start, reads) = nl.chunk_reads();
+    let progress = Progress::new(reads_start, reads, rayon::current_num_threads());
     let particles = |c: usize| c * CHUNK..((c + 1) * CHUNK).min(n);
     let entries = |c: usize| {
         let p = particles(c);
         start[p.start] as usize..start[p.end] as usize
     };
     let worker = |w: usize| {
-        let (mut motion, mut after, mut most) = (Motion::NONE, Motion::NONE, 0.0f64);
         progress.enter();
-        let mut finished = None;
-        while let Some(task) = progress.next(w, finished.take()) {
-            match task {
-                Task::Pass1(c) => {
-                    let (p, e) = (particles(c), entries(c));
-                    // SAFETY: this worker alone claimed chunk c's pass 1; until it is
-                    // reported done, no other worker touches the chunk's forces, flags or
-                    // pair forces (its completion waits for it; other chunks' ranges are
-                    // disjoint from these). The particles it reads, its own and later
-                    // ones, are not updated before it is done ([`Progress`]).
-                    let (f_chunk, b_chunk, p_chunk) = unsafe {
-                        (
-                            force.part(p.clone()),
-                            if L::WET {
-                                flags.part(e.clone())
-                            } else {
-                                &mut []
-                            },
-                            pair_f.part(e),
-                        )
-                    };
-                    let d = if vector {
-                        pair_pass_vector::<L, DAMP, SHEAR>(
-                            law, &rd, p.start, f_chunk, b_chunk, p_chunk,
-                        )
+        let (mut motion, mut after, mut most) = (Motion::NONE, Motion::NONE, 0.0f64);
+        while let Some(c) = progress.claim_pass1(w) {
+            let (p, e) = (particles(c), entries(c));
+            // SAFETY: this worker alone claimed chunk c's pass 1; until it is reported
+            // done, no other worker touches the chunk's forces, flags or pair forces (its
+            // completion waits for it; other chunks' ranges are disjoint from these). The
+            // particles it reads are not updated before it is done ([`Progress`]).
+            let (f_chunk, b_chunk, p_chunk) = unsafe {
+                (
+                    force.part(p.clone()),
+                    if L::WET {
+                        flags.part(e.clone())
                     } else {
-                        pair_pass::<L, DAMP, SHEAR, false>(
-                            law, &rd, p.start, f_chunk, b_chunk, p_chunk,
-                        )
-                        .1
-                    };
-                    motion.merge(d);
-                    finished = Some(c);
-                }
-                Task::Complete(s) => {
-                    let p = particles(s);
-                    // SAFETY: pass 1 is done for every chunk that reads chunk s's positions
-                    // or velocities or writes pair forces its pass 2 sums ([`Progress`]), so
-                    // none of them touches it again, and this worker alone claimed its
-                    // completion. The pair forces read were all written by those passes
-                    // and none is written again (pass 1 of each chunk runs once).
-                    let (most_here, (d2, finite)) = unsafe {
-                        let (f_chunk, x_chunk) = (force.part(p.clone()), pos.part(p.clone()));
-                        gather_chunk(nl, pair_f.rows(), p.start, f_chunk, gather_vector);
-                        let v_chunk = vel.part(p.clone());
-                        let u = update(s, &mut *x_chunk, v_chunk, f_chunk, aux.part(p.clone()));
-                        (
-                            u,
-                            chunk_displacement(x_chunk, &nl.x_build()[p], gather_vector),
-                        )
-                    };
-                    most = most.max(most_here);
-                    after.merge(Motion {
-                        max_disp2: d2,
-                        finite,
-                    });
-                }
+                        &mut []
+                    },
+                    pair_f.part(e),
+                )
+            };
+            let d = if vector {
+                pair_pass_vector::<L, DAMP, SHEAR>(law, &rd, p.start, f_chunk, b_chunk, p_chunk)
+            } else {
+                pair_pass::<L, DAMP, SHEAR, false>(law, &rd, p.start, f_chunk, b_chunk, p_chunk).1
+            };
+            motion.merge(d);
+            for s in progress.finish_pass1(c) {
+                let p = particles(s);
+                // SAFETY: pass 1 is done for every chunk that reads chunk s's positions or
+                // velocities or writes pair forces its pass 2 sums ([`Progress`]), so none
+                // of them touches it again, and only this worker saw its count reach zero.
+                // The pair forces read were all written by those passes and none is
+                // written again (pass 1 of each chunk runs once).
+                let (most_here, (d2, finite)) = unsafe {
+                    let (f_chunk, x_chunk) = (force.part(p.clone()), pos.part(p.clone()));
+                    gather_chunk(nl, pair_f.rows(), p.start, f_chunk, gather_vector);
+                    let v_chunk = vel.part(p.clone());
+                    let u = update(s, &mut *x_chunk, v_chunk, f_chunk, aux.part(p.clone()));
+                    (
+                        u,
+                        chunk_displacement(x_chunk, &nl.x_build()[p], gather_vector),
+                    )
+                };
+                most = most.max(most_here);
+                after.merge(Motion {
+                    max_disp2: d2,
+                    finite,
+                });
             }
         }
         progress.leave();

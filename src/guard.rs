@@ -29,6 +29,8 @@
 //! set, the state at a passed check (the first, then every [`SNAPSHOT_EVERY_CHECKS`]th) is
 //! kept so that a protocol can save it when a guard trips.
 
+use rayon::prelude::*;
+
 use crate::integrate::Integrator;
 use crate::law::PairCoeffs;
 use crate::params::ParamError;
@@ -185,50 +187,75 @@ pub fn overlap_limit(sys: &System) -> f64 {
 }
 
 /// One pass over the list entries: largest relative overlap, elastic energy, stress scale.
+/// In parallel over fixed chunks of particles whose partial results are combined in
+/// chunk order, so that the sums do not depend on the number of threads.
 pub fn scan_pairs(sys: &System) -> PairScan {
     let st = &sys.state;
     let nl = &sys.nlist;
-    let mut out = PairScan {
+    let none = PairScan {
         max_rel_overlap: f64::NEG_INFINITY,
         ..Default::default()
     };
     if nl.start().len() != st.len() + 1 {
-        return out;
+        return none;
     }
     let offsets = nl.offsets(&st.bx);
     let wet = sys.law.is_wet() && nl.bridge.len() == nl.j().len();
     let k_n = sys.law.k_n();
-    for i in 0..st.len() {
-        let si = st.species[i] as usize;
-        for e in nl.start()[i] as usize..nl.start()[i + 1] as usize {
-            let j = nl.j()[e] as usize;
-            let c = sys.law.coeffs(si, st.species[j] as usize);
-            let r = st.pos[i] - st.pos[j] - offsets[nl.img()[e] as usize];
-            let r2 = r.norm_squared();
-            if r2 > c.range2_guard {
-                continue;
-            }
-            let rl = r2.sqrt();
-            let delta = c.sigma - rl;
-            let bridged = wet && nl.bridge[e];
-            out.bridges += bridged as u64;
-            let u = pair_potential(&c, k_n, delta, bridged);
-            out.potential += u;
-            out.potential_abs += u.abs();
-            if delta >= 0.0 {
-                out.stress_scale += rl * (k_n * delta + c.f0 * bridged as u8 as f64);
-                let rel = delta / c.sigma;
-                if rel > out.max_rel_overlap {
-                    out.max_rel_overlap = rel;
-                    out.pair = (st.id[i].min(st.id[j]), st.id[i].max(st.id[j]));
+    let scan = |particles: std::ops::Range<usize>| {
+        let mut out = none;
+        for i in particles {
+            let si = st.species[i] as usize;
+            for e in nl.start()[i] as usize..nl.start()[i + 1] as usize {
+                let j = nl.j()[e] as usize;
+                let c = sys.law.coeffs(si, st.species[j] as usize);
+                let r = st.pos[i] - st.pos[j] - offsets[nl.img()[e] as usize];
+                let r2 = r.norm_squared();
+                if r2 > c.range2_guard {
+                    continue;
                 }
-            } else if bridged {
-                out.stress_scale += rl * c.f0;
+                let rl = r2.sqrt();
+                let delta = c.sigma - rl;
+                let bridged = wet && nl.bridge[e];
+                out.bridges += bridged as u64;
+                let u = pair_potential(&c, k_n, delta, bridged);
+                out.potential += u;
+                out.potential_abs += u.abs();
+                if delta >= 0.0 {
+                    out.stress_scale += rl * (k_n * delta + c.f0 * bridged as u8 as f64);
+                    let rel = delta / c.sigma;
+                    if rel > out.max_rel_overlap {
+                        out.max_rel_overlap = rel;
+                        out.pair = (st.id[i].min(st.id[j]), st.id[i].max(st.id[j]));
+                    }
+                } else if bridged {
+                    out.stress_scale += rl * c.f0;
+                }
             }
         }
-    }
-    out
+        out
+    };
+    let n = st.len();
+    let parts: Vec<PairScan> = (0..n.div_ceil(SCAN_CHUNK))
+        .into_par_iter()
+        .map(|k| scan(k * SCAN_CHUNK..((k + 1) * SCAN_CHUNK).min(n)))
+        .collect();
+    parts.iter().fold(none, |mut all, p| {
+        all.bridges += p.bridges;
+        all.potential += p.potential;
+        all.potential_abs += p.potential_abs;
+        all.stress_scale += p.stress_scale;
+        // the first largest, as one pass in slot order would find it
+        if p.max_rel_overlap > all.max_rel_overlap {
+            all.max_rel_overlap = p.max_rel_overlap;
+            all.pair = p.pair;
+        }
+        all
+    })
 }
+
+/// Particles per work item of [`scan_pairs`].
+const SCAN_CHUNK: usize = 1024;
 
 /// `int_0^x dy / (1 + 1.05 y + 2.5 y^2)` (closed form), the shape of the tail potential.
 pub fn tail_integral(x: f64) -> f64 {

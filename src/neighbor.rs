@@ -10,7 +10,9 @@
 //! * Rebuild when `2 max|x - x_build| + |gamma - gamma_build| L + deformation > skin`, a
 //!   bound on how much any pair distance can have changed since the build.
 //! * Bridge flags live beside the entries (double-buffered: committed / tentative) and are
-//!   carried through a rebuild by particle id, so they survive re-sorting and wrapping.
+//!   carried through a rebuild — each new entry's pair looked up among the old entries
+//!   through the re-sorting's permutation (a set given by particle id at a build that
+//!   follows `set_bridges`) — so they survive re-sorting and wrapping.
 //!   A bridged pair has `s <= d_c`, hence lies inside the list cutoff `range + skin`: it is
 //!   never dropped while the bridge can exist.
 //! * At every rebuild particles are sorted by cell (counting sort) for memory locality.
@@ -42,9 +44,10 @@ pub struct NeighborList {
     /// First particle of each entry, counted from the first particle of its work item of
     /// [`CHUNK`] particles (so that a `u8` holds it), for the vector pass's entry stream.
     owner: Vec<u8>,
-    /// Per chunk of [`CHUNK`] particles, the first chunk with an entry whose second
-    /// particle is in it (the chunk itself if none is earlier).
-    first_reader: Vec<u32>,
+    /// Per chunk of [`CHUNK`] particles, the chunks whose particles its pass 1 reads:
+    /// `reads[reads_start[c]..reads_start[c + 1]]`, ascending.
+    reads_start: Vec<u32>,
+    reads: Vec<u32>,
     /// Entries in which particle `j` is the second member: `rentry[rstart[j]..rstart[j+1]]`.
     rstart: Vec<u32>,
     rentry: Vec<u32>,
@@ -97,6 +100,20 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
     (m, finite)
 }
 
+/// The bridges a build carries over to its new entries.
+enum Carry {
+    Nothing,
+    /// A set by particle id.
+    Ids(BridgeSet),
+    /// The flags of the list being replaced, by entry (its `start`, `j` and flags, in the
+    /// slots before the build's permutation).
+    Slots {
+        start: Vec<u32>,
+        j: Vec<u32>,
+        bridge: Vec<bool>,
+    },
+}
+
 impl NeighborList {
     pub fn new(skin: f64) -> Self {
         Self {
@@ -106,7 +123,8 @@ impl NeighborList {
             j: Vec::new(),
             img: Vec::new(),
             owner: Vec::new(),
-            first_reader: Vec::new(),
+            reads_start: Vec::new(),
+            reads: Vec::new(),
             rstart: Vec::new(),
             rentry: Vec::new(),
             n_built: 0,
@@ -158,12 +176,15 @@ impl NeighborList {
         &self.owner
     }
 
-    /// Per chunk `c` of [`CHUNK`] particles (`c * CHUNK..`), the first chunk owning an
-    /// entry whose second particle lies in `c` (at most `c`): the chunks whose pass 1 reads
-    /// `c`'s particles and writes pair forces its pass 2 sums are among those from this one
-    /// to `c` (a half list in slot order), for the one-sweep step of the force loop.
-    pub fn first_reader(&self) -> &[u32] {
-        &self.first_reader
+    /// Per chunk `c` of [`CHUNK`] particles (`c * CHUNK..`), the chunks whose particles
+    /// its pass 1 reads, ascending, as `reads[reads_start[c]..reads_start[c + 1]]` of
+    /// `(reads_start, reads)`: `c` itself, the next one (a vector load of eight particles
+    /// may reach into it) and those of its entries' second particles — which are also the
+    /// chunks whose pass 2 sums pair forces `c` writes. Later chunks only, a half list
+    /// being in slot order, but for the periodic boundary, which the first chunks read
+    /// across into the last ones. For the one-sweep step of the force loop.
+    pub fn chunk_reads(&self) -> (&[u32], &[u32]) {
+        (&self.reads_start, &self.reads)
     }
 
     /// Transposed index: the entries in which particle `j` is second are
@@ -286,15 +307,28 @@ impl NeighborList {
     }
 
     /// Rebuild: wrap positions, sort particles by cell, find all pairs within
-    /// `range + skin`, carry bridge flags over by id. `wet` selects bridge bookkeeping.
+    /// `range + skin`, carry bridge flags over (by slot through the sort's permutation, or
+    /// by id from a set given with [`NeighborList::set_bridges`]). `wet` selects bridge
+    /// bookkeeping.
     pub fn build(&mut self, state: &mut State, range: f64, wet: bool) {
         let t0 = std::time::Instant::now();
         let n = state.len();
-        let carried = if wet {
-            Some(self.pending.take().unwrap_or_else(|| self.bridges(state)))
-        } else {
+        // bridges to carry over: a set by id if one is pending, else the committed flags
+        // of the list being replaced, looked up by slot (the build's permutation maps the
+        // new slots to the old); none if they cannot apply (another number of particles)
+        let carried = if !wet {
             self.pending = None;
-            None
+            Carry::Nothing
+        } else if let Some(set) = self.pending.take() {
+            Carry::Ids(set)
+        } else if !self.bridge.is_empty() && self.start.len() == n + 1 {
+            Carry::Slots {
+                start: std::mem::take(&mut self.start),
+                j: std::mem::take(&mut self.j),
+                bridge: std::mem::take(&mut self.bridge),
+            }
+        } else {
+            Carry::Ids(BridgeSet::default())
         };
         let bx = state.bx;
         let l = bx.l;
@@ -339,7 +373,8 @@ impl NeighborList {
         let rc2 = cutoff * cutoff;
         let nchunks = n.div_ceil(CHUNK);
         const _: () = assert!(CHUNK <= 256, "chunk-relative owners are u8");
-        let parts: Vec<(Vec<u32>, Vec<u32>, Vec<Image>)> = (0..nchunks)
+        type Part = (Vec<u32>, Vec<u32>, Vec<Image>, Vec<u32>);
+        let parts: Vec<Part> = (0..nchunks)
             .into_par_iter()
             .map(|c| {
                 let (i0, i1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
@@ -402,7 +437,22 @@ impl NeighborList {
                     }
                     counts.push((js.len() - before) as u32);
                 }
-                (counts, js, imgs)
+                // the chunks this one reads
+                // (consecutive entries mostly fall in one chunk: drop repeats before sorting)
+                let mut reads: Vec<u32> = Vec::new();
+                for &j in &js {
+                    let r = j / CHUNK as u32;
+                    if reads.last() != Some(&r) {
+                        reads.push(r);
+                    }
+                }
+                reads.push(c as u32);
+                if c + 1 < nchunks {
+                    reads.push(c as u32 + 1);
+                }
+                reads.sort_unstable();
+                reads.dedup();
+                (counts, js, imgs, reads)
             })
             .collect();
 
@@ -412,18 +462,17 @@ impl NeighborList {
         self.j.clear();
         self.img.clear();
         self.owner.clear();
-        self.first_reader.clear();
-        self.first_reader.extend(0..nchunks as u32);
-        for (c, (counts, js, imgs)) in parts.into_iter().enumerate() {
+        self.reads_start.clear();
+        self.reads_start.push(0);
+        self.reads.clear();
+        for (counts, js, imgs, reads) in parts {
             for (q, c) in counts.into_iter().enumerate() {
                 let last = *self.start.last().expect("start is non-empty");
                 self.start.push(last + c);
                 self.owner.extend(std::iter::repeat_n(q as u8, c as usize));
             }
-            for &j in &js {
-                let r = &mut self.first_reader[j as usize / CHUNK];
-                *r = (*r).min(c as u32);
-            }
+            self.reads.extend_from_slice(&reads);
+            self.reads_start.push(self.reads.len() as u32);
             self.j.extend_from_slice(&js);
             self.img.extend_from_slice(&imgs);
         }
@@ -447,12 +496,48 @@ impl NeighborList {
 
         self.bridge.clear();
         self.bridge_next.clear();
-        if let Some(set) = carried {
-            let index = BridgeIndex::new(n, &set);
-            self.bridge = (0..n)
-                .flat_map(|i| (self.start[i]..self.start[i + 1]).map(move |e| (i, e)))
-                .map(|(i, e)| index.contains(state.id[i], state.id[self.j[e as usize] as usize]))
-                .collect();
+        // each new entry's flag, over the chunks in parallel
+        let (start, j) = (&self.start, &self.j);
+        let entries_of = |c: usize| {
+            let (i0, i1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+            (i0..i1).flat_map(move |i| (start[i]..start[i + 1]).map(move |e| (i, j[e as usize])))
+        };
+        match carried {
+            Carry::Nothing => {}
+            Carry::Ids(set) => {
+                let index = BridgeIndex::new(n, &set);
+                let id = &state.id;
+                self.bridge = (0..nchunks)
+                    .into_par_iter()
+                    .flat_map_iter(|c| {
+                        entries_of(c).map(|(i, j)| index.contains(id[i], id[j as usize]))
+                    })
+                    .collect();
+            }
+            Carry::Slots {
+                start: old_start,
+                j: old_j,
+                bridge: old_bridge,
+            } => {
+                let perm = &perm;
+                self.bridge = (0..nchunks)
+                    .into_par_iter()
+                    .flat_map_iter(|c| {
+                        entries_of(c).map(|(i, j)| {
+                            // the pair's old slots; the old entry is the lower one's
+                            let (a, b) = (perm[i], perm[j as usize]);
+                            let (lo, hi) = (a.min(b) as usize, a.max(b));
+                            let e0 = old_start[lo] as usize;
+                            old_j[e0..old_start[lo + 1] as usize]
+                                .iter()
+                                .position(|&x| x == hi)
+                                .is_some_and(|q| old_bridge[e0 + q])
+                        })
+                    })
+                    .collect();
+            }
+        }
+        if wet {
             self.bridge_next = self.bridge.clone();
         }
 

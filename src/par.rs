@@ -11,7 +11,8 @@
 
 use std::marker::PhantomData;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::SeqCst};
+use std::sync::atomic::Ordering::{AcqRel, Relaxed, SeqCst};
+use std::sync::atomic::{AtomicU32, AtomicU64, AtomicUsize};
 
 /// A read-only view of an array of which other parts may be written meanwhile.
 pub(crate) struct Rows<'a, T> {
@@ -113,85 +114,108 @@ impl<'a, T: Copy> Parts<'a, T> {
 ///
 /// The chunks are cut into `T` segments of consecutive chunks, one per worker, so that a
 /// worker's pass 1, pass 2 and updates mostly touch data of its own segment (in its own
-/// cache); a worker whose segment has no pass 1 left takes chunks from the others.
+/// cache). A worker runs the passes 1 of its segment from the front; one whose segment
+/// has none left takes them from the back of another's.
 ///
 /// A chunk's completion (pass 2 and the update) needs pass 1 to be done for every chunk
-/// that reads its particles or writes pair forces it sums: its *readers*, at least its
-/// predecessor (a pass 1 may load a few particles beyond its own) and at most the chunks
-/// from its first reader `first_reader[c]` to itself
-/// ([`crate::neighbor::NeighborList::first_reader`]). A chunk whose readers all lie in its
-/// segment is *local*, completed as soon as pass 1 is done for it and for every chunk of
-/// the segment before it (a walk along the segment in order); the others (the first
-/// chunks of a segment, read from the segment before; the last chunks, read by chunk 0
-/// across the periodic boundary) are completed once every pass 1 is done.
-///
-/// No worker ever waits for another: each, after every pass 1, completes what has become
-/// ready, and the worker whose pass 1 finishes last finds everything ready and completes
-/// what is left — so every chunk is completed once before the last worker returns,
-/// whatever the number of workers and however the threads are scheduled.
-pub(crate) struct Progress {
-    n: usize,
-    segments: Vec<Segment>,
-    done: Vec<AtomicBool>,
-    local: Vec<bool>,
-    /// Number of chunks whose pass 1 is done.
-    passes: AtomicUsize,
-    nonlocal: Vec<usize>,
-    next_nonlocal: AtomicUsize,
+/// that reads its particles (which are also those that write the pair forces its pass 2
+/// sums; [`crate::neighbor::NeighborList::chunk_reads`]). Each chunk counts the passes it
+/// waits for; the worker whose pass 1 brings a count to zero completes that chunk at
+/// once. So every chunk is completed once, as early as it can be, by a worker that has
+/// just worked beside it, before the last worker returns, whatever the number of workers
+/// and however the threads are scheduled; no worker ever waits for another.
+pub(crate) struct Progress<'a> {
+    /// Per segment, the passes 1 still to run: `front << 32 | back`, chunks `front..back`.
+    segments: Vec<AtomicU64>,
+    /// Per chunk `c`, the chunks it reads: `reads[reads_start[c]..reads_start[c + 1]]`.
+    reads_start: &'a [u32],
+    reads: &'a [u32],
+    /// Per chunk, the passes 1 its completion still waits for.
+    waiting: Vec<AtomicU32>,
     /// Workers that have started and not yet left.
     active: AtomicUsize,
-}
-
-struct Segment {
-    end: usize,
-    /// Next chunk of the segment whose pass 1 is to be claimed.
-    next: AtomicUsize,
-    /// Next chunk of the segment the walk of completions reaches.
-    walk: AtomicUsize,
+    completed: AtomicUsize,
 }
 
 /// Longest a worker spins in [`Progress::leave`] (about the time of a few chunks).
 const LEAVE_SPIN: std::time::Duration = std::time::Duration::from_micros(100);
 
-/// What to do with a chunk.
-pub(crate) enum Task {
-    /// Its pass 1.
-    Pass1(usize),
-    /// Its pass 2 and update.
-    Complete(usize),
+fn pack(front: usize, back: usize) -> u64 {
+    ((front as u64) << 32) | back as u64
 }
 
-impl Progress {
-    /// Progress over `first_reader.len()` chunks for `workers` workers.
-    pub fn new(first_reader: &[u32], workers: usize) -> Self {
-        let n = first_reader.len();
+fn unpack(v: u64) -> (usize, usize) {
+    ((v >> 32) as usize, (v & 0xFFFF_FFFF) as usize)
+}
+
+impl<'a> Progress<'a> {
+    /// Progress over the chunks `c` that read `reads[reads_start[c]..reads_start[c + 1]]`
+    /// ([`crate::neighbor::NeighborList::chunk_reads`]), for `workers` workers.
+    pub fn new(reads_start: &'a [u32], reads: &'a [u32], workers: usize) -> Self {
+        let n = reads_start.len() - 1;
+        assert!(n < 1 << 31, "{n} chunks");
         let t = workers.clamp(1, n.max(1));
-        let bounds: Vec<usize> = (0..=t).map(|k| k * n / t).collect();
         let segments = (0..t)
-            .map(|k| Segment {
-                end: bounds[k + 1],
-                next: AtomicUsize::new(bounds[k]),
-                walk: AtomicUsize::new(bounds[k]),
-            })
+            .map(|k| AtomicU64::new(pack(k * n / t, (k + 1) * n / t)))
             .collect();
-        let mut local = vec![false; n];
-        for k in 0..t {
-            for c in bounds[k]..bounds[k + 1] {
-                let first = (first_reader[c] as usize).min(c.saturating_sub(1));
-                local[c] = first >= bounds[k];
-            }
+        let mut count = vec![0u32; n];
+        for &s in &reads[..reads_start[n] as usize] {
+            count[s as usize] += 1;
         }
-        let nonlocal = (0..n).filter(|&c| !local[c]).collect();
         Self {
-            n,
             segments,
-            done: (0..n).map(|_| AtomicBool::new(false)).collect(),
-            local,
-            passes: AtomicUsize::new(0),
-            nonlocal,
-            next_nonlocal: AtomicUsize::new(0),
+            reads_start,
+            reads,
+            waiting: count.into_iter().map(AtomicU32::new).collect(),
             active: AtomicUsize::new(0),
+            completed: AtomicUsize::new(0),
         }
+    }
+
+    /// Number of segments (at most one per worker, at most one per chunk).
+    pub fn workers(&self) -> usize {
+        self.segments.len()
+    }
+
+    /// The next pass 1 for worker `w` (`0..workers()`): the front of its segment, else the
+    /// back of another's; `None` when no pass 1 is left to claim.
+    pub fn claim_pass1(&self, w: usize) -> Option<usize> {
+        let t = self.segments.len();
+        (0..t).find_map(|k| {
+            let seg = &self.segments[(w + k) % t];
+            let own = k == 0;
+            let mut v = seg.load(Relaxed);
+            loop {
+                let (front, back) = unpack(v);
+                if front >= back {
+                    return None;
+                }
+                let (next, c) = if own {
+                    (pack(front + 1, back), front)
+                } else {
+                    (pack(front, back - 1), back - 1)
+                };
+                match seg.compare_exchange_weak(v, next, Relaxed, Relaxed) {
+                    Ok(_) => return Some(c),
+                    Err(now) => v = now,
+                }
+            }
+        })
+    }
+
+    /// Pass 1 of chunk `c` is done: the chunks that no longer wait for anything, in
+    /// ascending order, which the caller is to complete. The count's release publishes
+    /// the pass's writes (and orders its reads) before the completion, whose worker
+    /// acquires every count's decrement through the last.
+    pub fn finish_pass1(&self, c: usize) -> impl Iterator<Item = usize> + '_ {
+        let r = &self.reads[self.reads_start[c] as usize..self.reads_start[c + 1] as usize];
+        r.iter().filter_map(move |&s| {
+            let s = s as usize;
+            (self.waiting[s].fetch_sub(1, AcqRel) == 1).then(|| {
+                self.completed.fetch_add(1, Relaxed);
+                s
+            })
+        })
     }
 
     /// A worker starts.
@@ -212,69 +236,10 @@ impl Progress {
         }
     }
 
-    /// Number of segments (at most one per worker, at most one per chunk).
-    pub fn workers(&self) -> usize {
-        self.segments.len()
-    }
-
-    /// The next pass 1 for worker `w`: from its own segment, else from the next ones.
-    fn claim_pass1(&self, w: usize) -> Option<usize> {
-        let t = self.segments.len();
-        (0..t).find_map(|k| {
-            let seg = &self.segments[(w + k) % t];
-            let c = seg.next.fetch_add(1, SeqCst);
-            (c < seg.end).then_some(c)
-        })
-    }
-
-    /// A completion that is ready and unclaimed, if any: the next local chunk of a walk
-    /// (worker `w`'s segment first), or a non-local chunk once every pass 1 is done.
-    fn claim_completion(&self, w: usize) -> Option<usize> {
-        let t = self.segments.len();
-        for k in 0..t {
-            let seg = &self.segments[(w + k) % t];
-            loop {
-                let u = seg.walk.load(SeqCst);
-                if u >= seg.end || !self.done[u].load(SeqCst) {
-                    break;
-                }
-                // past a non-local chunk too (its pass 1 is done; it is completed later)
-                if seg.walk.compare_exchange(u, u + 1, SeqCst, SeqCst).is_ok() && self.local[u] {
-                    return Some(u);
-                }
-            }
-        }
-        if self.passes.load(SeqCst) < self.n {
-            return None;
-        }
-        let k = self.next_nonlocal.fetch_add(1, SeqCst);
-        self.nonlocal.get(k).copied()
-    }
-
-    /// The next task of worker `w` (`0..workers()`): a completion that is ready, else a
-    /// pass 1, else `None` — nothing left for this worker, though others may still run.
-    /// `finished`: the pass 1 the worker just did, now done.
-    ///
-    /// Sequentially consistent throughout, so that of two workers finishing pass 1 at once
-    /// at least one sees the other's flag (with release and acquire alone both could miss
-    /// it and leave a chunk never completed), and the last count of the passes done is
-    /// seen after every flag.
-    pub fn next(&self, w: usize, finished: Option<usize>) -> Option<Task> {
-        if let Some(c) = finished {
-            self.done[c].store(true, SeqCst);
-            self.passes.fetch_add(1, SeqCst);
-        }
-        if let Some(c) = self.claim_completion(w) {
-            return Some(Task::Complete(c));
-        }
-        self.claim_pass1(w).map(Task::Pass1)
-    }
-
     /// Was every chunk completed? (For checking after the workers have returned.)
     pub fn all_completed(&self) -> bool {
-        self.passes.load(SeqCst) == self.n
-            && self.segments.iter().all(|s| s.walk.load(SeqCst) >= s.end)
-            && self.next_nonlocal.load(SeqCst) >= self.nonlocal.len()
+        self.completed.load(SeqCst) == self.waiting.len()
+            && self.waiting.iter().all(|w| w.load(SeqCst) == 0)
     }
 }
 
@@ -283,10 +248,10 @@ mod tests {
     use super::*;
     use rayon::prelude::*;
 
-    /// Many sweeps with more workers than threads and uneven passes 1, over chunks read
-    /// by the chunks up to three before them and, for the last ones, by chunk 0 as across
-    /// a periodic boundary: every chunk's pass 1 run once, every chunk completed once, and
-    /// only after pass 1 of each of its readers has finished.
+    /// Many sweeps with more workers than threads and uneven passes 1, over chunks that
+    /// read themselves, the next three and, for the first ones, the last two as across a
+    /// periodic boundary: every chunk's pass 1 run once, every chunk completed once, and
+    /// only after pass 1 of each chunk that reads it has finished.
     #[test]
     fn every_chunk_is_completed_once_after_the_passes_it_needs() {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -294,52 +259,58 @@ mod tests {
             .build()
             .unwrap();
         for n in [1usize, 2, 3, 7, 40] {
-            let first_reader: Vec<u32> = (0..n)
-                .map(|c| {
-                    if c + 3 >= n {
-                        0
-                    } else {
-                        c.saturating_sub(3) as u32
-                    }
+            let mut reads_start = vec![0u32];
+            let mut reads = Vec::new();
+            for c in 0..n {
+                let mut r: Vec<u32> = (c..(c + 4).min(n)).map(|s| s as u32).collect();
+                if c < 2 {
+                    r.extend((n.saturating_sub(2)..n).map(|s| s as u32));
+                }
+                r.sort_unstable();
+                r.dedup();
+                reads.extend(r);
+                reads_start.push(reads.len() as u32);
+            }
+            // per chunk, the chunks that read it
+            let readers: Vec<Vec<usize>> = (0..n)
+                .map(|s| {
+                    (0..n)
+                        .filter(|&c| {
+                            reads[reads_start[c] as usize..reads_start[c + 1] as usize]
+                                .contains(&(s as u32))
+                        })
+                        .collect()
                 })
                 .collect();
             for workers in [1, 2, 3, 6] {
                 for round in 0..100u64 {
-                    let p = Progress::new(&first_reader, workers);
+                    let p = Progress::new(&reads_start, &reads, workers);
                     let pass1: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     let completed: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
-                    let early = AtomicBool::new(false);
+                    let early = AtomicUsize::new(0);
                     pool.install(|| {
                         (0..p.workers()).into_par_iter().for_each(|w| {
-                            let mut finished = None;
-                            while let Some(task) = p.next(w, finished.take()) {
-                                match task {
-                                    Task::Pass1(c) => {
-                                        // a pass of 0 to about 30 microseconds
-                                        let len = (c as u64 * 7919 + round * 104_729) % 13;
-                                        let t = std::time::Instant::now();
-                                        while t.elapsed().as_nanos() < u128::from(len * 2500) {
-                                            std::hint::spin_loop();
-                                        }
-                                        pass1[c].fetch_add(1, SeqCst);
-                                        finished = Some(c);
+                            p.enter();
+                            while let Some(c) = p.claim_pass1(w) {
+                                // a pass of 0 to about 30 microseconds
+                                let len = (c as u64 * 7919 + round * 104_729) % 13;
+                                let t = std::time::Instant::now();
+                                while t.elapsed().as_nanos() < u128::from(len * 2500) {
+                                    std::hint::spin_loop();
+                                }
+                                pass1[c].fetch_add(1, SeqCst);
+                                for s in p.finish_pass1(c) {
+                                    if readers[s].iter().any(|&k| pass1[k].load(SeqCst) != 1) {
+                                        early.fetch_add(1, SeqCst);
                                     }
-                                    Task::Complete(s) => {
-                                        let first = (first_reader[s] as usize).min(s.max(1) - 1);
-                                        if (first..=s).any(|k| pass1[k].load(SeqCst) != 1) {
-                                            early.store(true, SeqCst);
-                                        }
-                                        completed[s].fetch_add(1, SeqCst);
-                                    }
+                                    completed[s].fetch_add(1, SeqCst);
                                 }
                             }
+                            p.leave();
                         })
                     });
                     let what = format!("{n} chunks, {workers} workers");
-                    assert!(
-                        !early.load(SeqCst),
-                        "{what}: completed before a reader's pass"
-                    );
+                    assert_eq!(early.load(SeqCst), 0, "{what}: completed before a reader");
                     assert!(p.all_completed(), "{what}");
                     assert!(pass1.iter().all(|c| c.load(SeqCst) == 1), "{what}");
                     assert!(completed.iter().all(|c| c.load(SeqCst) == 1), "{what}");
