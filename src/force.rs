@@ -268,22 +268,23 @@ fn prepare_pass1<L: ContactLaw>(
 /// One step's forces and update in a single sweep over the chunks, on any number of
 /// threads: pass 1 of every chunk, and each chunk's completion — its pass 2, then
 /// `update(c, pos, vel, force, aux)` on its particles' slices — as soon as pass 1 is done
-/// for it and for every chunk before it. Workers claim chunks in order ([`Progress`]), so
-/// on one thread this is pass 1, pass 2 and update of chunk 0, then of chunk 1, and so on.
-/// Returns the displacements since the build before and after the step, and the largest
-/// value `update` returned ([`Swept`]).
+/// for every chunk that reads it ([`Progress`]: one segment of chunks per worker, passes 1
+/// taken from the back of another segment when one's own are done). On one thread this is
+/// pass 1 of chunk 0, its completion once nothing else reads it, pass 1 of chunk 1, and so
+/// on. Returns the displacements since the build before and after the step, and the
+/// largest value `update` returned ([`Swept`]).
 ///
-/// Valid because the list is a half list in slot order (`j > i`): pass 1 of a chunk reads
-/// the positions and velocities of its own particles and of later ones only, so a chunk
-/// whose pass 1 and every earlier chunk's pass 1 are done is read by no pass 1 still to
-/// run or running, and may be updated; and the entries in which a chunk's particles are
-/// second belong to it or to earlier chunks, so its pass 2 then has every pair force it
-/// sums. Each chunk's computations and the order of every sum are those of
-/// [`pair_forces`] then [`gather_pass`], whichever worker runs them, so the result is
-/// bitwise the same for any number of threads. What changes is that pass 2 reads pair
-/// forces written a moment before (within about one layer of cells), still in cache, the
-/// update finds the chunk's positions, velocities and forces there too, and a step is one
-/// parallel region instead of two.
+/// Valid because the list is a half list in slot order (`j > i`): the chunks a chunk's
+/// pass 1 reads are itself, the next one and those of its entries' second particles
+/// ([`NeighborList::chunk_reads`]) — later ones but across the periodic boundary — and a
+/// chunk whose readers' passes 1 are all done is read by no pass 1 still to run, so it may
+/// be updated; those readers are also the chunks that write the pair forces its pass 2
+/// sums, so its pass 2 then has all of them. Each chunk's computations and the order of
+/// every sum are those of [`pair_forces`] then [`gather_pass`], whichever worker runs
+/// them, so the result is bitwise the same for any number of threads. What changes is that
+/// pass 2 reads pair forces written a moment before (within about one layer of cells),
+/// still in cache, the update finds the chunk's positions, velocities and forces there
+/// too, and a step is one parallel region.
 ///
 /// `aux` is a per-particle array only the update touches (the integrator's history). The
 /// caller must have brought the list up to date (no rebuild can happen mid-sweep): the
