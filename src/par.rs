@@ -123,7 +123,8 @@ impl<'a, T: Copy> Parts<'a, T> {
 /// waits for; the worker whose pass 1 brings a count to zero completes that chunk at
 /// once. So every chunk is completed once, as early as it can be, by a worker that has
 /// just worked beside it, before the last worker returns, whatever the number of workers
-/// and however the threads are scheduled; no worker ever waits for another.
+/// and however the threads are scheduled. No worker waits for another while work is left
+/// (one with nothing left spins briefly for the others to finish: [`Progress::leave`]).
 pub(crate) struct Progress<'a> {
     /// Per segment, the passes 1 still to run: `front << 32 | back`, chunks `front..back`.
     segments: Vec<AtomicU64>,
