@@ -102,6 +102,7 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
 
 /// The bridges a build carries over to its new entries.
 enum Carry {
+    /// No bridges (a dry law, or flags for another number of particles).
     Nothing,
     /// A set by particle id.
     Ids(BridgeSet),
@@ -328,7 +329,7 @@ impl NeighborList {
                 bridge: std::mem::take(&mut self.bridge),
             }
         } else {
-            Carry::Ids(BridgeSet::default())
+            Carry::Nothing
         };
         let bx = state.bx;
         let l = bx.l;
@@ -503,6 +504,8 @@ impl NeighborList {
             (i0..i1).flat_map(move |i| (start[i]..start[i + 1]).map(move |e| (i, j[e as usize])))
         };
         match carried {
+            // wet, nothing to carry: every flag clear
+            Carry::Nothing if wet => self.bridge = vec![false; self.j.len()],
             Carry::Nothing => {}
             Carry::Ids(set) => {
                 let index = BridgeIndex::new(n, &set);

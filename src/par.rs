@@ -135,7 +135,6 @@ pub(crate) struct Progress<'a> {
     waiting: Vec<AtomicU32>,
     /// Workers that have started and not yet left.
     active: AtomicUsize,
-    completed: AtomicUsize,
 }
 
 /// Longest a worker spins in [`Progress::leave`] (about the time of a few chunks).
@@ -169,7 +168,6 @@ impl<'a> Progress<'a> {
             reads,
             waiting: count.into_iter().map(AtomicU32::new).collect(),
             active: AtomicUsize::new(0),
-            completed: AtomicUsize::new(0),
         }
     }
 
@@ -212,10 +210,7 @@ impl<'a> Progress<'a> {
         let r = &self.reads[self.reads_start[c] as usize..self.reads_start[c + 1] as usize];
         r.iter().filter_map(move |&s| {
             let s = s as usize;
-            (self.waiting[s].fetch_sub(1, AcqRel) == 1).then(|| {
-                self.completed.fetch_add(1, Relaxed);
-                s
-            })
+            (self.waiting[s].fetch_sub(1, AcqRel) == 1).then_some(s)
         })
     }
 
@@ -232,15 +227,20 @@ impl<'a> Progress<'a> {
     pub fn leave(&self) {
         self.active.fetch_sub(1, SeqCst);
         let t = std::time::Instant::now();
-        while self.active.load(SeqCst) > 0 && t.elapsed() < LEAVE_SPIN {
+        // the clock read only every 64 rounds: it costs more than the spin
+        let mut round = 0u32;
+        while self.active.load(SeqCst) > 0
+            && (!round.is_multiple_of(64) || t.elapsed() < LEAVE_SPIN)
+        {
             std::hint::spin_loop();
+            round = round.wrapping_add(1);
         }
     }
 
     /// Was every chunk completed? (For checking after the workers have returned.)
+    /// Every count reached zero once, each by one worker, which completed that chunk.
     pub fn all_completed(&self) -> bool {
-        self.completed.load(SeqCst) == self.waiting.len()
-            && self.waiting.iter().all(|w| w.load(SeqCst) == 0)
+        self.waiting.iter().all(|w| w.load(SeqCst) == 0)
     }
 }
 
