@@ -205,9 +205,10 @@ pub struct BenchArgs {
     /// Verlet skin of the neighbour list.
     #[arg(long, default_value_t = wetjam::system::DEFAULT_SKIN)]
     skin: f64,
-    /// Pass 1 of the force loop: auto (the vector pass where the CPU has AVX-512 and
-    /// N >= 3000), vector (wherever the CPU has it) or scalar; results are bitwise
-    /// identical, for timing them side by side.
+    /// Pass 1 of the force loop: auto (the widest vector pass the CPU has, AVX-512 or
+    /// AVX2, for N >= 3000), vector (that pass at any N), avx2 (the AVX2 pass, also where
+    /// the CPU has AVX-512) or scalar; results are bitwise identical, for timing them side
+    /// by side.
     #[arg(long, default_value = "auto")]
     kernel: String,
     /// Time MD from this saved state instead of preparing one (--n, --phi ignored).

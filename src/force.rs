@@ -36,7 +36,7 @@ use rayon::prelude::*;
 use crate::law::ContactLaw;
 use crate::neighbor::{displacement, NeighborList, CHUNK};
 use crate::par::{Parts, Progress, Rows};
-use crate::simd::Kernel;
+use crate::simd::{Kernel, Pass};
 use crate::space::{LeBox, Vec3};
 
 /// What one evaluation measured (contact part only, sums over pairs `i < j`).
@@ -146,21 +146,16 @@ pub fn evaluate<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASUR
     pair_f: &mut Vec<Vec3>,
 ) -> Measure {
     let (m, _) = pair_forces::<L, DAMP, SHEAR, MEASURE>(law, inp, force, flags_out, pair_f);
-    gather_all(
-        inp.nlist,
-        pair_f,
-        force,
-        inp.kernel.uses_vector(inp.pos.len()),
-    );
+    gather_all(inp.nlist, pair_f, force, inp.kernel.pass(inp.pos.len()));
     m
 }
 
 /// Pass 2 of [`evaluate`] over all particles, in parallel ([`gather_pass`] per chunk).
-pub fn gather_all(nl: &NeighborList, pair_f: &[Vec3], force: &mut [Vec3], vector: bool) {
+pub fn gather_all(nl: &NeighborList, pair_f: &[Vec3], force: &mut [Vec3], pass: Pass) {
     force
         .par_chunks_mut(CHUNK)
         .enumerate()
-        .for_each(|(c, f_chunk)| gather_pass(nl, pair_f, c * CHUNK, f_chunk, vector));
+        .for_each(|(c, f_chunk)| gather_pass(nl, pair_f, c * CHUNK, f_chunk, pass));
 }
 
 /// Pass 1 of [`evaluate`]: every pair's force into `pair_f`, their sums onto the first
@@ -208,16 +203,18 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     }
 
     // each pair once; its force into pair_f and onto the first particle
-    let vector = !MEASURE && law.single_species() && inp.kernel.uses_vector(n);
+    let pass = pass1(law, inp.kernel, n, MEASURE);
     let partial: Vec<(Measure, Motion)> = work
         .into_par_iter()
         .map(|(i0, f_chunk, b_chunk, p_chunk)| {
-            if vector {
+            if pass.is_vector() {
                 let m = Measure {
                     max_overlap: f64::NEG_INFINITY,
                     ..Default::default()
                 };
-                let d = pair_pass_vector::<L, DAMP, SHEAR>(law, &rd, i0, f_chunk, b_chunk, p_chunk);
+                let d = pair_pass_vector::<L, DAMP, SHEAR>(
+                    law, &rd, i0, f_chunk, b_chunk, p_chunk, pass,
+                );
                 (m, d)
             } else {
                 pair_pass::<L, DAMP, SHEAR, MEASURE>(law, &rd, i0, f_chunk, b_chunk, p_chunk)
@@ -308,8 +305,8 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     let offsets = offsets128(nl, &bx);
     prepare_pass1::<L>(nl, n, vel, species, force, flags_out, pair_f);
     assert_eq!(aux.len(), n, "one auxiliary value per particle");
-    let vector = law.single_species() && kernel.uses_vector(n);
-    let gather_vector = kernel.uses_vector(n);
+    let pass = pass1(law, kernel, n, false);
+    let gather = kernel.pass(n);
     let start = nl.start();
     let (pos, vel, force) = (Parts::of(pos), Parts::of(vel), Parts::of(force));
     let (flags, pair_f, aux) = (Parts::of(flags_out), Parts::of(pair_f), Parts::of(aux));
@@ -348,8 +345,10 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                     pair_f.part(e),
                 )
             };
-            let d = if vector {
-                pair_pass_vector::<L, DAMP, SHEAR>(law, &rd, p.start, f_chunk, b_chunk, p_chunk)
+            let d = if pass.is_vector() {
+                pair_pass_vector::<L, DAMP, SHEAR>(
+                    law, &rd, p.start, f_chunk, b_chunk, p_chunk, pass,
+                )
             } else {
                 pair_pass::<L, DAMP, SHEAR, false>(law, &rd, p.start, f_chunk, b_chunk, p_chunk).1
             };
@@ -363,13 +362,10 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 // written again (pass 1 of each chunk runs once).
                 let (most_here, (d2, finite)) = unsafe {
                     let (f_chunk, x_chunk) = (force.part(p.clone()), pos.part(p.clone()));
-                    gather_chunk(nl, pair_f.rows(), p.start, f_chunk, gather_vector);
+                    gather_chunk(nl, pair_f.rows(), p.start, f_chunk, gather);
                     let v_chunk = vel.part(p.clone());
                     let u = update(s, &mut *x_chunk, v_chunk, f_chunk, aux.part(p.clone()));
-                    (
-                        u,
-                        chunk_displacement(x_chunk, &nl.x_build()[p], gather_vector),
-                    )
+                    (u, chunk_displacement(x_chunk, &nl.x_build()[p], gather))
                 };
                 most = most.max(most_here);
                 after.merge(Motion {
@@ -403,17 +399,27 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     }
 }
 
-/// [`displacement`] of a run of particles, eight at a time where the CPU allows it
-/// (`vector`): the same figures.
-fn chunk_displacement(x: &[Vec3], x_build: &[Vec3], vector: bool) -> (f64, bool) {
+/// [`displacement`] of a run of particles, eight at a time with the AVX-512 pass (`pass`):
+/// the same figures.
+fn chunk_displacement(x: &[Vec3], x_build: &[Vec3], pass: Pass) -> (f64, bool) {
     assert_eq!(x.len(), x_build.len());
     #[cfg(target_arch = "x86_64")]
-    if vector && Kernel::vector_available() {
+    if pass == Pass::Avx512 && pass.available() {
         // SAFETY: the CPU features checked; both runs have `x.len()` vectors, borrowed here
         return unsafe { crate::simd::displacement_avx512(x.as_ptr(), x_build.as_ptr(), x.len()) };
     }
-    let _ = vector;
+    let _ = pass;
     displacement(x, x_build)
+}
+
+/// The pass 1 of an MD evaluation: `kernel`'s for `n` particles, scalar for a mixture of
+/// species or with measurements.
+fn pass1<L: ContactLaw>(law: &L, kernel: Kernel, n: usize, measure: bool) -> Pass {
+    if measure || !law.single_species() {
+        Pass::Scalar
+    } else {
+        kernel.pass(n)
+    }
 }
 
 /// What a [`sweep`] found.
@@ -573,9 +579,9 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
     )
 }
 
-/// Pass 1 over one chunk by the vector pass ([`crate::simd`]): outputs as [`pair_pass`]
-/// without measurements. The caller checked that the CPU supports it, that the law has
-/// one species and that `n` fits the vector pass's offsets.
+/// Pass 1 over one chunk by a vector pass ([`crate::simd`]): outputs as [`pair_pass`]
+/// without measurements. The caller chose `pass` by [`Kernel::pass`] (so the CPU runs it
+/// and `n` fits its offsets) and checked that the law has one species.
 fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
     law: &L,
     rd: &Reads,
@@ -583,6 +589,7 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
     f_chunk: &mut [Vec3],
     b_chunk: &mut [bool],
     p_chunk: &mut [Vec3],
+    pass: Pass,
 ) -> Motion {
     #[cfg(target_arch = "x86_64")]
     {
@@ -610,21 +617,31 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
             offsets: rd.offsets,
             i0,
         };
-        // SAFETY: the callers checked the CPU features, that the list was built for
+        assert!(
+            pass.is_vector() && pass.available(),
+            "a vector pass this CPU runs"
+        );
+        // SAFETY: the CPU features checked; the callers checked that the list was built for
         // `n = pos.len() <= MAX_VECTOR_PARTICLES` particles (so every `j < n`, every image
         // code below 125) with flags beside its entries when wet, and cut the output slices
         // at this chunk's first entry; the particles it reads, this chunk's and later ones,
         // are not written before the pass is done (`sweep`).
         let (max_disp2, finite) = unsafe {
-            crate::simd::pair_pass_avx512::<L, DAMP, SHEAR>(
-                &consts, &chunk, f_chunk, b_chunk, p_chunk,
-            )
+            if pass == Pass::Avx512 {
+                crate::simd::pair_pass_avx512::<L, DAMP, SHEAR>(
+                    &consts, &chunk, f_chunk, b_chunk, p_chunk,
+                )
+            } else {
+                crate::simd::pair_pass_avx2::<L, DAMP, SHEAR>(
+                    &consts, &chunk, f_chunk, b_chunk, p_chunk,
+                )
+            }
         };
         Motion { max_disp2, finite }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (law, rd, i0, f_chunk, b_chunk, p_chunk);
+        let _ = (law, rd, i0, f_chunk, b_chunk, p_chunk, pass);
         unreachable!("the vector pass is only selected on x86-64")
     }
 }
@@ -647,7 +664,7 @@ pub fn gather_pass(
     pair_f: &[Vec3],
     j0: usize,
     f_chunk: &mut [Vec3],
-    vector: bool,
+    pass: Pass,
 ) {
     let m = nl.entries();
     assert!(
@@ -655,7 +672,7 @@ pub fn gather_pass(
         "one pair force per list entry and a zero after them"
     );
     // SAFETY: the length asserted above; nobody writes `pair_f` while it is borrowed here
-    unsafe { gather_chunk(nl, Rows::of(pair_f), j0, f_chunk, vector) }
+    unsafe { gather_chunk(nl, Rows::of(pair_f), j0, f_chunk, pass) }
 }
 
 /// [`gather_pass`] on pair forces that may be written elsewhere meanwhile.
@@ -669,21 +686,27 @@ unsafe fn gather_chunk(
     pair_f: Rows<Vec3>,
     j0: usize,
     f_chunk: &mut [Vec3],
-    vector: bool,
+    pass: Pass,
 ) {
     let m = nl.entries();
     debug_assert_eq!(pair_f.len(), m + 1);
     let rs = &nl.rstart()[j0..j0 + f_chunk.len() + 1];
     let rentry = nl.rentry();
     #[cfg(target_arch = "x86_64")]
-    if vector && Kernel::vector_available() {
-        // SAFETY: the CPU has AVX-512 (checked); `rs` are offsets into `rentry`, whose
-        // values are entries of the list, below `m < pair_f.len()`, not written meanwhile
-        // (the caller's guarantee).
-        unsafe { crate::simd::gather_avx512(rs, rentry, pair_f, f_chunk) };
+    if pass.is_vector() && pass.available() {
+        // SAFETY: the CPU has the pass's features (checked); `rs` are offsets into
+        // `rentry`, whose values are entries of the list, below `m < pair_f.len()`, not
+        // written meanwhile (the caller's guarantee).
+        unsafe {
+            if pass == Pass::Avx512 {
+                crate::simd::gather_avx512(rs, rentry, pair_f, f_chunk)
+            } else {
+                crate::simd::gather_avx2(rs, rentry, pair_f, f_chunk)
+            }
+        };
         return;
     }
-    let _ = vector;
+    let _ = pass;
     for (k, f) in f_chunk.iter_mut().enumerate() {
         let (a, b) = (rs[k] as usize, rs[k + 1] as usize);
         let mut s = Vec3::zeros();

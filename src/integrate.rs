@@ -280,7 +280,7 @@ fn inv_masses(sys: &System) -> [f64; crate::law::MAX_SPECIES] {
 /// another chunk's gather is safe), then updates them while they are in cache.
 /// Returns the largest `|u_{n+1}|^2`.
 fn adams_update<const SHEAR: bool>(sys: &mut System, k: &AdamsStep) -> f64 {
-    let vector = sys.kernel.uses_vector(sys.n());
+    let pass = sys.kernel.pass(sys.n());
     let (nl, pair_f) = (&sys.nlist, sys.pair_f.as_slice());
     let st = &mut sys.state;
     st.pos
@@ -291,7 +291,7 @@ fn adams_update<const SHEAR: bool>(sys: &mut System, k: &AdamsStep) -> f64 {
         .zip(st.species.par_chunks(CHUNK))
         .enumerate()
         .map(|(c, ((((pos, vel), hist), force), species))| {
-            gather_pass(nl, pair_f, c * CHUNK, force, vector);
+            gather_pass(nl, pair_f, c * CHUNK, force, pass);
             k.update::<SHEAR>(pos, vel, force, hist, species)
         })
         .reduce(|| 0.0, f64::max)
@@ -379,7 +379,7 @@ fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gdh
 /// (the gather completes each chunk's forces first). Returns the largest `|u|^2`.
 fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) -> f64 {
     let inv_m = inv_masses(sys);
-    let vector = sys.kernel.uses_vector(sys.n());
+    let pass = sys.kernel.pass(sys.n());
     let (nl, pair_f) = (&sys.nlist, sys.pair_f.as_slice());
     let st = &mut sys.state;
     st.vel
@@ -388,7 +388,7 @@ fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) -> f64 {
         .zip(st.species.par_chunks(CHUNK))
         .enumerate()
         .map(|(c, ((vel, force), species))| {
-            gather_pass(nl, pair_f, c * CHUNK, force, vector);
+            gather_pass(nl, pair_f, c * CHUNK, force, pass);
             let mut umax: f64 = 0.0;
             for k in 0..vel.len() {
                 let mut a: Vec3 = force[k] * inv_m[species[k] as usize];

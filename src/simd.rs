@@ -35,63 +35,117 @@ use crate::space::Vec3;
 /// identical results; only the speed differs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Kernel {
-    /// The vector pass where the CPU has it and the system has at least
+    /// The widest vector pass the CPU has where the system has at least
     /// [`VECTOR_MIN_PARTICLES`] particles, else the scalar one.
     #[default]
     Auto,
-    /// The vector pass wherever the CPU has it (for tests and timing at any size).
+    /// The widest vector pass the CPU has, at any size (for tests and timing).
     Vector,
+    /// The four-lane (AVX2) pass wherever the CPU has it, also on a CPU with AVX-512 (for
+    /// tests and timing).
+    Avx2,
     /// Always the scalar pass.
     Scalar,
 }
 
-/// Smallest system for which [`Kernel::Auto`] takes the vector pass. Below it the scalar
-/// pass is as fast on the machines measured: its data-dependent branches repeat from step
-/// to step and a small system's are learnt by the branch predictor (vector / scalar on one
-/// thread: 0.99–1.00 at N = 1000, 1.2–1.5 at 3000, 1.3–1.7 at 1e4–1e5;
-/// validation/PERFORMANCE.md, fourth round).
-pub const VECTOR_MIN_PARTICLES: usize = 3000;
+/// The implementations of passes 1 and 2 of an MD evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    Scalar,
+    /// Four entries at a time (AVX2).
+    Avx2,
+    /// Eight entries at a time (AVX-512 F/VL/BW/DQ).
+    Avx512,
+}
 
-impl Kernel {
-    /// Does this machine run the vector pass?
-    pub fn vector_available() -> bool {
+impl Pass {
+    /// Does this CPU run it?
+    pub fn available(self) -> bool {
         #[cfg(target_arch = "x86_64")]
         {
-            std::is_x86_feature_detected!("avx512f")
-                && std::is_x86_feature_detected!("avx512vl")
-                && std::is_x86_feature_detected!("avx512bw")
-                && std::is_x86_feature_detected!("avx512dq")
+            match self {
+                Pass::Scalar => true,
+                Pass::Avx2 => std::is_x86_feature_detected!("avx2"),
+                Pass::Avx512 => {
+                    std::is_x86_feature_detected!("avx512f")
+                        && std::is_x86_feature_detected!("avx512vl")
+                        && std::is_x86_feature_detected!("avx512bw")
+                        && std::is_x86_feature_detected!("avx512dq")
+                }
+            }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
-            false
+            self == Pass::Scalar
         }
     }
 
-    /// Does an MD evaluation of `n` particles take the vector pass with this choice?
+    /// The widest pass this CPU runs.
+    pub fn widest() -> Pass {
+        [Pass::Avx512, Pass::Avx2]
+            .into_iter()
+            .find(|p| p.available())
+            .unwrap_or(Pass::Scalar)
+    }
+
+    pub fn is_vector(self) -> bool {
+        self != Pass::Scalar
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Pass::Scalar => "scalar",
+            Pass::Avx2 => "avx2",
+            Pass::Avx512 => "avx512",
+        }
+    }
+}
+
+/// Smallest system for which [`Kernel::Auto`] takes a vector pass. Below it the scalar
+/// pass is as fast on the machines measured: its data-dependent branches repeat from step
+/// to step and a small system's are learnt by the branch predictor (AVX-512 / scalar on
+/// one thread: 0.99–1.00 at N = 1000, 1.2–1.5 at 3000, 1.3–1.7 at 1e4–1e5;
+/// validation/PERFORMANCE.md, fourth round; AVX2 / scalar in the sixth round).
+pub const VECTOR_MIN_PARTICLES: usize = 3000;
+
+impl Kernel {
+    /// Does this machine run a vector pass?
+    pub fn vector_available() -> bool {
+        Pass::widest().is_vector()
+    }
+
+    /// The pass an MD evaluation of `n` particles takes with this choice on this machine.
     /// (Measured evaluations and mixtures of two species always take the scalar pass.)
-    pub fn uses_vector(self, n: usize) -> bool {
+    pub fn pass(self, n: usize) -> Pass {
         let wanted = match self {
-            Kernel::Auto => n >= VECTOR_MIN_PARTICLES,
-            Kernel::Vector => true,
-            Kernel::Scalar => false,
+            Kernel::Auto if n >= VECTOR_MIN_PARTICLES => Pass::widest(),
+            Kernel::Auto | Kernel::Scalar => Pass::Scalar,
+            Kernel::Vector => Pass::widest(),
+            Kernel::Avx2 if Pass::Avx2.available() => Pass::Avx2,
+            Kernel::Avx2 => Pass::Scalar,
         };
-        wanted && n <= MAX_VECTOR_PARTICLES && Kernel::vector_available()
+        if n <= MAX_VECTOR_PARTICLES {
+            wanted
+        } else {
+            Pass::Scalar
+        }
+    }
+
+    /// Does an MD evaluation of `n` particles take a vector pass with this choice?
+    pub fn uses_vector(self, n: usize) -> bool {
+        self.pass(n).is_vector()
     }
 
     /// The pass an MD evaluation of `n` particles runs on this machine, by name.
     pub fn effective_name(self, n: usize) -> &'static str {
-        if self.uses_vector(n) {
-            "avx512"
-        } else {
-            "scalar"
-        }
+        self.pass(n).name()
     }
 
     pub fn name(self) -> &'static str {
         match self {
             Kernel::Auto => "auto",
             Kernel::Vector => "vector",
+            Kernel::Avx2 => "avx2",
             Kernel::Scalar => "scalar",
         }
     }
@@ -103,11 +157,12 @@ impl std::str::FromStr for Kernel {
         match s {
             "auto" => Ok(Kernel::Auto),
             "vector" => Ok(Kernel::Vector),
+            "avx2" => Ok(Kernel::Avx2),
             "scalar" => Ok(Kernel::Scalar),
             o => Err(crate::params::ParamError::new(
                 "kernel",
                 o,
-                "one of \"auto\", \"vector\", \"scalar\"",
+                "one of \"auto\", \"vector\", \"avx2\", \"scalar\"",
             )),
         }
     }
@@ -146,7 +201,9 @@ pub(crate) struct Chunk<'a> {
 }
 
 #[cfg(target_arch = "x86_64")]
-pub(crate) use x86::{displacement_avx512, gather_avx512, pair_pass_avx512};
+pub(crate) use x86::{
+    displacement_avx512, gather_avx2, gather_avx512, pair_pass_avx2, pair_pass_avx512,
+};
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
@@ -519,6 +576,298 @@ mod x86 {
             let cur = _mm256_maskz_loadu_pd(0b111, fp);
             _mm256_mask_storeu_pd(fp, 0b111, _mm256_sub_pd(cur, acc));
         }
+    }
+
+    /// Pass 1 as [`pair_pass_avx512`], four entries at a time with AVX2 (for CPUs without
+    /// AVX-512): the same lanes, comparisons and arithmetic in the same order, so the same
+    /// bits. AVX2 has no mask registers and no compress: masks are all-ones / all-zero
+    /// lanes, forces beyond the range are cleared by an `and`, and the four entries'
+    /// vectors are loaded as rows (`x y z`, three doubles each) and transposed to lanes,
+    /// cheaper than AVX2's gathers on the machines measured.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2; otherwise as [`pair_pass_avx512`].
+    #[target_feature(enable = "avx2")]
+    pub(crate) unsafe fn pair_pass_avx2<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
+        k: &Consts,
+        c: &Chunk,
+        f_chunk: &mut [Vec3],
+        b_chunk: &mut [bool],
+        p_chunk: &mut [Vec3],
+    ) -> (f64, bool) {
+        let n = f_chunk.len();
+        // SAFETY (of the slice): these particles are not written during the pass (the
+        // caller's guarantee)
+        let own = std::slice::from_raw_parts(c.pos.as_ptr().add(c.i0), n);
+        let (max_d2, finite) = crate::neighbor::displacement(own, c.x_build);
+
+        let e_base = c.start[c.i0] as usize;
+        let m = p_chunk.len();
+        let pos_p = c.pos.as_ptr() as *const f64;
+        let vel_p = c.vel.as_ptr() as *const f64;
+        let off_p = c.offsets.as_ptr() as *const f64;
+        let j_p = c.j.as_ptr().add(e_base);
+        let img_p = c.img.as_ptr().add(e_base);
+        let own_p = c.owner.as_ptr().add(e_base);
+        let fl_in_p = c.flags_in.as_ptr().wrapping_add(e_base);
+        let pf_p = p_chunk.as_mut_ptr() as *mut f64;
+        let fl_out_p = b_chunk.as_mut_ptr();
+
+        let zero = _mm256_setzero_pd();
+        let one = _mm256_set1_pd(1.0);
+        let range2 = _mm256_set1_pd(k.range2_guard);
+        let sigma = _mm256_set1_pd(k.sigma);
+        let k_n = _mm256_set1_pd(k.k_n);
+        let neg_xi = _mm256_set1_pd(k.neg_xi_n);
+        let f0 = _mm256_set1_pd(k.f0);
+        let neg_f0 = _mm256_set1_pd(-k.f0);
+        let sh_scale = _mm256_set1_pd(k.sh_scale);
+        let d_c = _mm256_set1_pd(k.d_c);
+        let c105 = _mm256_set1_pd(1.05);
+        let c25 = _mm256_set1_pd(2.5);
+        let gd = _mm256_set1_pd(k.gammadot);
+        let sign = _mm256_set1_pd(-0.0);
+        let lane = _mm256_setr_epi64x(0, 1, 2, 3);
+        // the four lanes' rows of `base` at element offsets `at` (3 k for vector k)
+        let lanes_of = |base: *const f64, at: [usize; 4]| {
+            transpose(
+                load3(base.add(at[0])),
+                load3(base.add(at[1])),
+                load3(base.add(at[2])),
+                load3(base.add(at[3])),
+            )
+        };
+        let bit = |v: __m256d| _mm256_movemask_pd(v);
+
+        let mut e = 0;
+        while e < m {
+            let lanes = (m - e).min(4);
+            // lanes past the chunk's last entry repeat it (their results are not stored)
+            let el = |l: usize| e + l.min(lanes - 1);
+            let i3 = [0, 1, 2, 3].map(|l| 3 * (c.i0 + *own_p.add(el(l)) as usize));
+            let j3 = [0, 1, 2, 3].map(|l| 3 * *j_p.add(el(l)) as usize);
+            let im = [0, 1, 2, 3].map(|l| *img_p.add(el(l)) & 127);
+            let live =
+                _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(lanes as i64), lane));
+            let (xi, yi, zi) = lanes_of(pos_p, i3);
+            let (xj, yj, zj) = lanes_of(pos_p, j3);
+            let (rx, ry, rz) = (
+                _mm256_sub_pd(xi, xj),
+                _mm256_sub_pd(yi, yj),
+                _mm256_sub_pd(zi, zj),
+            );
+            // the zero image's offset is +0, and x - (+0) = x exactly: skip the offsets
+            // when every entry is in it
+            let (rx, ry, rz) = if im.iter().all(|&q| q == crate::space::IMAGE_ZERO) {
+                (rx, ry, rz)
+            } else {
+                let (ox, oy, oz) = lanes_of(off_p, im.map(|q| 3 * q as usize));
+                (
+                    _mm256_sub_pd(rx, ox),
+                    _mm256_sub_pd(ry, oy),
+                    _mm256_sub_pd(rz, oz),
+                )
+            };
+            let r2 = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry)),
+                _mm256_mul_pd(rz, rz),
+            );
+            // the scalar pass skips `r2 > guard` (zero force, flag cleared); NaN goes on
+            // to the law, as there
+            let in_range = _mm256_and_pd(live, _mm256_cmp_pd::<_CMP_NGT_UQ>(r2, range2));
+            let rl = _mm256_sqrt_pd(r2);
+            let delta = _mm256_sub_pd(sigma, rl);
+            let touch = _mm256_and_pd(in_range, _mm256_cmp_pd::<_CMP_GE_OQ>(delta, zero));
+            // static force (SPEC §2, crate::law)
+            let f_s = if L::WET {
+                let flag = |l: usize| -((*fl_in_p.add(el(l)) as u8 != 0) as i64);
+                let flags =
+                    _mm256_castsi256_pd(_mm256_setr_epi64x(flag(0), flag(1), flag(2), flag(3)));
+                let bridged = _mm256_and_pd(in_range, flags);
+                let s = _mm256_xor_pd(delta, sign); // -delta, exactly
+                let within = _mm256_andnot_pd(
+                    touch,
+                    _mm256_and_pd(bridged, _mm256_cmp_pd::<_CMP_LE_OQ>(s, d_c)),
+                );
+                let contact = _mm256_sub_pd(_mm256_mul_pd(k_n, delta), f0);
+                // stretched bridges are rare in a packing: skip the division without one
+                let tail = if bit(within) != 0 {
+                    let sh = _mm256_mul_pd(s, sh_scale);
+                    let den = _mm256_add_pd(
+                        _mm256_add_pd(one, _mm256_mul_pd(c105, sh)),
+                        _mm256_mul_pd(_mm256_mul_pd(c25, sh), sh),
+                    );
+                    _mm256_and_pd(within, _mm256_div_pd(neg_f0, den))
+                } else {
+                    zero
+                };
+                // the new flags: a contact, or a bridge still within d_c
+                let keep = bit(_mm256_or_pd(touch, within));
+                for l in 0..lanes {
+                    *fl_out_p.add(e + l) = (keep >> l) & 1 != 0;
+                }
+                _mm256_blendv_pd(tail, contact, touch)
+            } else {
+                _mm256_and_pd(touch, _mm256_mul_pd(k_n, delta))
+            };
+            let inv_r = _mm256_div_pd(one, rl);
+            let f = if DAMP && bit(touch) != 0 {
+                // lanes out of contact are blended away below
+                let (vix, viy, viz) = lanes_of(vel_p, i3);
+                let (vjx, vjy, vjz) = lanes_of(vel_p, j3);
+                let mut dux = _mm256_sub_pd(vix, vjx);
+                if SHEAR {
+                    dux = _mm256_add_pd(dux, _mm256_mul_pd(gd, ry));
+                }
+                let duy = _mm256_sub_pd(viy, vjy);
+                let duz = _mm256_sub_pd(viz, vjz);
+                let dot = _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(dux, rx), _mm256_mul_pd(duy, ry)),
+                    _mm256_mul_pd(duz, rz),
+                );
+                let v_n = _mm256_mul_pd(dot, inv_r);
+                _mm256_blendv_pd(f_s, _mm256_add_pd(f_s, _mm256_mul_pd(neg_xi, v_n)), touch)
+            } else {
+                f_s
+            };
+            // beyond the range the scalar pass stores +0 (a product here could be -0)
+            let scale = _mm256_mul_pd(f, inv_r);
+            let fx = _mm256_and_pd(in_range, _mm256_mul_pd(rx, scale));
+            let fy = _mm256_and_pd(in_range, _mm256_mul_pd(ry, scale));
+            let fz = _mm256_and_pd(in_range, _mm256_mul_pd(rz, scale));
+            // back to rows, one per entry
+            let rows = untranspose(fx, fy, fz);
+            let pz = pf_p.add(3 * e);
+            if lanes == 4 {
+                // each full store's fourth double is overwritten by the next row's
+                _mm256_storeu_pd(pz, rows[0]);
+                _mm256_storeu_pd(pz.add(3), rows[1]);
+                _mm256_storeu_pd(pz.add(6), rows[2]);
+                store3(pz.add(9), rows[3]);
+            } else {
+                for (l, &r) in rows.iter().enumerate().take(lanes) {
+                    store3(pz.add(3 * l), r);
+                }
+            }
+            e += lanes;
+        }
+
+        // each particle's sum, in entry order as the scalar pass adds them; up to eight
+        // entries branch-free, padded with +0 (the running sum starts at +0, so it is
+        // never -0 and adding +0 leaves its bits unchanged)
+        let pf = p_chunk.as_ptr() as *const f64;
+        for q in 0..n {
+            let i = c.i0 + q;
+            let (e0, e1) = (
+                *c.start.get_unchecked(i) as usize - e_base,
+                *c.start.get_unchecked(i + 1) as usize - e_base,
+            );
+            let len = e1 - e0;
+            let mut acc = _mm256_setzero_pd();
+            if len <= 8 {
+                for l in 0..8 {
+                    let row = masked3(pf.wrapping_add(3 * (e0 + l)), l < len);
+                    acc = _mm256_add_pd(acc, row);
+                }
+            } else {
+                for e in e0..e1 {
+                    acc = _mm256_add_pd(acc, load3(pf.add(3 * e)));
+                }
+            }
+            store3(f_chunk.as_mut_ptr().add(q).cast::<f64>(), acc);
+        }
+        (max_d2, finite)
+    }
+
+    /// Pass 2 as [`gather_avx512`], with AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2; otherwise as [`gather_avx512`].
+    #[target_feature(enable = "avx2")]
+    pub(crate) unsafe fn gather_avx2(
+        rs: &[u32],
+        rentry: &[u32],
+        pair_f: Rows<Vec3>,
+        f_chunk: &mut [Vec3],
+    ) {
+        let pf = pair_f.as_ptr() as *const f64;
+        let re = rentry.as_ptr();
+        for (k, f) in f_chunk.iter_mut().enumerate() {
+            let (a, b) = (
+                *rs.get_unchecked(k) as usize,
+                *rs.get_unchecked(k + 1) as usize,
+            );
+            let mut acc = _mm256_setzero_pd();
+            if b - a <= 8 && a + 8 <= rentry.len() {
+                for l in 0..8 {
+                    // lanes past the particle's entries read another particle's index (a
+                    // valid one) and load nothing
+                    let e = *re.add(a + l) as usize;
+                    acc = _mm256_add_pd(acc, masked3(pf.add(3 * e), a + l < b));
+                }
+            } else {
+                for q in a..b {
+                    acc = _mm256_add_pd(acc, load3(pf.add(3 * *re.add(q) as usize)));
+                }
+            }
+            let fp = (f as *mut Vec3).cast::<f64>();
+            store3(fp, _mm256_sub_pd(load3(fp), acc));
+        }
+    }
+
+    /// The three doubles at `p` as `(x, y, z, +0)`.
+    #[inline(always)]
+    unsafe fn load3(p: *const f64) -> __m256d {
+        _mm256_maskload_pd(p, _mm256_setr_epi64x(-1, -1, -1, 0))
+    }
+
+    /// [`load3`] if `on`, else `+0` in every lane (nothing read: `p` need not be valid).
+    #[inline(always)]
+    unsafe fn masked3(p: *const f64, on: bool) -> __m256d {
+        let m = -(on as i64);
+        _mm256_maskload_pd(p, _mm256_setr_epi64x(m, m, m, 0))
+    }
+
+    /// The first three lanes of `v` to `p`.
+    #[inline(always)]
+    unsafe fn store3(p: *mut f64, v: __m256d) {
+        _mm_storeu_pd(p, _mm256_castpd256_pd128(v));
+        _mm_store_sd(p.add(2), _mm256_extractf128_pd::<1>(v));
+    }
+
+    /// Four rows `(x, y, z, _)` to the lanes `(x0..x3)`, `(y0..y3)`, `(z0..z3)`.
+    #[inline(always)]
+    unsafe fn transpose(
+        r0: __m256d,
+        r1: __m256d,
+        r2: __m256d,
+        r3: __m256d,
+    ) -> (__m256d, __m256d, __m256d) {
+        let t0 = _mm256_unpacklo_pd(r0, r1); // x0 x1 z0 z1
+        let t1 = _mm256_unpackhi_pd(r0, r1); // y0 y1 _ _
+        let t2 = _mm256_unpacklo_pd(r2, r3); // x2 x3 z2 z3
+        let t3 = _mm256_unpackhi_pd(r2, r3); // y2 y3 _ _
+        (
+            _mm256_permute2f128_pd::<0x20>(t0, t2),
+            _mm256_permute2f128_pd::<0x20>(t1, t3),
+            _mm256_permute2f128_pd::<0x31>(t0, t2),
+        )
+    }
+
+    /// Lanes `(x0..x3)`, `(y0..y3)`, `(z0..z3)` to four rows `(x, y, z, +0)`.
+    #[inline(always)]
+    unsafe fn untranspose(x: __m256d, y: __m256d, z: __m256d) -> [__m256d; 4] {
+        let zero = _mm256_setzero_pd();
+        let t0 = _mm256_unpacklo_pd(x, y); // x0 y0 x2 y2
+        let t1 = _mm256_unpackhi_pd(x, y); // x1 y1 x3 y3
+        let t2 = _mm256_unpacklo_pd(z, zero); // z0 0 z2 0
+        let t3 = _mm256_unpackhi_pd(z, zero); // z1 0 z3 0
+        [
+            _mm256_permute2f128_pd::<0x20>(t0, t2),
+            _mm256_permute2f128_pd::<0x20>(t1, t3),
+            _mm256_permute2f128_pd::<0x31>(t0, t2),
+            _mm256_permute2f128_pd::<0x31>(t1, t3),
+        ]
     }
 }
 

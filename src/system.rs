@@ -240,8 +240,8 @@ impl System {
     /// are tentative until [`System::commit_bridges`].
     pub fn evaluate(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
         let m = self.pair_forces(opts)?;
-        let vector = self.kernel.uses_vector(self.n());
-        crate::force::gather_all(&self.nlist, &self.pair_f, &mut self.state.force, vector);
+        let pass = self.kernel.pass(self.n());
+        crate::force::gather_all(&self.nlist, &self.pair_f, &mut self.state.force, pass);
         Ok(m)
     }
 

@@ -16,8 +16,18 @@ fn bits(v: &[Vec3]) -> Vec<[u64; 3]> {
 
 fn note_if_scalar_only() {
     if !Kernel::vector_available() {
-        eprintln!("this CPU has no AVX-512: both kernels run the scalar pass here");
+        eprintln!("this CPU has no vector pass: both kernels run the scalar pass here");
     }
+}
+
+/// The vector passes this CPU runs, each once (AVX-512 and AVX2 where it has both): each is
+/// compared with the scalar pass. Without any, the scalar one (compared with itself).
+fn vector_kernels() -> Vec<Kernel> {
+    let mut ks = vec![Kernel::Vector];
+    if Kernel::Avx2.uses_vector(8) && Kernel::Avx2.pass(8) != Kernel::Vector.pass(8) {
+        ks.push(Kernel::Avx2);
+    }
+    ks
 }
 
 /// Dry and wet versions of the sheared wet test system (bridges, stretched bridges,
@@ -42,16 +52,30 @@ fn random_system(phi: f64, seed: u64, params: ContactParams, skin: f64) -> Syste
 /// Forces (as bits) and new bridge flags of one evaluation.
 type Outcome = (Vec<[u64; 3]>, Vec<bool>);
 
-/// One MD evaluation of `base` with each kernel: the two outcomes, and the system after
-/// the vector pass's evaluation.
-fn both_kernels(base: &System) -> (Outcome, Outcome, System) {
+/// Each system with each of [`vector_kernels`].
+fn with_each_vector_kernel(
+    cases: Vec<(&'static str, System)>,
+) -> Vec<(&'static str, System, Kernel)> {
+    cases
+        .into_iter()
+        .flat_map(|(name, s)| {
+            vector_kernels()
+                .into_iter()
+                .map(move |k| (name, s.clone(), k))
+        })
+        .collect()
+}
+
+/// One MD evaluation of `base` with `vector` and with the scalar kernel: the two outcomes,
+/// and the system after the vector pass's evaluation.
+fn both_kernels(base: &System, vector: Kernel) -> (Outcome, Outcome, System) {
     let eval = |kernel: Kernel| {
         let mut s = base.clone();
         s.kernel = kernel;
         s.evaluate(EvalOpts::MD).unwrap();
         ((bits(&s.state.force), s.nlist.bridge_next.clone()), s)
     };
-    let (vector, after) = eval(Kernel::Vector);
+    let (vector, after) = eval(vector);
     let (scalar, _) = eval(Kernel::Scalar);
     (vector, scalar, after)
 }
@@ -59,7 +83,7 @@ fn both_kernels(base: &System) -> (Outcome, Outcome, System) {
 #[test]
 fn one_evaluation_gives_the_same_bits_in_every_variant() {
     note_if_scalar_only();
-    for (name, base) in systems() {
+    for (name, base, vk) in with_each_vector_kernel(systems()) {
         for damping in [true, false] {
             for gammadot in [0.01, 0.0] {
                 let eval = |kernel: Kernel| {
@@ -73,9 +97,12 @@ fn one_evaluation_gives_the_same_bits_in_every_variant() {
                     s.evaluate(opts).unwrap();
                     (bits(&s.state.force), s.nlist.bridge_next.clone(), s)
                 };
-                let (fa, ba, sa) = eval(Kernel::Vector);
+                let (fa, ba, sa) = eval(vk);
                 let (fb, bb, _) = eval(Kernel::Scalar);
-                let what = format!("{name}, damping {damping}, gammadot {gammadot}");
+                let what = format!(
+                    "{name}, {}, damping {damping}, gammadot {gammadot}",
+                    vk.name()
+                );
                 assert_eq!(fa, fb, "forces differ: {what}");
                 assert_eq!(ba, bb, "bridge flags differ: {what}");
                 // the comparison covers every branch of the law
@@ -101,7 +128,7 @@ fn trajectories_are_bitwise_identical_for_both_kernels() {
         omega: 0.05,
         t0: 0.0,
     };
-    for (name, base) in systems() {
+    for (name, base, vk) in with_each_vector_kernel(systems()) {
         for integ in [Integrator::Adams, Integrator::VelocityVerlet] {
             let run = |kernel: Kernel| {
                 let mut s = base.clone();
@@ -114,9 +141,9 @@ fn trajectories_are_bitwise_identical_for_both_kernels() {
                 }
                 (s, builds)
             };
-            let (a, builds) = run(Kernel::Vector);
+            let (a, builds) = run(vk);
             let (b, _) = run(Kernel::Scalar);
-            let what = format!("{name}, {}", integ.name());
+            let what = format!("{name}, {}, {}", vk.name(), integ.name());
             assert_eq!(a.state.id, b.state.id, "{what}");
             assert_eq!(bits(&a.state.pos), bits(&b.state.pos), "positions: {what}");
             assert_eq!(bits(&a.state.vel), bits(&b.state.vel), "velocities: {what}");
@@ -136,14 +163,17 @@ fn a_list_with_hundreds_of_entries_per_particle_gives_the_same_bits() {
         v_b: 1e-6,
         ..Default::default()
     };
-    let ((fa, ba), (fb, bb), sa) = both_kernels(&random_system(0.60, 5, wet, 5.0));
-    let most = (0..sa.n())
-        .map(|i| sa.nlist.start()[i + 1] - sa.nlist.start()[i])
-        .max()
-        .unwrap();
-    assert!(most > 512, "largest entry count {most}");
-    assert_eq!(fa, fb, "forces differ");
-    assert_eq!(ba, bb, "bridge flags differ");
+    let base = random_system(0.60, 5, wet, 5.0);
+    for vk in vector_kernels() {
+        let ((fa, ba), (fb, bb), sa) = both_kernels(&base, vk);
+        let most = (0..sa.n())
+            .map(|i| sa.nlist.start()[i + 1] - sa.nlist.start()[i])
+            .max()
+            .unwrap();
+        assert!(most > 512, "largest entry count {most}");
+        assert_eq!(fa, fb, "forces differ: {}", vk.name());
+        assert_eq!(ba, bb, "bridge flags differ: {}", vk.name());
+    }
 }
 
 #[test]
@@ -156,32 +186,35 @@ fn a_dilute_gas_with_entries_spread_over_many_particles_gives_the_same_bits() {
         gamma_s: 3e-3,
         ..Default::default()
     };
-    let ((fa, ba), (fb, bb), sa) = both_kernels(&random_system(0.05, 7, wet, 0.5));
-    // both ways of loading `pos[i]` occur: spans of eight entries' owners within one
-    // work item of 256 particles, below eight and beyond it
-    let (start, owner) = (sa.nlist.start(), sa.nlist.owner());
-    let (mut near, mut far) = (0, 0);
-    for c in 0..sa.n().div_ceil(256) {
-        let (e0, e1) = (
-            start[c * 256] as usize,
-            start[((c + 1) * 256).min(sa.n())] as usize,
-        );
-        for e in (e0..e1.saturating_sub(7)).step_by(8) {
-            if owner[e + 7] - owner[e] < 8 {
-                near += 1;
-            } else {
-                far += 1;
+    let base = random_system(0.05, 7, wet, 0.5);
+    for vk in vector_kernels() {
+        let ((fa, ba), (fb, bb), sa) = both_kernels(&base, vk);
+        // both ways of loading `pos[i]` occur: spans of eight entries' owners within one
+        // work item of 256 particles, below eight and beyond it
+        let (start, owner) = (sa.nlist.start(), sa.nlist.owner());
+        let (mut near, mut far) = (0, 0);
+        for c in 0..sa.n().div_ceil(256) {
+            let (e0, e1) = (
+                start[c * 256] as usize,
+                start[((c + 1) * 256).min(sa.n())] as usize,
+            );
+            for e in (e0..e1.saturating_sub(7)).step_by(8) {
+                if owner[e + 7] - owner[e] < 8 {
+                    near += 1;
+                } else {
+                    far += 1;
+                }
             }
         }
+        assert!(
+            near > 0 && far > 0,
+            "spans below eight: {near}, beyond: {far}"
+        );
+        let nonzero = sa.state.force.iter().filter(|f| f.norm() > 0.0).count();
+        assert!(nonzero > 50, "only {nonzero} particles feel a force");
+        assert_eq!(fa, fb, "forces differ: {}", vk.name());
+        assert_eq!(ba, bb, "bridge flags differ: {}", vk.name());
     }
-    assert!(
-        near > 0 && far > 0,
-        "spans below eight: {near}, beyond: {far}"
-    );
-    let nonzero = sa.state.force.iter().filter(|f| f.norm() > 0.0).count();
-    assert!(nonzero > 50, "only {nonzero} particles feel a force");
-    assert_eq!(fa, fb, "forces differ");
-    assert_eq!(ba, bb, "bridge flags differ");
 }
 
 #[test]
@@ -204,7 +237,7 @@ fn the_sweep_gives_the_same_bits_as_the_two_pass_step_on_any_number_of_threads()
     // twelve chunks of 256 particles
     cases.push(("wet, 3000 at phi = 0.62", random_system(0.62, 3, wet, 0.1)));
     for (name, base) in cases {
-        for kernel in [Kernel::Vector, Kernel::Scalar] {
+        for kernel in vector_kernels().into_iter().chain([Kernel::Scalar]) {
             let run = |threads: usize, measure: bool| {
                 let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
