@@ -639,117 +639,140 @@ mod x86 {
         };
         let bit = |v: __m256d| _mm256_movemask_pd(v);
 
-        let mut e = 0;
-        while e < m {
-            let lanes = (m - e).min(4);
-            // lanes past the chunk's last entry repeat it (their results are not stored)
-            let el = |l: usize| e + l.min(lanes - 1);
-            let i3 = [0, 1, 2, 3].map(|l| 3 * (c.i0 + *own_p.add(el(l)) as usize));
-            let j3 = [0, 1, 2, 3].map(|l| 3 * *j_p.add(el(l)) as usize);
-            let im = [0, 1, 2, 3].map(|l| *img_p.add(el(l)) & 127);
-            let live =
-                _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(lanes as i64), lane));
-            let (xi, yi, zi) = lanes_of(pos_p, i3);
-            let (xj, yj, zj) = lanes_of(pos_p, j3);
-            let (rx, ry, rz) = (
-                _mm256_sub_pd(xi, xj),
-                _mm256_sub_pd(yi, yj),
-                _mm256_sub_pd(zi, zj),
-            );
-            // the zero image's offset is +0, and x - (+0) = x exactly: skip the offsets
-            // when every entry is in it
-            let (rx, ry, rz) = if im.iter().all(|&q| q == crate::space::IMAGE_ZERO) {
-                (rx, ry, rz)
-            } else {
-                let (ox, oy, oz) = lanes_of(off_p, im.map(|q| 3 * q as usize));
-                (
-                    _mm256_sub_pd(rx, ox),
-                    _mm256_sub_pd(ry, oy),
-                    _mm256_sub_pd(rz, oz),
-                )
-            };
-            let r2 = _mm256_add_pd(
-                _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry)),
-                _mm256_mul_pd(rz, rz),
-            );
-            // the scalar pass skips `r2 > guard` (zero force, flag cleared); NaN goes on
-            // to the law, as there
-            let in_range = _mm256_and_pd(live, _mm256_cmp_pd::<_CMP_NGT_UQ>(r2, range2));
-            let rl = _mm256_sqrt_pd(r2);
-            let delta = _mm256_sub_pd(sigma, rl);
-            let touch = _mm256_and_pd(in_range, _mm256_cmp_pd::<_CMP_GE_OQ>(delta, zero));
-            // static force (SPEC §2, crate::law)
-            let f_s = if L::WET {
-                let flag = |l: usize| -((*fl_in_p.add(el(l)) as u8 != 0) as i64);
-                let flags =
-                    _mm256_castsi256_pd(_mm256_setr_epi64x(flag(0), flag(1), flag(2), flag(3)));
-                let bridged = _mm256_and_pd(in_range, flags);
-                let s = _mm256_xor_pd(delta, sign); // -delta, exactly
-                let within = _mm256_andnot_pd(
-                    touch,
-                    _mm256_and_pd(bridged, _mm256_cmp_pd::<_CMP_LE_OQ>(s, d_c)),
-                );
-                let contact = _mm256_sub_pd(_mm256_mul_pd(k_n, delta), f0);
-                // stretched bridges are rare in a packing: skip the division without one
-                let tail = if bit(within) != 0 {
-                    let sh = _mm256_mul_pd(s, sh_scale);
-                    let den = _mm256_add_pd(
-                        _mm256_add_pd(one, _mm256_mul_pd(c105, sh)),
-                        _mm256_mul_pd(_mm256_mul_pd(c25, sh), sh),
-                    );
-                    _mm256_and_pd(within, _mm256_div_pd(neg_f0, den))
-                } else {
-                    zero
+        // the `lanes` entries from `e`, a macro so that the full blocks' copy has
+        // `lanes = 4` and none of the tail's work
+        macro_rules! block {
+            ($e:expr, $lanes:expr) => {{
+                let (e, lanes): (usize, usize) = ($e, $lanes);
+                let full = lanes == 4;
+                // lanes past the chunk's last entry repeat it (their results are not stored)
+                let el = |l: usize| e + l.min(lanes - 1);
+                let i3 = [0, 1, 2, 3].map(|l| 3 * (c.i0 + *own_p.add(el(l)) as usize));
+                let j3 = [0, 1, 2, 3].map(|l| 3 * *j_p.add(el(l)) as usize);
+                // four image codes (or flags) as one word, byte l for lane l
+                let word = |p: *const u8| {
+                    if full {
+                        u32::from_le_bytes(p.add(e).cast::<[u8; 4]>().read_unaligned())
+                    } else {
+                        u32::from_le_bytes([0, 1, 2, 3].map(|l| *p.add(el(l))))
+                    }
                 };
-                // the new flags: a contact, or a bridge still within d_c
-                let keep = bit(_mm256_or_pd(touch, within));
-                for l in 0..lanes {
-                    *fl_out_p.add(e + l) = (keep >> l) & 1 != 0;
-                }
-                _mm256_blendv_pd(tail, contact, touch)
-            } else {
-                _mm256_and_pd(touch, _mm256_mul_pd(k_n, delta))
-            };
-            let inv_r = _mm256_div_pd(one, rl);
-            let f = if DAMP && bit(touch) != 0 {
-                // lanes out of contact are blended away below
-                let (vix, viy, viz) = lanes_of(vel_p, i3);
-                let (vjx, vjy, vjz) = lanes_of(vel_p, j3);
-                let mut dux = _mm256_sub_pd(vix, vjx);
-                if SHEAR {
-                    dux = _mm256_add_pd(dux, _mm256_mul_pd(gd, ry));
-                }
-                let duy = _mm256_sub_pd(viy, vjy);
-                let duz = _mm256_sub_pd(viz, vjz);
-                let dot = _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(dux, rx), _mm256_mul_pd(duy, ry)),
-                    _mm256_mul_pd(duz, rz),
+                let im = word(img_p) & 0x7F7F_7F7F;
+                let live =
+                    _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(lanes as i64), lane));
+                let (xi, yi, zi) = lanes_of(pos_p, i3);
+                let (xj, yj, zj) = lanes_of(pos_p, j3);
+                let (rx, ry, rz) = (
+                    _mm256_sub_pd(xi, xj),
+                    _mm256_sub_pd(yi, yj),
+                    _mm256_sub_pd(zi, zj),
                 );
-                let v_n = _mm256_mul_pd(dot, inv_r);
-                _mm256_blendv_pd(f_s, _mm256_add_pd(f_s, _mm256_mul_pd(neg_xi, v_n)), touch)
-            } else {
-                f_s
-            };
-            // beyond the range the scalar pass stores +0 (a product here could be -0)
-            let scale = _mm256_mul_pd(f, inv_r);
-            let fx = _mm256_and_pd(in_range, _mm256_mul_pd(rx, scale));
-            let fy = _mm256_and_pd(in_range, _mm256_mul_pd(ry, scale));
-            let fz = _mm256_and_pd(in_range, _mm256_mul_pd(rz, scale));
-            // back to rows, one per entry
-            let rows = untranspose(fx, fy, fz);
-            let pz = pf_p.add(3 * e);
-            if lanes == 4 {
-                // each full store's fourth double is overwritten by the next row's
-                _mm256_storeu_pd(pz, rows[0]);
-                _mm256_storeu_pd(pz.add(3), rows[1]);
-                _mm256_storeu_pd(pz.add(6), rows[2]);
-                store3(pz.add(9), rows[3]);
-            } else {
-                for (l, &r) in rows.iter().enumerate().take(lanes) {
-                    store3(pz.add(3 * l), r);
+                // the zero image's offset is +0, and x - (+0) = x exactly: skip the offsets
+                // when every entry is in it
+                let (rx, ry, rz) = if im == u32::from_le_bytes([crate::space::IMAGE_ZERO; 4]) {
+                    (rx, ry, rz)
+                } else {
+                    let (ox, oy, oz) = lanes_of(off_p, im.to_le_bytes().map(|q| 3 * q as usize));
+                    (
+                        _mm256_sub_pd(rx, ox),
+                        _mm256_sub_pd(ry, oy),
+                        _mm256_sub_pd(rz, oz),
+                    )
+                };
+                let r2 = _mm256_add_pd(
+                    _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry)),
+                    _mm256_mul_pd(rz, rz),
+                );
+                // the scalar pass skips `r2 > guard` (zero force, flag cleared); NaN goes on
+                // to the law, as there
+                let in_range = _mm256_and_pd(live, _mm256_cmp_pd::<_CMP_NGT_UQ>(r2, range2));
+                let rl = _mm256_sqrt_pd(r2);
+                let delta = _mm256_sub_pd(sigma, rl);
+                let touch = _mm256_and_pd(in_range, _mm256_cmp_pd::<_CMP_GE_OQ>(delta, zero));
+                // static force (SPEC §2, crate::law)
+                let f_s = if L::WET {
+                    let flag = |l: usize| -((*fl_in_p.add(el(l)) as u8 != 0) as i64);
+                    let flags =
+                        _mm256_castsi256_pd(_mm256_setr_epi64x(flag(0), flag(1), flag(2), flag(3)));
+                    let bridged = _mm256_and_pd(in_range, flags);
+                    let s = _mm256_xor_pd(delta, sign); // -delta, exactly
+                    let within = _mm256_andnot_pd(
+                        touch,
+                        _mm256_and_pd(bridged, _mm256_cmp_pd::<_CMP_LE_OQ>(s, d_c)),
+                    );
+                    let contact = _mm256_sub_pd(_mm256_mul_pd(k_n, delta), f0);
+                    // stretched bridges are rare in a packing: skip the division without one
+                    let tail = if bit(within) != 0 {
+                        let sh = _mm256_mul_pd(s, sh_scale);
+                        let den = _mm256_add_pd(
+                            _mm256_add_pd(one, _mm256_mul_pd(c105, sh)),
+                            _mm256_mul_pd(_mm256_mul_pd(c25, sh), sh),
+                        );
+                        _mm256_and_pd(within, _mm256_div_pd(neg_f0, den))
+                    } else {
+                        zero
+                    };
+                    // the new flags: a contact, or a bridge still within d_c
+                    let keep = bit(_mm256_or_pd(touch, within)) as usize;
+                    if full {
+                        fl_out_p.add(e).cast::<[u8; 4]>().write_unaligned(FLAG_BYTES[keep]);
+                    } else {
+                        for l in 0..lanes {
+                            *fl_out_p.add(e + l) = (keep >> l) & 1 != 0;
+                        }
+                    }
+                    _mm256_blendv_pd(tail, contact, touch)
+                } else {
+                    _mm256_and_pd(touch, _mm256_mul_pd(k_n, delta))
+                };
+                let inv_r = _mm256_div_pd(one, rl);
+                let f = if DAMP && bit(touch) != 0 {
+                    // lanes out of contact are blended away below
+                    let (vix, viy, viz) = lanes_of(vel_p, i3);
+                    let (vjx, vjy, vjz) = lanes_of(vel_p, j3);
+                    let mut dux = _mm256_sub_pd(vix, vjx);
+                    if SHEAR {
+                        dux = _mm256_add_pd(dux, _mm256_mul_pd(gd, ry));
+                    }
+                    let duy = _mm256_sub_pd(viy, vjy);
+                    let duz = _mm256_sub_pd(viz, vjz);
+                    let dot = _mm256_add_pd(
+                        _mm256_add_pd(_mm256_mul_pd(dux, rx), _mm256_mul_pd(duy, ry)),
+                        _mm256_mul_pd(duz, rz),
+                    );
+                    let v_n = _mm256_mul_pd(dot, inv_r);
+                    _mm256_blendv_pd(f_s, _mm256_add_pd(f_s, _mm256_mul_pd(neg_xi, v_n)), touch)
+                } else {
+                    f_s
+                };
+                // beyond the range the scalar pass stores +0 (a product here could be -0)
+                let scale = _mm256_mul_pd(f, inv_r);
+                let fx = _mm256_and_pd(in_range, _mm256_mul_pd(rx, scale));
+                let fy = _mm256_and_pd(in_range, _mm256_mul_pd(ry, scale));
+                let fz = _mm256_and_pd(in_range, _mm256_mul_pd(rz, scale));
+                // back to rows, one per entry
+                let rows = untranspose(fx, fy, fz);
+                let pz = pf_p.add(3 * e);
+                if full {
+                    // each full store's fourth double is overwritten by the next row's
+                    _mm256_storeu_pd(pz, rows[0]);
+                    _mm256_storeu_pd(pz.add(3), rows[1]);
+                    _mm256_storeu_pd(pz.add(6), rows[2]);
+                    store3(pz.add(9), rows[3]);
+                } else {
+                    for (l, &r) in rows.iter().enumerate().take(lanes) {
+                        store3(pz.add(3 * l), r);
+                    }
                 }
-            }
-            e += lanes;
+            }};
+        }
+        let mut e = 0;
+        while e + 4 <= m {
+            block!(e, 4);
+            e += 4;
+        }
+        if e < m {
+            block!(e, m - e);
         }
 
         // each particle's sum, in entry order as the scalar pass adds them; up to eight
@@ -814,6 +837,21 @@ mod x86 {
             store3(fp, _mm256_sub_pd(load3(fp), acc));
         }
     }
+
+    /// The four flags (as bytes) of each four-bit mask, bit l for flag l.
+    const FLAG_BYTES: [[u8; 4]; 16] = {
+        let mut t = [[0u8; 4]; 16];
+        let mut k = 0;
+        while k < 16 {
+            let mut l = 0;
+            while l < 4 {
+                t[k][l] = ((k >> l) & 1) as u8;
+                l += 1;
+            }
+            k += 1;
+        }
+        t
+    };
 
     /// The three doubles at `p` as `(x, y, z, +0)`.
     #[inline(always)]
