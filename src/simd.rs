@@ -1,4 +1,5 @@
-//! Pass 1 of the force loop eight list entries at a time (AVX-512), for MD steps.
+//! Pass 1 of the force loop eight list entries at a time (AVX-512) or four (AVX2), for MD
+//! steps; pass 2 (the gather) one 3-wide vector add per entry.
 //!
 //! The same computation as [`crate::force`]'s scalar pass, lane by lane: the same
 //! comparisons of the law (SPEC §2, `crate::law`: `D >= 0`, `s <= d_c` with a bridge), the
@@ -23,9 +24,13 @@
 //! the zero image. Forces leave in the list's layout (three interleaving permutes, three
 //! full stores); each particle's sum is then added from them in entry order.
 //!
+//! The AVX2 pass (for CPUs without AVX-512) is the same stream four entries at a time:
+//! masks are all-ones lanes instead of mask registers, and each entry's `x y z` rows are
+//! loaded and transposed to lanes (four rows, seven shuffles) rather than gathered.
+//!
 //! Used only where it applies: a single species (one coefficient set), no measurement (the
 //! measured evaluations are a small share of a run and keep the scalar pass), a CPU with
-//! AVX-512 F/VL/BW/DQ, detected at run time, and (by default) at least
+//! AVX-512 F/VL/BW/DQ or AVX2, detected at run time, and (by default, for AVX-512) at least
 //! [`VECTOR_MIN_PARTICLES`] particles. Everything else runs the scalar pass.
 
 use crate::par::Rows;
@@ -35,8 +40,8 @@ use crate::space::Vec3;
 /// identical results; only the speed differs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Kernel {
-    /// The widest vector pass the CPU has where the system has at least
-    /// [`VECTOR_MIN_PARTICLES`] particles, else the scalar one.
+    /// The widest vector pass the CPU has where the system is large enough for it
+    /// ([`Pass::auto_min_particles`]), else the scalar one.
     #[default]
     Auto,
     /// The widest vector pass the CPU has, at any size (for tests and timing).
@@ -92,6 +97,14 @@ impl Pass {
         self != Pass::Scalar
     }
 
+    /// Smallest system for which [`Kernel::Auto`] takes this pass where it is the widest.
+    pub fn auto_min_particles(self) -> usize {
+        match self {
+            Pass::Avx512 => VECTOR_MIN_PARTICLES,
+            Pass::Avx2 | Pass::Scalar => 0,
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Pass::Scalar => "scalar",
@@ -101,11 +114,12 @@ impl Pass {
     }
 }
 
-/// Smallest system for which [`Kernel::Auto`] takes a vector pass. Below it the scalar
+/// Smallest system for which [`Kernel::Auto`] takes the AVX-512 pass. Below it the scalar
 /// pass is as fast on the machines measured: its data-dependent branches repeat from step
 /// to step and a small system's are learnt by the branch predictor (AVX-512 / scalar on
 /// one thread: 0.99–1.00 at N = 1000, 1.2–1.5 at 3000, 1.3–1.7 at 1e4–1e5;
-/// validation/PERFORMANCE.md, fourth round; AVX2 / scalar in the sixth round).
+/// validation/PERFORMANCE.md, fourth round). The AVX2 pass is taken at every size: it was
+/// faster than the scalar one from N = 256 up (sixth round there).
 pub const VECTOR_MIN_PARTICLES: usize = 3000;
 
 impl Kernel {
@@ -118,7 +132,7 @@ impl Kernel {
     /// (Measured evaluations and mixtures of two species always take the scalar pass.)
     pub fn pass(self, n: usize) -> Pass {
         let wanted = match self {
-            Kernel::Auto if n >= VECTOR_MIN_PARTICLES => Pass::widest(),
+            Kernel::Auto if n >= Pass::widest().auto_min_particles() => Pass::widest(),
             Kernel::Auto | Kernel::Scalar => Pass::Scalar,
             Kernel::Vector => Pass::widest(),
             Kernel::Avx2 if Pass::Avx2.available() => Pass::Avx2,
@@ -915,16 +929,36 @@ mod tests {
 
     #[test]
     fn kernel_choice_by_size_and_name() {
-        for n in [1, VECTOR_MIN_PARTICLES - 1] {
-            assert!(!Kernel::Auto.uses_vector(n), "auto at n = {n}");
-            assert_eq!(Kernel::Auto.effective_name(n), "scalar");
+        let widest = Pass::widest();
+        assert_eq!(Kernel::Vector.pass(8), widest);
+        assert!(widest.available() && Pass::Scalar.available());
+        if Pass::Avx512.available() {
+            assert_eq!(widest, Pass::Avx512);
+            assert!(Pass::Avx2.available(), "AVX-512 CPUs have AVX2");
         }
+        // auto: the widest pass from its threshold, scalar below it
+        for n in [1, VECTOR_MIN_PARTICLES - 1, VECTOR_MIN_PARTICLES, 100_000] {
+            let want = if n >= widest.auto_min_particles() {
+                widest
+            } else {
+                Pass::Scalar
+            };
+            assert_eq!(Kernel::Auto.pass(n), want, "auto at n = {n}");
+            assert_eq!(Kernel::Auto.effective_name(n), want.name());
+        }
+        assert_eq!(Pass::Avx512.auto_min_particles(), VECTOR_MIN_PARTICLES);
+        assert_eq!(Pass::Avx2.auto_min_particles(), 0);
+        let avx2 = if Pass::Avx2.available() {
+            Pass::Avx2
+        } else {
+            Pass::Scalar
+        };
+        assert_eq!(Kernel::Avx2.pass(8), avx2);
         assert!(!Kernel::Scalar.uses_vector(100_000));
-        let cpu = Kernel::vector_available();
-        assert_eq!(Kernel::Auto.uses_vector(VECTOR_MIN_PARTICLES), cpu);
-        assert_eq!(Kernel::Vector.uses_vector(8), cpu);
-        assert!(!Kernel::Vector.uses_vector(MAX_VECTOR_PARTICLES + 1));
-        for k in [Kernel::Auto, Kernel::Vector, Kernel::Scalar] {
+        for k in [Kernel::Auto, Kernel::Vector, Kernel::Avx2] {
+            assert!(!k.uses_vector(MAX_VECTOR_PARTICLES + 1));
+        }
+        for k in [Kernel::Auto, Kernel::Vector, Kernel::Avx2, Kernel::Scalar] {
             assert_eq!(k.name().parse::<Kernel>().unwrap(), k);
         }
         let err = "avx".parse::<Kernel>().unwrap_err().to_string();
