@@ -28,8 +28,9 @@
 //! list's build ([`Motion`]), so the rebuild criterion costs no extra pass; the caller
 //! rebuilds and repeats the pass in the rare step where the skin is exceeded.
 //!
-//! Where the CPU has AVX-512, pass 1 of plain MD steps (and the gather) run eight entries at
-//! a time in [`crate::simd`], with the same results bit for bit ([`Inputs::kernel`]).
+//! Where the CPU has AVX-512 (or AVX2), pass 1 of plain MD steps (and the gather) run eight
+//! (four) entries at a time in [`crate::simd`], with the same results bit for bit
+//! ([`Inputs::kernel`]).
 
 use rayon::prelude::*;
 

@@ -9,7 +9,8 @@
 //! * [`law`] — the contact law (the file a physicist opens first);
 //! * [`space`] — the Lees–Edwards box; [`state`] — particles and the bridge set;
 //! * [`neighbor`] — cell + Verlet lists carrying bridge flags; [`force`] — the force loop;
-//!   [`simd`] — its pass 1 eight entries at a time (AVX-512), bitwise equal to the scalar one;
+//!   [`simd`] — its pass 1 eight (AVX-512) or four (AVX2) entries at a time, bitwise equal to
+//!   the scalar one;
 //!   `par` — what the threads of one sweep over the chunks share;
 //! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
 //!   [`fire`] — FIRE 2.0 minimisation;
