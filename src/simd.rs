@@ -564,6 +564,31 @@ mod x86 {
         pair_f: Rows<Vec3>,
         f_chunk: &mut [Vec3],
     ) {
+        gather_rows(
+            rs,
+            rentry,
+            pair_f,
+            f_chunk,
+            |p, on| _mm256_maskz_loadu_pd((on as u8) * 0b111, p),
+            |p, v| _mm256_mask_storeu_pd(p, 0b111, v),
+        )
+    }
+
+    /// The body of both vector gathers: `load(p, on)` is the three doubles at `p` in lanes
+    /// 0–2 (+0 in lane 3), or +0 in every lane without reading `p` when `!on`; `store(p, v)`
+    /// writes lanes 0–2 of `v` to `p`.
+    ///
+    /// # Safety
+    /// As [`gather_avx512`]; `load` and `store` must be instructions the CPU has.
+    #[inline(always)]
+    unsafe fn gather_rows(
+        rs: &[u32],
+        rentry: &[u32],
+        pair_f: Rows<Vec3>,
+        f_chunk: &mut [Vec3],
+        load: impl Fn(*const f64, bool) -> __m256d,
+        store: impl Fn(*mut f64, __m256d),
+    ) {
         let pf = pair_f.as_ptr() as *const f64;
         let re = rentry.as_ptr();
         for (k, f) in f_chunk.iter_mut().enumerate() {
@@ -577,18 +602,15 @@ mod x86 {
                     // lanes past the particle's entries read another particle's index (a
                     // valid one) and load nothing
                     let e = *re.add(a + l) as usize;
-                    let m = ((a + l < b) as u8) * 0b111;
-                    acc = _mm256_add_pd(acc, _mm256_maskz_loadu_pd(m, pf.add(3 * e)));
+                    acc = _mm256_add_pd(acc, load(pf.add(3 * e), a + l < b));
                 }
             } else {
                 for q in a..b {
-                    let e = *re.add(q) as usize;
-                    acc = _mm256_add_pd(acc, _mm256_maskz_loadu_pd(0b111, pf.add(3 * e)));
+                    acc = _mm256_add_pd(acc, load(pf.add(3 * *re.add(q) as usize), true));
                 }
             }
             let fp = (f as *mut Vec3).cast::<f64>();
-            let cur = _mm256_maskz_loadu_pd(0b111, fp);
-            _mm256_mask_storeu_pd(fp, 0b111, _mm256_sub_pd(cur, acc));
+            store(fp, _mm256_sub_pd(load(fp, true), acc));
         }
     }
 
@@ -827,29 +849,14 @@ mod x86 {
         pair_f: Rows<Vec3>,
         f_chunk: &mut [Vec3],
     ) {
-        let pf = pair_f.as_ptr() as *const f64;
-        let re = rentry.as_ptr();
-        for (k, f) in f_chunk.iter_mut().enumerate() {
-            let (a, b) = (
-                *rs.get_unchecked(k) as usize,
-                *rs.get_unchecked(k + 1) as usize,
-            );
-            let mut acc = _mm256_setzero_pd();
-            if b - a <= 8 && a + 8 <= rentry.len() {
-                for l in 0..8 {
-                    // lanes past the particle's entries read another particle's index (a
-                    // valid one) and load nothing
-                    let e = *re.add(a + l) as usize;
-                    acc = _mm256_add_pd(acc, masked3(pf.add(3 * e), a + l < b));
-                }
-            } else {
-                for q in a..b {
-                    acc = _mm256_add_pd(acc, load3(pf.add(3 * *re.add(q) as usize)));
-                }
-            }
-            let fp = (f as *mut Vec3).cast::<f64>();
-            store3(fp, _mm256_sub_pd(load3(fp), acc));
-        }
+        gather_rows(
+            rs,
+            rentry,
+            pair_f,
+            f_chunk,
+            |p, on| masked3(p, on),
+            |p, v| store3(p, v),
+        )
     }
 
     /// The four flags (as bytes) of each four-bit mask, bit l for flag l.
