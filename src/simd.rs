@@ -227,6 +227,47 @@ mod x86 {
     use crate::space::Vec3;
     use std::arch::x86_64::*;
 
+    /// The law's constants (SPEC §2) in every lane of a vector `V`, as both passes use them.
+    struct Splat<V> {
+        zero: V,
+        one: V,
+        range2: V,
+        sigma: V,
+        k_n: V,
+        neg_xi: V,
+        f0: V,
+        neg_f0: V,
+        sh_scale: V,
+        d_c: V,
+        c105: V,
+        c25: V,
+        gd: V,
+        /// -0: its sign bit alone, to negate exactly by `xor`
+        sign: V,
+    }
+
+    impl<V> Splat<V> {
+        #[inline(always)]
+        fn new(k: &Consts, splat: impl Fn(f64) -> V) -> Self {
+            Splat {
+                zero: splat(0.0),
+                one: splat(1.0),
+                range2: splat(k.range2_guard),
+                sigma: splat(k.sigma),
+                k_n: splat(k.k_n),
+                neg_xi: splat(k.neg_xi_n),
+                f0: splat(k.f0),
+                neg_f0: splat(-k.f0),
+                sh_scale: splat(k.sh_scale),
+                d_c: splat(k.d_c),
+                c105: splat(1.05),
+                c25: splat(2.5),
+                gd: splat(k.gammadot),
+                sign: splat(-0.0),
+            }
+        }
+    }
+
     /// Pass 1 over the particles `c.i0..c.i0 + f_chunk.len()`; outputs as the scalar
     /// `force::pair_pass` without measurements. Returns the largest squared displacement
     /// since the list's build and whether all were finite.
@@ -269,20 +310,22 @@ mod x86 {
         let pf_p = p_chunk.as_mut_ptr() as *mut f64;
         let fl_out_p = b_chunk.as_mut_ptr() as *mut i8;
 
-        let zero = _mm512_setzero_pd();
-        let one = _mm512_set1_pd(1.0);
-        let range2 = _mm512_set1_pd(k.range2_guard);
-        let sigma = _mm512_set1_pd(k.sigma);
-        let k_n = _mm512_set1_pd(k.k_n);
-        let neg_xi = _mm512_set1_pd(k.neg_xi_n);
-        let f0 = _mm512_set1_pd(k.f0);
-        let neg_f0 = _mm512_set1_pd(-k.f0);
-        let sh_scale = _mm512_set1_pd(k.sh_scale);
-        let d_c = _mm512_set1_pd(k.d_c);
-        let c105 = _mm512_set1_pd(1.05);
-        let c25 = _mm512_set1_pd(2.5);
-        let gd = _mm512_set1_pd(k.gammadot);
-        let sign = _mm512_set1_pd(-0.0);
+        let Splat {
+            zero,
+            one,
+            range2,
+            sigma,
+            k_n,
+            neg_xi,
+            f0,
+            neg_f0,
+            sh_scale,
+            d_c,
+            c105,
+            c25,
+            gd,
+            sign,
+        } = Splat::new(k, |x| _mm512_set1_pd(x));
         let three = _mm256_set1_epi32(3);
         let i0_3 = _mm256_set1_epi32(3 * c.i0 as i32);
         let img_mask = _mm256_set1_epi32(127);
@@ -649,20 +692,22 @@ mod x86 {
         let pf_p = p_chunk.as_mut_ptr() as *mut f64;
         let fl_out_p = b_chunk.as_mut_ptr();
 
-        let zero = _mm256_setzero_pd();
-        let one = _mm256_set1_pd(1.0);
-        let range2 = _mm256_set1_pd(k.range2_guard);
-        let sigma = _mm256_set1_pd(k.sigma);
-        let k_n = _mm256_set1_pd(k.k_n);
-        let neg_xi = _mm256_set1_pd(k.neg_xi_n);
-        let f0 = _mm256_set1_pd(k.f0);
-        let neg_f0 = _mm256_set1_pd(-k.f0);
-        let sh_scale = _mm256_set1_pd(k.sh_scale);
-        let d_c = _mm256_set1_pd(k.d_c);
-        let c105 = _mm256_set1_pd(1.05);
-        let c25 = _mm256_set1_pd(2.5);
-        let gd = _mm256_set1_pd(k.gammadot);
-        let sign = _mm256_set1_pd(-0.0);
+        let Splat {
+            zero,
+            one,
+            range2,
+            sigma,
+            k_n,
+            neg_xi,
+            f0,
+            neg_f0,
+            sh_scale,
+            d_c,
+            c105,
+            c25,
+            gd,
+            sign,
+        } = Splat::new(k, |x| _mm256_set1_pd(x));
         let lane = _mm256_setr_epi64x(0, 1, 2, 3);
         // the four lanes' rows of `base` at element offsets `at` (3 k for vector k)
         let lanes_of = |base: *const f64, at: [usize; 4]| {
