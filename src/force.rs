@@ -173,7 +173,8 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     let n = inp.pos.len();
     let nl = inp.nlist;
     let offsets = offsets128(nl, &inp.bx);
-    prepare_pass1::<L>(nl, n, inp.vel, inp.species, force, flags_out, pair_f);
+    prepare_pass1::<L>(nl, n, inp.vel, inp.species, force, flags_out);
+    pad_pair_forces(pair_f, nl.entries());
     let rd = Reads {
         pos: Rows::of(inp.pos),
         vel: Rows::of(inp.vel),
@@ -237,10 +238,15 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
     (total, motion)
 }
 
-/// Before pass 1 of `n` particles: one pair force per entry in `pair_f`, and a zero after
-/// them that `gather_pass` pads its sums with; and the lengths the passes rely on. The
-/// passes index `pos`, `vel`, `species` by `j` and `pair_f` by `rentry` unchecked: the
-/// list's indices are valid for exactly `built_for()` particles (only its build writes
+/// `slots` pair forces and a zero after them, which `gather_pass` pads its sums with.
+fn pad_pair_forces(pair_f: &mut Vec<Vec3>, slots: usize) {
+    pair_f.resize(slots + 1, Vec3::zeros());
+    pair_f[slots] = Vec3::zeros();
+}
+
+/// Before pass 1 of `n` particles: the lengths the passes rely on. The passes index `pos`,
+/// `vel`, `species` by `j` and the pair forces by `rentry` (or a ring's slots) unchecked:
+/// the list's indices are valid for exactly `built_for()` particles (only its build writes
 /// them), so equal lengths are all there is to check.
 fn prepare_pass1<L: ContactLaw>(
     nl: &NeighborList,
@@ -249,10 +255,7 @@ fn prepare_pass1<L: ContactLaw>(
     species: &[u8],
     force: &[Vec3],
     flags_out: &[bool],
-    pair_f: &mut Vec<Vec3>,
 ) {
-    pair_f.resize(nl.entries() + 1, Vec3::zeros());
-    pair_f[nl.entries()] = Vec3::zeros();
     assert!(
         nl.built_for() == n
             && vel.len() == n
@@ -304,11 +307,23 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
 ) -> Swept {
     let n = pos.len();
     let offsets = offsets128(nl, &bx);
-    prepare_pass1::<L>(nl, n, vel, species, force, flags_out, pair_f);
+    prepare_pass1::<L>(nl, n, vel, species, force, flags_out);
     assert_eq!(aux.len(), n, "one auxiliary value per particle");
     let pass = pass1(law, kernel, n, false);
     let gather = kernel.pass(n);
     let start = nl.start();
+    let (reads_start, reads) = nl.chunk_reads();
+    // pair forces in rings (and no stealing) for lists long enough
+    let threads = rayon::current_num_threads();
+    let ring = nl.ring(threads);
+    let progress = Progress::new(reads_start, reads, threads, ring.is_none());
+    let ring = ring.as_deref();
+    debug_assert!(ring.is_none_or(|r| r.workers() == progress.workers()));
+    let (slots, index) = match ring {
+        Some(r) => (r.buffer_len() - 1, r.rslot()),
+        None => (nl.entries(), nl.rentry()),
+    };
+    pad_pair_forces(pair_f, slots);
     let (pos, vel, force) = (Parts::of(pos), Parts::of(vel), Parts::of(force));
     let (flags, pair_f, aux) = (Parts::of(flags_out), Parts::of(pair_f), Parts::of(aux));
     let rd = Reads {
@@ -319,8 +334,6 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         nl,
         offsets: &offsets,
     };
-    let (reads_start, reads) = nl.chunk_reads();
-    let progress = Progress::new(reads_start, reads, rayon::current_num_threads());
     let particles = |c: usize| c * CHUNK..((c + 1) * CHUNK).min(n);
     let entries = |c: usize| {
         let p = particles(c);
@@ -331,10 +344,16 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         let (mut motion, mut after, mut most) = (Motion::NONE, Motion::NONE, 0.0f64);
         while let Some(c) = progress.claim_pass1(w) {
             let (p, e) = (particles(c), entries(c));
+            let slots = match ring {
+                Some(r) => r.slots(c, e.len()),
+                None => e.clone(),
+            };
             // SAFETY: this worker alone claimed chunk c's pass 1; until it is reported
             // done, no other worker touches the chunk's forces, flags or pair forces (its
-            // completion waits for it; other chunks' ranges are disjoint from these). The
-            // particles it reads are not updated before it is done ([`Progress`]).
+            // completion waits for it; other chunks' ranges are disjoint from these; in a
+            // ring, its slots are its own worker's, holding no entry still to be read,
+            // [`crate::neighbor::Ring`]). The particles it reads are not updated before it
+            // is done ([`Progress`]).
             let (f_chunk, b_chunk, p_chunk) = unsafe {
                 (
                     force.part(p.clone()),
@@ -343,7 +362,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                     } else {
                         &mut []
                     },
-                    pair_f.part(e),
+                    pair_f.part(slots),
                 )
             };
             let d = if pass.is_vector() {
@@ -354,6 +373,18 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 pair_pass::<L, DAMP, SHEAR, false>(law, &rd, p.start, f_chunk, b_chunk, p_chunk).1
             };
             motion.merge(d);
+            if let Some(r) = ring {
+                // the entries read after their ring comes round again, or by another
+                // worker, wait past the rings
+                let (to, from) = r.far_of(c);
+                // SAFETY: chunk c's far slots, past the rings, which no pass 1 writes; no
+                // other worker touches them before chunk c's pass 1 is reported done
+                let to = unsafe { pair_f.part(to) };
+                for (t, &s) in to.iter_mut().zip(from) {
+                    // SAFETY: a slot of this pass 1's output, just written
+                    *t = unsafe { pair_f.rows().at(s as usize) };
+                }
+            }
             for s in progress.finish_pass1(c) {
                 let p = particles(s);
                 // SAFETY: pass 1 is done for every chunk that reads chunk s's positions or
@@ -363,7 +394,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 // written again (pass 1 of each chunk runs once).
                 let (most_here, (d2, finite)) = unsafe {
                     let (f_chunk, x_chunk) = (force.part(p.clone()), pos.part(p.clone()));
-                    gather_chunk(nl, pair_f.rows(), p.start, f_chunk, gather);
+                    gather_chunk(nl.rstart(), index, pair_f.rows(), p.start, f_chunk, gather);
                     let v_chunk = vel.part(p.clone());
                     let u = update(s, &mut *x_chunk, v_chunk, f_chunk, aux.part(p.clone()));
                     (u, chunk_displacement(x_chunk, &nl.x_build()[p], gather))
@@ -673,26 +704,38 @@ pub fn gather_pass(
         "one pair force per list entry and a zero after them"
     );
     // SAFETY: the length asserted above; nobody writes `pair_f` while it is borrowed here
-    unsafe { gather_chunk(nl, Rows::of(pair_f), j0, f_chunk, pass) }
+    unsafe {
+        gather_chunk(
+            nl.rstart(),
+            nl.rentry(),
+            Rows::of(pair_f),
+            j0,
+            f_chunk,
+            pass,
+        )
+    }
 }
 
-/// [`gather_pass`] on pair forces that may be written elsewhere meanwhile.
+/// [`gather_pass`] on pair forces that may be written elsewhere meanwhile, at the
+/// positions `index` gives for the transposed index (`rentry`, or a ring's slots).
 ///
 /// # Safety
-/// `pair_f` holds one force per entry of `nl` and a zero after them; no thread writes
-/// the entries in which these particles are second, nor that zero, during the pass.
+/// `index` is `rentry` of the list `rstart` belongs to, or its [`crate::neighbor::Ring`]'s
+/// `rslot`, with `pair_f` one force per entry or the ring's buffer, each ending with a
+/// zero; no thread writes the pair forces of the entries in which these particles are
+/// second, nor that zero, during the pass.
 #[inline(never)]
 unsafe fn gather_chunk(
-    nl: &NeighborList,
+    rstart: &[u32],
+    index: &[u32],
     pair_f: Rows<Vec3>,
     j0: usize,
     f_chunk: &mut [Vec3],
     pass: Pass,
 ) {
-    let m = nl.entries();
-    debug_assert_eq!(pair_f.len(), m + 1);
-    let rs = &nl.rstart()[j0..j0 + f_chunk.len() + 1];
-    let rentry = nl.rentry();
+    let m = pair_f.len() - 1;
+    let rs = &rstart[j0..j0 + f_chunk.len() + 1];
+    let rentry = index;
     #[cfg(target_arch = "x86_64")]
     if pass.is_vector() && pass.available() {
         // SAFETY: the CPU has the pass's features (checked); `rs` are offsets into

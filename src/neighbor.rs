@@ -17,6 +17,8 @@
 //!   never dropped while the bridge can exist.
 //! * At every rebuild particles are sorted by cell (counting sort) for memory locality.
 
+use std::sync::{Arc, Mutex};
+
 use rayon::prelude::*;
 
 use crate::space::{Image, LeBox, Vec3};
@@ -71,6 +73,8 @@ pub struct NeighborList {
     pub builds: u64,
     /// Wall time spent in builds so far, in seconds (for the benchmark's neighbour share).
     pub build_seconds: f64,
+    /// The pair-force rings of a sweep, laid out on first use after a build.
+    ring: RingCache,
 }
 
 /// A cell index `raw` in `-nc..2 nc` wrapped into `0..nc`, with the image it lies in
@@ -98,6 +102,222 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
         m = m.max(d2);
     }
     (m, finite)
+}
+
+/// The pair forces of a sweep in buffers that cycle through the cache, instead of one
+/// force per entry: a step writes and reads them once each, and at N = 1e5 the whole array
+/// (24 B x about 6.5 entries per particle) is a stream to and from memory, while a ring
+/// the size of the few layers of cells a worker has in flight stays in cache.
+///
+/// The sweep's workers (`force::sweep`) each run the passes 1 of their own segment of
+/// chunks ([`crate::par::segments`]) in order, without stealing, each pass 1 followed by
+/// the completions (pass 2) it allows. An entry's force is written by its first particle's
+/// chunk `a` and read by its second's, `b >= a`, once every chunk that reads `b` has done
+/// its pass 1: right after `b`'s own pass 1, on the same worker, when those readers are
+/// all in `b`'s segment (*inner* chunks `b`; `a`, one of them, is then in it too). That
+/// is within about one layer of cells for most entries, two across the Lees–Edwards
+/// boundary in `y` (cells are in `x`-fastest order).
+///
+/// Each segment has a ring of `ring_len()` slots; chunk `c`'s entries get the slots
+/// `base(c)..base(c) + len(c)` of its segment's ring, placed one after the other and from
+/// the ring's start again when the next does not fit: contiguous for pass 1's output. An
+/// entry is *near* when `b` is inner and no chunk after `a` up to `b` is given one of its
+/// slots. The others are *far*: those across the periodic boundary in `z`, read a box
+/// later, and those read by a chunk that another worker's pass 1 also reads, read whenever
+/// that worker gets there. They are copied after `a`'s pass 1 to slots past the rings, one
+/// per far entry in entry order. Pass 2 reads each entry of the transposed index at its
+/// slot ([`Ring::rslot`]); the buffer's last slot is the zero it pads its sums with.
+///
+/// A ring is sized to the most entries from the start of a near entry's first chunk to the
+/// end of its second's (among those spanning at most half the list), plus the longest
+/// chunk (the slots skipped at a wrap), so that every such entry is near.
+#[derive(Debug)]
+pub struct Ring {
+    /// Segments it is laid out for (the sweep's workers).
+    workers: usize,
+    /// Slots per segment's ring; the far entries' copies follow the `workers` rings.
+    len: usize,
+    /// Per chunk, its first slot.
+    base: Vec<u32>,
+    /// Far entries of chunk `c`: `far_slot[far_start[c]..far_start[c + 1]]`, the ring slots
+    /// they are copied from, the `k`-th to slot `far_base() + k`.
+    far_start: Vec<u32>,
+    far_slot: Vec<u32>,
+    /// The slot of each entry of the transposed index (`rentry`), position for position.
+    rslot: Vec<u32>,
+}
+
+impl Ring {
+    /// The layout of `nl`'s pair forces for `workers` segments, or `None` when the buffer
+    /// would hold more than half as many forces as there are entries (small systems, whose
+    /// forces stay in cache anyway; more workers need more rings).
+    fn layout(nl: &NeighborList, workers: usize) -> Option<Ring> {
+        let (n, start, j) = (nl.n_built, &nl.start, &nl.j);
+        let m = j.len();
+        let nch = n.div_ceil(CHUNK);
+        if nch < 4 {
+            return None;
+        }
+        let first = |c: usize| start[(c * CHUNK).min(n)] as usize;
+        let chunk_len = |c: usize| first(c + 1) - first(c);
+        let longest = (0..nch).map(chunk_len).max().unwrap_or(0);
+        let mut seg = vec![0usize; nch];
+        for (k, r) in crate::par::segments(nch, workers).enumerate() {
+            seg[r].fill(k);
+        }
+        let inner = inner_chunks(&seg, &nl.reads_start, &nl.reads);
+        // the most entries a near entry holds in flight: its first chunk's start to the end
+        // of its second's, among those spanning at most half the list
+        let mut span = 0;
+        for a in 0..nch {
+            let e0 = first(a);
+            for &jj in &j[e0..first(a + 1)] {
+                let b = jj as usize / CHUNK;
+                let need = first(b + 1) - e0;
+                if inner[b] && need <= m / 2 {
+                    span = span.max(need);
+                }
+            }
+        }
+        let len = span + longest;
+        let rings = seg[nch - 1] + 1;
+        if 2 * rings * len > m {
+            return None;
+        }
+        let ring = Ring::place(nl, &seg, &inner, len);
+        (2 * ring.buffer_len() <= m).then_some(ring)
+    }
+
+    /// The layout with rings of `len` slots (at least the longest chunk's entries) for the
+    /// segments `seg` (per chunk) and inner chunks `inner`.
+    fn place(nl: &NeighborList, seg: &[usize], inner: &[bool], len: usize) -> Ring {
+        let (n, start, j) = (nl.n_built, &nl.start, &nl.j);
+        let m = j.len();
+        let nch = n.div_ceil(CHUNK);
+        let workers = seg.last().map_or(1, |&s| s + 1);
+        let first = |c: usize| start[(c * CHUNK).min(n)] as usize;
+        let chunk_len = |c: usize| first(c + 1) - first(c);
+        // slots, chunk after chunk in each segment's ring, from its start again when the
+        // next chunk does not fit
+        let mut base = Vec::with_capacity(nch);
+        let mut at = 0;
+        for c in 0..nch {
+            assert!(chunk_len(c) <= len, "a ring shorter than a chunk's entries");
+            if c == 0 || seg[c] != seg[c - 1] || at + chunk_len(c) > len {
+                at = 0;
+            }
+            base.push((seg[c] * len + at) as u32);
+            at += chunk_len(c);
+        }
+        // the first later chunk given one of chunk a's slots (nch if none)
+        let overlap = |a: usize, c: usize| {
+            let (ba, bc) = (base[a] as usize, base[c] as usize);
+            chunk_len(a) > 0 && chunk_len(c) > 0 && bc < ba + chunk_len(a) && ba < bc + chunk_len(c)
+        };
+        let far_base = workers * len;
+        let mut slot_of = vec![0u32; m];
+        let mut far_start = Vec::with_capacity(nch + 1);
+        let mut far_slot = Vec::new();
+        far_start.push(0);
+        for a in 0..nch {
+            let kill = (a + 1..nch)
+                .take_while(|&c| seg[c] == seg[a])
+                .find(|&c| overlap(a, c))
+                .unwrap_or(nch);
+            let e0 = first(a);
+            for e in e0..first(a + 1) {
+                let b = j[e] as usize / CHUNK;
+                let slot = base[a] + (e - e0) as u32;
+                // b inner: a, one of its readers, is in its segment
+                if inner[b] && b < kill {
+                    slot_of[e] = slot;
+                } else {
+                    slot_of[e] = (far_base + far_slot.len()) as u32;
+                    far_slot.push(slot);
+                }
+            }
+            far_start.push(far_slot.len() as u32);
+        }
+        let rslot = nl.rentry.iter().map(|&e| slot_of[e as usize]).collect();
+        Ring {
+            workers,
+            len,
+            base,
+            far_start,
+            far_slot,
+            rslot,
+        }
+    }
+
+    /// Segments (workers) it is laid out for.
+    pub fn workers(&self) -> usize {
+        self.workers
+    }
+
+    /// Slots in each segment's ring.
+    pub fn ring_len(&self) -> usize {
+        self.len
+    }
+
+    /// The slot of the first far entry's copy (past the rings).
+    pub fn far_base(&self) -> usize {
+        self.workers * self.len
+    }
+
+    /// Number of far entries.
+    pub fn far(&self) -> usize {
+        self.far_slot.len()
+    }
+
+    /// Length of the buffer: the rings, the far entries' copies and a zero.
+    pub fn buffer_len(&self) -> usize {
+        self.far_base() + self.far() + 1
+    }
+
+    /// The slots of chunk `c`'s entries, `len_c` of them.
+    pub fn slots(&self, c: usize, len_c: usize) -> std::ops::Range<usize> {
+        let b = self.base[c] as usize;
+        b..b + len_c
+    }
+
+    /// Chunk `c`'s far entries: the slots of their copies and the ring slots to copy them
+    /// from.
+    pub fn far_of(&self, c: usize) -> (std::ops::Range<usize>, &[u32]) {
+        let (a, b) = (self.far_start[c] as usize, self.far_start[c + 1] as usize);
+        (
+            self.far_base() + a..self.far_base() + b,
+            &self.far_slot[a..b],
+        )
+    }
+
+    /// [`NeighborList::rentry`] with each entry replaced by its slot.
+    pub fn rslot(&self) -> &[u32] {
+        &self.rslot
+    }
+}
+
+/// Per chunk, is it read only by chunks of its own segment (`seg`, per chunk)? The reads
+/// are [`NeighborList::chunk_reads`].
+fn inner_chunks(seg: &[usize], reads_start: &[u32], reads: &[u32]) -> Vec<bool> {
+    let mut inner = vec![true; seg.len()];
+    for c in 0..seg.len() {
+        for &r in &reads[reads_start[c] as usize..reads_start[c + 1] as usize] {
+            if seg[r as usize] != seg[c] {
+                inner[r as usize] = false;
+            }
+        }
+    }
+    inner
+}
+
+/// The ring of the last [`NeighborList::ring`] call, for one number of workers.
+#[derive(Debug, Default)]
+struct RingCache(Mutex<Option<(usize, Option<Arc<Ring>>)>>);
+
+impl Clone for RingCache {
+    fn clone(&self) -> Self {
+        RingCache(Mutex::new(self.0.lock().expect("ring cache").clone()))
+    }
 }
 
 /// The bridges a build carries over to its new entries.
@@ -140,6 +360,7 @@ impl NeighborList {
             hint: None,
             builds: 0,
             build_seconds: 0.0,
+            ring: RingCache::default(),
         }
     }
 
@@ -208,6 +429,21 @@ impl NeighborList {
     /// Positions at the last build, for the displacement criterion.
     pub fn x_build(&self) -> &[Vec3] {
         &self.x_build
+    }
+
+    /// Where a sweep of `workers` workers keeps the pair forces ([`Ring`]), laid out on
+    /// the first call for that number after a build; `None` when the list is too small
+    /// for rings to be much shorter than one force per entry.
+    pub fn ring(&self, workers: usize) -> Option<Arc<Ring>> {
+        let mut cache = self.ring.0.lock().expect("ring cache");
+        match &*cache {
+            Some((w, r)) if *w == workers => r.clone(),
+            _ => {
+                let r = Ring::layout(self, workers).map(Arc::new);
+                *cache = Some((workers, r.clone()));
+                r
+            }
+        }
     }
 
     /// Does a largest displacement `max_disp` since the build (with the strain and
@@ -551,6 +787,7 @@ impl NeighborList {
         self.x_build = state.pos.clone();
         self.hint = None;
         self.n_built = n;
+        self.ring = RingCache::default();
         self.valid = true;
         self.builds += 1;
         self.build_seconds += t0.elapsed().as_secs_f64();
@@ -559,5 +796,183 @@ impl NeighborList {
     /// Image offsets for the current strain, indexed by the entries' image codes.
     pub fn offsets(&self, bx: &LeBox) -> [Vec3; 125] {
         bx.offset_table(self.gamma_ref)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Replays a sweep of `r.workers()` workers with entry numbers for forces: each worker
+    /// runs the passes 1 of its segment in order, the worker to go next picked by
+    /// `pick(step, workers with passes left)`. A pass 1 writes each entry's number to its
+    /// slot and copies the far ones past the rings, then completes the chunks whose readers
+    /// are all done ([`crate::par::Progress`]'s rule): their pass 2 reads each entry of the
+    /// transposed index at its slot. Every read must find the entry it is for, and the
+    /// padding slot must stay untouched. Returns the number of far entries.
+    fn replay(nl: &NeighborList, r: &Ring, pick: impl Fn(usize, &[usize]) -> usize) -> usize {
+        let n = nl.built_for();
+        let nch = n.div_ceil(CHUNK);
+        let pad = r.buffer_len() - 1;
+        let mut buf = vec![u32::MAX; r.buffer_len()];
+        let start = nl.start();
+        let (reads_start, reads) = nl.chunk_reads();
+        let mut waiting = vec![0usize; nch];
+        for &c in reads {
+            waiting[c as usize] += 1;
+        }
+        let mut next: Vec<_> = crate::par::segments(nch, r.workers()).collect();
+        assert_eq!(next.len(), r.workers());
+        let entries =
+            |c: usize| start[c * CHUNK] as usize..start[((c + 1) * CHUNK).min(n)] as usize;
+        for step in 0.. {
+            let ready: Vec<usize> = (0..next.len()).filter(|&w| !next[w].is_empty()).collect();
+            if ready.is_empty() {
+                break;
+            }
+            let c = next[pick(step, &ready)].next().unwrap();
+            let e = entries(c);
+            for (slot, e) in r.slots(c, e.len()).zip(e) {
+                assert!(
+                    slot < r.far_base(),
+                    "chunk {c}: slot {slot} beyond the rings"
+                );
+                buf[slot] = e as u32;
+            }
+            let (to, from) = r.far_of(c);
+            for (t, &s) in to.zip(from) {
+                buf[t] = buf[s as usize];
+            }
+            for &s in &reads[reads_start[c] as usize..reads_start[c + 1] as usize] {
+                let s = s as usize;
+                waiting[s] -= 1;
+                if waiting[s] > 0 {
+                    continue;
+                }
+                for j in s * CHUNK..((s + 1) * CHUNK).min(n) {
+                    for q in nl.rstart()[j] as usize..nl.rstart()[j + 1] as usize {
+                        assert_eq!(
+                            buf[r.rslot()[q] as usize],
+                            nl.rentry()[q],
+                            "particle {j} reads another entry's force"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(waiting.iter().all(|&w| w == 0));
+        assert_eq!(buf[pad], u32::MAX, "the padding slot was written");
+        r.far()
+    }
+
+    /// Orders of the workers' passes: round robin, the last worker first, the first
+    /// first, and two pseudo-random interleavings.
+    /// Picks the worker to go next: `(step, workers with passes left) -> worker`.
+    type Pick = Box<dyn Fn(usize, &[usize]) -> usize>;
+
+    fn schedules() -> Vec<Pick> {
+        let random = |seed: u64| {
+            move |step: usize, ready: &[usize]| {
+                let h = (step as u64 + seed).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 33;
+                ready[h as usize % ready.len()]
+            }
+        };
+        vec![
+            Box::new(|step, ready: &[usize]| ready[step % ready.len()]),
+            Box::new(|_, ready: &[usize]| ready[ready.len() - 1]),
+            Box::new(|_, ready: &[usize]| ready[0]),
+            Box::new(random(1)),
+            Box::new(random(2)),
+        ]
+    }
+
+    fn list(n: usize, phi: f64, gamma: f64, seed: u64) -> NeighborList {
+        let mut st = crate::prepare::random_state(n, phi, seed).unwrap();
+        st.bx.gamma = gamma;
+        let mut nl = NeighborList::new(0.1);
+        nl.build(&mut st, 1.0, false);
+        nl
+    }
+
+    #[test]
+    fn every_pair_force_is_read_from_the_rings_before_it_is_overwritten() {
+        // (N, phi, strain, the most ring slots per entry on one worker)
+        let mut shared = 0;
+        for (n, phi, gamma, most) in [
+            (3000, 0.62, 0.0, 0.5),
+            (10000, 0.66, 0.37, 0.3),
+            (20000, 0.5, -0.2, 0.3),
+            (40000, 0.6, 0.45, 0.3),
+        ] {
+            let nl = list(n, phi, gamma, 7);
+            for workers in [1, 2, 3] {
+                let Some(r) = nl.ring(workers) else {
+                    assert!(workers > 1, "N = {n}: no ring for one worker");
+                    continue;
+                };
+                shared += (workers > 1) as usize;
+                assert_eq!(r.workers(), workers);
+                for pick in schedules() {
+                    let far = replay(&nl, &r, pick);
+                    assert!(far > 0, "N = {n}: no far entries");
+                }
+                if workers == 1 {
+                    assert!(
+                        (r.ring_len() as f64) < most * nl.entries() as f64,
+                        "N = {n}: a ring of {} slots for {} entries",
+                        r.ring_len(),
+                        nl.entries()
+                    );
+                }
+                eprintln!(
+                    "N = {n}, {workers} workers: {} entries, rings of {}, far {}",
+                    nl.entries(),
+                    r.ring_len(),
+                    r.far()
+                );
+            }
+        }
+        assert!(shared >= 3, "rings for several workers in {shared} cases");
+    }
+
+    #[test]
+    fn rings_too_short_for_most_entries_still_give_every_read_its_entry() {
+        // rings of one to five chunks' entries: most entries far, and chunks overlapping
+        // the slots of one read later in every way
+        let nl = list(10000, 0.66, 0.1, 3);
+        let n = nl.built_for();
+        let start = nl.start();
+        let nch = n.div_ceil(CHUNK);
+        let longest = (0..nch)
+            .map(|c| start[((c + 1) * CHUNK).min(n)] - start[c * CHUNK])
+            .max()
+            .unwrap() as usize;
+        for workers in [1, 2, 3] {
+            let mut seg = vec![0usize; nch];
+            for (k, r) in crate::par::segments(nch, workers).enumerate() {
+                seg[r].fill(k);
+            }
+            let (reads_start, reads) = nl.chunk_reads();
+            let inner = inner_chunks(&seg, reads_start, reads);
+            for len in [
+                longest,
+                longest + 1,
+                2 * longest - 3,
+                3 * longest + 7,
+                5 * longest,
+            ] {
+                let r = Ring::place(&nl, &seg, &inner, len);
+                for pick in schedules() {
+                    let far = replay(&nl, &r, pick);
+                    assert!(far > 0 && far < nl.entries(), "{far} far entries");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn small_lists_have_no_ring() {
+        let nl = list(500, 0.6, 0.0, 1);
+        assert!(nl.ring(1).is_none());
     }
 }

@@ -115,7 +115,9 @@ impl<'a, T: Copy> Parts<'a, T> {
 /// The chunks are cut into `T` segments of consecutive chunks, one per worker, so that a
 /// worker's pass 1, pass 2 and updates mostly touch data of its own segment (in its own
 /// cache). A worker runs the passes 1 of its segment from the front; one whose segment
-/// has none left takes them from the back of another's.
+/// has none left takes them from the back of another's, unless stealing is off (a sweep
+/// keeping pair forces in per-segment rings, [`crate::neighbor::Ring`], whose slots are
+/// reused in the order of the segment's own worker).
 ///
 /// A chunk's completion (pass 2 and the update) needs pass 1 to be done for every chunk
 /// that reads its particles (which are also those that write the pair forces its pass 2
@@ -133,12 +135,21 @@ pub(crate) struct Progress<'a> {
     reads: &'a [u32],
     /// Per chunk, the passes 1 its completion still waits for.
     waiting: Vec<AtomicU32>,
+    /// May a worker take passes 1 from another's segment?
+    steal: bool,
     /// Workers that have started and not yet left.
     active: AtomicUsize,
 }
 
 /// Longest a worker spins in [`Progress::leave`] (about the time of a few chunks).
 const LEAVE_SPIN: std::time::Duration = std::time::Duration::from_micros(100);
+
+/// The segments of `chunks` chunks for `workers` workers: as many segments as workers (at
+/// most one per chunk), segment `k` of `t` the chunks `k n / t..(k + 1) n / t`.
+pub(crate) fn segments(chunks: usize, workers: usize) -> impl Iterator<Item = Range<usize>> {
+    let t = workers.clamp(1, chunks.max(1));
+    (0..t).map(move |k| k * chunks / t..(k + 1) * chunks / t)
+}
 
 fn pack(front: usize, back: usize) -> u64 {
     ((front as u64) << 32) | back as u64
@@ -150,13 +161,13 @@ fn unpack(v: u64) -> (usize, usize) {
 
 impl<'a> Progress<'a> {
     /// Progress over the chunks `c` that read `reads[reads_start[c]..reads_start[c + 1]]`
-    /// ([`crate::neighbor::NeighborList::chunk_reads`]), for `workers` workers.
-    pub fn new(reads_start: &'a [u32], reads: &'a [u32], workers: usize) -> Self {
+    /// ([`crate::neighbor::NeighborList::chunk_reads`]), for `workers` workers, which
+    /// `steal` passes from one another's [`segments`] or not.
+    pub fn new(reads_start: &'a [u32], reads: &'a [u32], workers: usize, steal: bool) -> Self {
         let n = reads_start.len() - 1;
         assert!(n < 1 << 31, "{n} chunks");
-        let t = workers.clamp(1, n.max(1));
-        let segments = (0..t)
-            .map(|k| AtomicU64::new(pack(k * n / t, (k + 1) * n / t)))
+        let segments = segments(n, workers)
+            .map(|r| AtomicU64::new(pack(r.start, r.end)))
             .collect();
         let mut count = vec![0u32; n];
         for &s in &reads[..reads_start[n] as usize] {
@@ -167,6 +178,7 @@ impl<'a> Progress<'a> {
             reads_start,
             reads,
             waiting: count.into_iter().map(AtomicU32::new).collect(),
+            steal,
             active: AtomicUsize::new(0),
         }
     }
@@ -177,10 +189,11 @@ impl<'a> Progress<'a> {
     }
 
     /// The next pass 1 for worker `w` (`0..workers()`): the front of its segment, else the
-    /// back of another's; `None` when no pass 1 is left to claim.
+    /// back of another's when stealing; `None` when no pass 1 is left to claim.
     pub fn claim_pass1(&self, w: usize) -> Option<usize> {
         let t = self.segments.len();
-        (0..t).find_map(|k| {
+        let tries = if self.steal { t } else { 1 };
+        (0..tries).find_map(|k| {
             let seg = &self.segments[(w + k) % t];
             let own = k == 0;
             let mut v = seg.load(Relaxed);
@@ -283,12 +296,13 @@ mod tests {
                         .collect()
                 })
                 .collect();
-            for workers in [1, 2, 3, 6] {
+            for (workers, steal) in [(1, true), (2, true), (2, false), (3, true), (6, false)] {
                 for round in 0..100u64 {
-                    let p = Progress::new(&reads_start, &reads, workers);
+                    let p = Progress::new(&reads_start, &reads, workers, steal);
                     let pass1: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     let completed: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     let early = AtomicUsize::new(0);
+                    let by: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     pool.install(|| {
                         (0..p.workers()).into_par_iter().for_each(|w| {
                             p.enter();
@@ -300,6 +314,7 @@ mod tests {
                                     std::hint::spin_loop();
                                 }
                                 pass1[c].fetch_add(1, SeqCst);
+                                by[c].store(w, SeqCst);
                                 for s in p.finish_pass1(c) {
                                     if readers[s].iter().any(|&k| pass1[k].load(SeqCst) != 1) {
                                         early.fetch_add(1, SeqCst);
@@ -310,11 +325,16 @@ mod tests {
                             p.leave();
                         })
                     });
-                    let what = format!("{n} chunks, {workers} workers");
+                    let what = format!("{n} chunks, {workers} workers, steal {steal}");
                     assert_eq!(early.load(SeqCst), 0, "{what}: completed before a reader");
                     assert!(p.all_completed(), "{what}");
                     assert!(pass1.iter().all(|c| c.load(SeqCst) == 1), "{what}");
                     assert!(completed.iter().all(|c| c.load(SeqCst) == 1), "{what}");
+                    if !steal {
+                        for (w, seg) in segments(n, workers).enumerate() {
+                            assert!(seg.clone().all(|c| by[c].load(SeqCst) == w), "{what}");
+                        }
+                    }
                 }
             }
         }

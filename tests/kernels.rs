@@ -39,10 +39,10 @@ fn systems() -> Vec<(&'static str, System)> {
     vec![("wet", wet), ("dry", dry)]
 }
 
-/// 3000 particles placed at random at `phi` (overlaps kept, the overlap guard off), sheared
+/// `n` particles placed at random at `phi` (overlaps kept, the overlap guard off), sheared
 /// at a strain rate of 0.01.
-fn random_system(phi: f64, seed: u64, params: ContactParams, skin: f64) -> System {
-    let st = wetjam::prepare::random_state(3000, phi, seed).unwrap();
+fn random_system(n: usize, phi: f64, seed: u64, params: ContactParams, skin: f64) -> System {
+    let st = wetjam::prepare::random_state(n, phi, seed).unwrap();
     let mut sys = System::new(st, params, skin).unwrap();
     sys.guard.config.max_overlap = Some(f64::INFINITY);
     sys.state.bx.gammadot = 0.01;
@@ -163,7 +163,7 @@ fn a_list_with_hundreds_of_entries_per_particle_gives_the_same_bits() {
         v_b: 1e-6,
         ..Default::default()
     };
-    let base = random_system(0.60, 5, wet, 5.0);
+    let base = random_system(3000, 0.60, 5, wet, 5.0);
     for vk in vector_kernels() {
         let ((fa, ba), (fb, bb), sa) = both_kernels(&base, vk);
         let most = (0..sa.n())
@@ -186,7 +186,7 @@ fn a_dilute_gas_with_entries_spread_over_many_particles_gives_the_same_bits() {
         gamma_s: 3e-3,
         ..Default::default()
     };
-    let base = random_system(0.05, 7, wet, 0.5);
+    let base = random_system(3000, 0.05, 7, wet, 0.5);
     for vk in vector_kernels() {
         let ((fa, ba), (fb, bb), sa) = both_kernels(&base, vk);
         // both ways of loading `pos[i]` occur: spans of eight entries' owners within one
@@ -234,9 +234,33 @@ fn the_sweep_gives_the_same_bits_as_the_two_pass_step_on_any_number_of_threads()
         ..Default::default()
     };
     let mut cases = systems();
-    // twelve chunks of 256 particles
-    cases.push(("wet, 3000 at phi = 0.62", random_system(0.62, 3, wet, 0.1)));
+    // twelve chunks of 256 particles, enough for one worker's sweep to keep pair forces in
+    // a ring (`wetjam::neighbor::Ring`), with far entries; and 79 chunks, enough for rings
+    // on 2 workers
+    cases.push((
+        "wet, 3000 at phi = 0.62",
+        random_system(3000, 0.62, 3, wet, 0.1),
+    ));
+    cases.push((
+        "dry, 20000 at phi = 0.55",
+        random_system(20000, 0.55, 5, ContactParams::default(), 0.1),
+    ));
     for (name, base) in cases {
+        let mut s = base.clone();
+        s.ensure_neighbors().unwrap();
+        let rings: Vec<usize> = [1, 2, 3, 5]
+            .into_iter()
+            .filter(|&t| s.nlist.ring(t).is_some_and(|r| r.far() > 0))
+            .collect();
+        let expected: &[usize] = match s.n() {
+            3000 => &[1],
+            20000 => &[1, 2],
+            _ => &[],
+        };
+        assert!(
+            expected.iter().all(|t| rings.contains(t)),
+            "{name}: rings for {rings:?} workers"
+        );
         for kernel in vector_kernels().into_iter().chain([Kernel::Scalar]) {
             let run = |threads: usize, measure: bool| {
                 let pool = rayon::ThreadPoolBuilder::new()
