@@ -110,7 +110,7 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
 /// the size of the few layers of cells a worker has in flight stays in cache.
 ///
 /// The sweep's workers (`force::sweep`) each run the passes 1 of their own segment of
-/// chunks ([`crate::par::segments`]) in order, without stealing, each pass 1 followed by
+/// chunks (`par::segments`) in order, without stealing, each pass 1 followed by
 /// the completions (pass 2) it allows. An entry's force is written by its first particle's
 /// chunk `a` and read by its second's, `b >= a`, once every chunk that reads `b` has done
 /// its pass 1: right after `b`'s own pass 1, on the same worker, when those readers are
