@@ -19,7 +19,9 @@
 //! (`sweep`, on any number of threads, `src/par.rs`): each chunk's pass 2 and update as
 //! soon as pass 1 is done for the chunks that read it — the same computations in the same
 //! order, with pass 2 reading pair forces still in cache, one parallel region per step,
-//! and the next step's rebuild check from the displacements the update left.
+//! and the next step's rebuild check from the displacements the update left. For lists
+//! long enough the sweep keeps the pair forces in one ring of slots per worker
+//! ([`crate::neighbor::Ring`]), a few layers of cells long, instead of one slot per entry.
 //!
 //! The hot loops (`pair_pass`, [`gather_pass`]) load `pos[j]`, `vel[j]` and `pair_f[e]`
 //! without bounds checks: the list's index arrays are written only by its build, for a
@@ -287,6 +289,12 @@ fn prepare_pass1<L: ContactLaw>(
 /// still in cache, the update finds the chunk's positions, velocities and forces there
 /// too, and a step is one parallel region.
 ///
+/// With a [`crate::neighbor::Ring`] for this number of workers, pass 1 writes the pair
+/// forces to the slots of its worker's ring, copies the far ones past the rings, and
+/// workers do not steal passes from one another (a ring's slots are reused in its
+/// worker's order); pass 2 reads them at the ring's slots. The same values are summed in
+/// the same order, so the results are the same bits.
+///
 /// `aux` is a per-particle array only the update touches (the integrator's history). The
 /// caller must have brought the list up to date (no rebuild can happen mid-sweep): the
 /// motion returned is for checking only. No measurements.
@@ -339,6 +347,27 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         let p = particles(c);
         start[p.start] as usize..start[p.end] as usize
     };
+    // pass 2 and the update of chunk s, once no pass 1 reads it
+    let complete = |s: usize, after: &mut Motion, most: &mut f64| {
+        let p = particles(s);
+        // SAFETY: pass 1 is done for every chunk that reads chunk s's positions or
+        // velocities or writes pair forces its pass 2 sums ([`Progress`]), so none of them
+        // touches it again, and only this worker saw its count reach zero. The pair forces
+        // read were all written by those passes and none is written again (pass 1 of each
+        // chunk runs once; a ring's slots are reused only after this read).
+        let (most_here, (d2, finite)) = unsafe {
+            let (f_chunk, x_chunk) = (force.part(p.clone()), pos.part(p.clone()));
+            gather_chunk(nl.rstart(), index, pair_f.rows(), p.start, f_chunk, gather);
+            let v_chunk = vel.part(p.clone());
+            let u = update(s, &mut *x_chunk, v_chunk, f_chunk, aux.part(p.clone()));
+            (u, chunk_displacement(x_chunk, &nl.x_build()[p], gather))
+        };
+        *most = most.max(most_here);
+        after.merge(Motion {
+            max_disp2: d2,
+            finite,
+        });
+    };
     let worker = |w: usize| {
         progress.enter();
         let (mut motion, mut after, mut most) = (Motion::NONE, Motion::NONE, 0.0f64);
@@ -386,24 +415,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 }
             }
             for s in progress.finish_pass1(c) {
-                let p = particles(s);
-                // SAFETY: pass 1 is done for every chunk that reads chunk s's positions or
-                // velocities or writes pair forces its pass 2 sums ([`Progress`]), so none
-                // of them touches it again, and only this worker saw its count reach zero.
-                // The pair forces read were all written by those passes and none is
-                // written again (pass 1 of each chunk runs once).
-                let (most_here, (d2, finite)) = unsafe {
-                    let (f_chunk, x_chunk) = (force.part(p.clone()), pos.part(p.clone()));
-                    gather_chunk(nl.rstart(), index, pair_f.rows(), p.start, f_chunk, gather);
-                    let v_chunk = vel.part(p.clone());
-                    let u = update(s, &mut *x_chunk, v_chunk, f_chunk, aux.part(p.clone()));
-                    (u, chunk_displacement(x_chunk, &nl.x_build()[p], gather))
-                };
-                most = most.max(most_here);
-                after.merge(Motion {
-                    max_disp2: d2,
-                    finite,
-                });
+                complete(s, &mut after, &mut most);
             }
         }
         progress.leave();
@@ -733,19 +745,19 @@ unsafe fn gather_chunk(
     f_chunk: &mut [Vec3],
     pass: Pass,
 ) {
-    let m = pair_f.len() - 1;
+    let zero = pair_f.len() - 1;
     let rs = &rstart[j0..j0 + f_chunk.len() + 1];
-    let rentry = index;
     #[cfg(target_arch = "x86_64")]
     if pass.is_vector() && pass.available() {
         // SAFETY: the CPU has the pass's features (checked); `rs` are offsets into
-        // `rentry`, whose values are entries of the list, below `m < pair_f.len()`, not
-        // written meanwhile (the caller's guarantee).
+        // `index`, whose values (entries of the list or slots of its ring, written only by
+        // their builds) are below `zero < pair_f.len()`, not written meanwhile (the
+        // caller's guarantee).
         unsafe {
             if pass == Pass::Avx512 {
-                crate::simd::gather_avx512(rs, rentry, pair_f, f_chunk)
+                crate::simd::gather_avx512(rs, index, pair_f, f_chunk)
             } else {
-                crate::simd::gather_avx2(rs, rentry, pair_f, f_chunk)
+                crate::simd::gather_avx2(rs, index, pair_f, f_chunk)
             }
         };
         return;
@@ -754,17 +766,17 @@ unsafe fn gather_chunk(
     for (k, f) in f_chunk.iter_mut().enumerate() {
         let (a, b) = (rs[k] as usize, rs[k + 1] as usize);
         let mut s = Vec3::zeros();
-        if b - a <= GATHER_BLOCK && a + GATHER_BLOCK <= rentry.len() {
-            let block = &rentry[a..a + GATHER_BLOCK];
+        if b - a <= GATHER_BLOCK && a + GATHER_BLOCK <= index.len() {
+            let block = &index[a..a + GATHER_BLOCK];
             for (l, &e) in block.iter().enumerate() {
-                let e = if a + l < b { e as usize } else { m };
-                // SAFETY: every `rentry` value is an entry of the list (only its build
-                // writes them), `m` is the zero after them, and `pair_f` has `m + 1`
-                // elements, not written meanwhile (the caller's guarantee).
+                let e = if a + l < b { e as usize } else { zero };
+                // SAFETY: every `index` value is an entry of the list or a slot of its
+                // ring (only their builds write them), below `zero`, the last of
+                // `pair_f`'s elements, not written meanwhile (the caller's guarantee).
                 s += unsafe { pair_f.at(e) };
             }
         } else {
-            for &e in &rentry[a..b] {
+            for &e in &index[a..b] {
                 // SAFETY: as above
                 s += unsafe { pair_f.at(e as usize) };
             }
