@@ -16,6 +16,8 @@
 //!   A bridged pair has `s <= d_c`, hence lies inside the list cutoff `range + skin`: it is
 //!   never dropped while the bridge can exist.
 //! * At every rebuild particles are sorted by cell (counting sort) for memory locality.
+//! * For the force loop's sweep, the list lays out on first use where each entry's pair
+//!   force is kept: rings of slots reused layer after layer ([`Ring`]).
 
 use std::sync::{Arc, Mutex};
 
@@ -106,8 +108,9 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
 
 /// The pair forces of a sweep in buffers that cycle through the cache, instead of one
 /// force per entry: a step writes and reads them once each, and at N = 1e5 the whole array
-/// (24 B x about 6.5 entries per particle) is a stream to and from memory, while a ring
-/// the size of the few layers of cells a worker has in flight stays in cache.
+/// (24 B per entry, 4.6 entries per particle in a packing at phi = 0.66 with skin 0.1) is
+/// a stream to and from memory, while a ring the size of the few layers of cells a worker
+/// has in flight stays in cache.
 ///
 /// The sweep's workers (`force::sweep`) each run the passes 1 of their own segment of
 /// chunks (`par::segments`) in order, without stealing, each pass 1 followed by

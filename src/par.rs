@@ -144,8 +144,8 @@ pub(crate) struct Progress<'a> {
 /// Longest a worker spins in [`Progress::leave`] (about the time of a few chunks).
 const LEAVE_SPIN: std::time::Duration = std::time::Duration::from_micros(100);
 
-/// The segments of `chunks` chunks for `workers` workers: as many segments as workers (at
-/// most one per chunk), segment `k` of `t` the chunks `k n / t..(k + 1) n / t`.
+/// The segments of `chunks` chunks for `workers` workers: `t` of them, as many as workers
+/// but at most one per chunk, segment `k` the chunks `k chunks / t..(k + 1) chunks / t`.
 pub(crate) fn segments(chunks: usize, workers: usize) -> impl Iterator<Item = Range<usize>> {
     let t = workers.clamp(1, chunks.max(1));
     (0..t).map(move |k| k * chunks / t..(k + 1) * chunks / t)
