@@ -186,8 +186,7 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
         offsets: &offsets,
     };
 
-    // split outputs into fixed chunks: particles [i0, i1) own entries [start[i0], start[i1])
-    let start = nl.start();
+    // split outputs into fixed chunks: particles [i0, i1) own entries `nl.chunk_entries(c)`
     let nchunks = n.div_ceil(CHUNK);
     let mut work = Vec::with_capacity(nchunks);
     let mut f_rest = &mut *force;
@@ -197,7 +196,7 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
         let (i0, i1) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
         let (f_here, f_next) = f_rest.split_at_mut(i1 - i0);
         f_rest = f_next;
-        let e_len = (start[i1] - start[i0]) as usize;
+        let e_len = nl.chunk_entries(c).len();
         let b_len = if L::WET { e_len } else { 0 };
         let (b_here, b_next) = b_rest.split_at_mut(b_len);
         b_rest = b_next;
@@ -319,7 +318,6 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     assert_eq!(aux.len(), n, "one auxiliary value per particle");
     let pass = pass1(law, kernel, n, false);
     let gather = kernel.pass(n);
-    let start = nl.start();
     let (reads_start, reads) = nl.chunk_reads();
     // pair forces in rings (and no stealing) for lists long enough
     let threads = rayon::current_num_threads();
@@ -343,10 +341,6 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         offsets: &offsets,
     };
     let particles = |c: usize| c * CHUNK..((c + 1) * CHUNK).min(n);
-    let entries = |c: usize| {
-        let p = particles(c);
-        start[p.start] as usize..start[p.end] as usize
-    };
     // pass 2 and the update of chunk s, once no pass 1 reads it
     let complete = |s: usize, after: &mut Motion, most: &mut f64| {
         let p = particles(s);
@@ -372,7 +366,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         progress.enter();
         let (mut motion, mut after, mut most) = (Motion::NONE, Motion::NONE, 0.0f64);
         while let Some(c) = progress.claim_pass1(w) {
-            let (p, e) = (particles(c), entries(c));
+            let (p, e) = (particles(c), nl.chunk_entries(c));
             let slots = match ring {
                 Some(r) => r.slots(c, e.len()),
                 None => e.clone(),

@@ -155,28 +155,24 @@ impl Ring {
     /// would hold more than half as many forces as there are entries (small systems, whose
     /// forces stay in cache anyway; more workers need more rings).
     fn layout(nl: &NeighborList, workers: usize) -> Option<Ring> {
-        let (n, start, j) = (nl.n_built, &nl.start, &nl.j);
-        let m = j.len();
-        let nch = n.div_ceil(CHUNK);
+        let (m, nch) = (nl.entries(), nl.n_built.div_ceil(CHUNK));
         if nch < 4 {
             return None;
         }
-        let first = |c: usize| start[(c * CHUNK).min(n)] as usize;
-        let chunk_len = |c: usize| first(c + 1) - first(c);
-        let longest = (0..nch).map(chunk_len).max().unwrap_or(0);
-        let mut seg = vec![0usize; nch];
-        for (k, r) in crate::par::segments(nch, workers).enumerate() {
-            seg[r].fill(k);
-        }
+        let longest = (0..nch)
+            .map(|c| nl.chunk_entries(c).len())
+            .max()
+            .unwrap_or(0);
+        let seg = crate::par::segment_of(nch, workers);
         let inner = inner_chunks(&seg, &nl.reads_start, &nl.reads);
         // the most entries a near entry holds in flight: its first chunk's start to the end
         // of its second's, among those spanning at most half the list
         let mut span = 0;
         for a in 0..nch {
-            let e0 = first(a);
-            for &jj in &j[e0..first(a + 1)] {
+            let ea = nl.chunk_entries(a);
+            for &jj in &nl.j[ea.clone()] {
                 let b = jj as usize / CHUNK;
-                let need = first(b + 1) - e0;
+                let need = nl.chunk_entries(b).end - ea.start;
                 if inner[b] && need <= m / 2 {
                     span = span.max(need);
                 }
@@ -194,12 +190,9 @@ impl Ring {
     /// The layout with rings of `len` slots (at least the longest chunk's entries) for the
     /// segments `seg` (per chunk) and inner chunks `inner`.
     fn place(nl: &NeighborList, seg: &[usize], inner: &[bool], len: usize) -> Ring {
-        let (n, start, j) = (nl.n_built, &nl.start, &nl.j);
-        let m = j.len();
-        let nch = n.div_ceil(CHUNK);
+        let nch = seg.len();
         let workers = seg.last().map_or(1, |&s| s + 1);
-        let first = |c: usize| start[(c * CHUNK).min(n)] as usize;
-        let chunk_len = |c: usize| first(c + 1) - first(c);
+        let chunk_len = |c: usize| nl.chunk_entries(c).len();
         // slots, chunk after chunk in each segment's ring, from its start again when the
         // next chunk does not fit
         let mut base = Vec::with_capacity(nch);
@@ -218,7 +211,7 @@ impl Ring {
             chunk_len(a) > 0 && chunk_len(c) > 0 && bc < ba + chunk_len(a) && ba < bc + chunk_len(c)
         };
         let far_base = workers * len;
-        let mut slot_of = vec![0u32; m];
+        let mut slot_of = vec![0u32; nl.entries()];
         let mut far_start = Vec::with_capacity(nch + 1);
         let mut far_slot = Vec::new();
         far_start.push(0);
@@ -227,9 +220,10 @@ impl Ring {
                 .take_while(|&c| seg[c] == seg[a])
                 .find(|&c| overlap(a, c))
                 .unwrap_or(nch);
-            let e0 = first(a);
-            for e in e0..first(a + 1) {
-                let b = j[e] as usize / CHUNK;
+            let ea = nl.chunk_entries(a);
+            let e0 = ea.start;
+            for e in ea {
+                let b = nl.j[e] as usize / CHUNK;
                 let slot = base[a] + (e - e0) as u32;
                 // b inner: a, one of its readers, is in its segment
                 if inner[b] && b < kill {
@@ -399,6 +393,12 @@ impl NeighborList {
     /// the chunk starting at particle `i0` belongs to particle `i0 + owner()[e]`.
     pub fn owner(&self) -> &[u8] {
         &self.owner
+    }
+
+    /// The entries of chunk `c` of [`CHUNK`] particles (those of particles `c * CHUNK..`).
+    pub fn chunk_entries(&self, c: usize) -> std::ops::Range<usize> {
+        let n = self.n_built;
+        self.start[(c * CHUNK).min(n)] as usize..self.start[((c + 1) * CHUNK).min(n)] as usize
     }
 
     /// Per chunk `c` of [`CHUNK`] particles (`c * CHUNK..`), the chunks whose particles
@@ -818,7 +818,6 @@ mod tests {
         let nch = n.div_ceil(CHUNK);
         let pad = r.buffer_len() - 1;
         let mut buf = vec![u32::MAX; r.buffer_len()];
-        let start = nl.start();
         let (reads_start, reads) = nl.chunk_reads();
         let mut waiting = vec![0usize; nch];
         for &c in reads {
@@ -826,15 +825,13 @@ mod tests {
         }
         let mut next: Vec<_> = crate::par::segments(nch, r.workers()).collect();
         assert_eq!(next.len(), r.workers());
-        let entries =
-            |c: usize| start[c * CHUNK] as usize..start[((c + 1) * CHUNK).min(n)] as usize;
         for step in 0.. {
             let ready: Vec<usize> = (0..next.len()).filter(|&w| !next[w].is_empty()).collect();
             if ready.is_empty() {
                 break;
             }
             let c = next[pick(step, &ready)].next().unwrap();
-            let e = entries(c);
+            let e = nl.chunk_entries(c);
             for (slot, e) in r.slots(c, e.len()).zip(e) {
                 assert!(
                     slot < r.far_base(),
@@ -943,18 +940,10 @@ mod tests {
         // rings of one to five chunks' entries: most entries far, and chunks overlapping
         // the slots of one read later in every way
         let nl = list(10000, 0.66, 0.1, 3);
-        let n = nl.built_for();
-        let start = nl.start();
-        let nch = n.div_ceil(CHUNK);
-        let longest = (0..nch)
-            .map(|c| start[((c + 1) * CHUNK).min(n)] - start[c * CHUNK])
-            .max()
-            .unwrap() as usize;
+        let nch = nl.built_for().div_ceil(CHUNK);
+        let longest = (0..nch).map(|c| nl.chunk_entries(c).len()).max().unwrap();
         for workers in [1, 2, 3] {
-            let mut seg = vec![0usize; nch];
-            for (k, r) in crate::par::segments(nch, workers).enumerate() {
-                seg[r].fill(k);
-            }
+            let seg = crate::par::segment_of(nch, workers);
             let (reads_start, reads) = nl.chunk_reads();
             let inner = inner_chunks(&seg, reads_start, reads);
             for len in [

@@ -151,6 +151,15 @@ pub(crate) fn segments(chunks: usize, workers: usize) -> impl Iterator<Item = Ra
     (0..t).map(move |k| k * chunks / t..(k + 1) * chunks / t)
 }
 
+/// The segment of each of `chunks` chunks ([`segments`]).
+pub(crate) fn segment_of(chunks: usize, workers: usize) -> Vec<usize> {
+    let mut seg = vec![0; chunks];
+    for (k, r) in segments(chunks, workers).enumerate() {
+        seg[r].fill(k);
+    }
+    seg
+}
+
 fn pack(front: usize, back: usize) -> u64 {
     ((front as u64) << 32) | back as u64
 }
