@@ -294,6 +294,13 @@ fn prepare_pass1<L: ContactLaw>(
 /// worker's order); pass 2 reads them at the ring's slots. The same values are summed in
 /// the same order, so the results are the same bits.
 ///
+/// Each pass 1 sums its chunk's forces in a buffer of its worker. A chunk whose readers'
+/// passes 1 are all done but its own (on one thread every chunk, the readers of a chunk
+/// being itself and earlier ones; on more, all but those near the segments' ends and any
+/// taken from another segment) is completed from there, its forces never stored in
+/// `force`; the others' are copied to `force` for their completion. So `force` does not
+/// hold the forces after a sweep (the update gets them all).
+///
 /// `aux` is a per-particle array only the update touches (the integrator's history). The
 /// caller must have brought the list up to date (no rebuild can happen mid-sweep): the
 /// motion returned is for checking only. No measurements.
@@ -342,7 +349,8 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     };
     let particles = |c: usize| c * CHUNK..((c + 1) * CHUNK).min(n);
     // pass 2 and the update of chunk s, once no pass 1 reads it
-    let complete = |s: usize, after: &mut Motion, most: &mut f64| {
+    // with `own`, the forces of chunk s summed by its pass 1 in its worker's buffer
+    let complete = |s: usize, own: Option<&mut [Vec3]>, after: &mut Motion, most: &mut f64| {
         let p = particles(s);
         // SAFETY: pass 1 is done for every chunk that reads chunk s's positions or
         // velocities or writes pair forces its pass 2 sums ([`Progress`]), so none of them
@@ -350,7 +358,11 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         // read were all written by those passes and none is written again (pass 1 of each
         // chunk runs once; a ring's slots are reused only after this read).
         let (most_here, (d2, finite)) = unsafe {
-            let (f_chunk, x_chunk) = (force.part(p.clone()), pos.part(p.clone()));
+            let f_chunk = match own {
+                Some(f) => f,
+                None => force.part(p.clone()),
+            };
+            let x_chunk = pos.part(p.clone());
             gather_chunk(nl.rstart(), index, pair_f.rows(), p.start, f_chunk, gather);
             let v_chunk = vel.part(p.clone());
             let u = update(s, &mut *x_chunk, v_chunk, f_chunk, aux.part(p.clone()));
@@ -365,6 +377,9 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     let worker = |w: usize| {
         progress.enter();
         let (mut motion, mut after, mut most) = (Motion::NONE, Motion::NONE, 0.0f64);
+        // each pass 1 sums its chunk's forces here, not in `force`, so that for the chunks
+        // completed right after it (all but a few) they are no stream to and from memory
+        let mut buffer = [Vec3::zeros(); CHUNK];
         while let Some(c) = progress.claim_pass1(w) {
             let (p, e) = (particles(c), nl.chunk_entries(c));
             let slots = match ring {
@@ -379,7 +394,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
             // is done ([`Progress`]).
             let (f_chunk, b_chunk, p_chunk) = unsafe {
                 (
-                    force.part(p.clone()),
+                    &mut buffer[..p.len()],
                     if L::WET {
                         flags.part(e.clone())
                     } else {
@@ -408,9 +423,26 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                     *t = unsafe { pair_f.rows().at(s as usize) };
                 }
             }
-            for s in progress.finish_pass1(c) {
-                complete(s, &mut after, &mut most);
+            // chunk c waits for no other pass 1: it is completed below, from the buffer;
+            // else its forces go to `force`, for the worker that completes it
+            let kept = progress.last_reader(c);
+            if !kept {
+                // SAFETY: chunk c's forces, which nothing reads before its pass 1 is
+                // reported done
+                unsafe { force.part(p.clone()) }.copy_from_slice(&buffer[..p.len()]);
             }
+            let mut completed = false;
+            for s in progress.finish_pass1(c) {
+                let own = kept && s == c;
+                completed |= own;
+                complete(
+                    s,
+                    own.then(|| &mut buffer[..p.len()]),
+                    &mut after,
+                    &mut most,
+                );
+            }
+            assert!(completed || !kept, "chunk {c} completed by its last reader");
         }
         progress.leave();
         (motion, after, most)

@@ -11,7 +11,7 @@
 
 use std::marker::PhantomData;
 use std::ops::Range;
-use std::sync::atomic::Ordering::{AcqRel, Relaxed, SeqCst};
+use std::sync::atomic::Ordering::{AcqRel, Acquire, Relaxed, SeqCst};
 use std::sync::atomic::{AtomicU32, AtomicU64, AtomicUsize};
 
 /// A read-only view of an array of which other parts may be written meanwhile.
@@ -236,6 +236,14 @@ impl<'a> Progress<'a> {
         })
     }
 
+    /// Is pass 1 of chunk `c` (claimed, not yet reported done) the last its completion
+    /// waits for? Then [`Progress::finish_pass1`] of `c` returns `c`: the other readers'
+    /// counts are in, and none is left to take it. (False means only that it was not so
+    /// yet.)
+    pub fn last_reader(&self, c: usize) -> bool {
+        self.waiting[c].load(Acquire) == 1
+    }
+
     /// A worker starts.
     pub fn enter(&self) {
         self.active.fetch_add(1, SeqCst);
@@ -294,6 +302,12 @@ mod tests {
                 reads.extend(r);
                 reads_start.push(reads.len() as u32);
             }
+            // does every chunk read only itself and later ones (as a half list's do)?
+            let forward = (0..n).all(|c| {
+                reads[reads_start[c] as usize..reads_start[c + 1] as usize]
+                    .iter()
+                    .all(|&s| s as usize >= c)
+            });
             // per chunk, the chunks that read it
             let readers: Vec<Vec<usize>> = (0..n)
                 .map(|s| {
@@ -311,6 +325,9 @@ mod tests {
                     let pass1: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     let completed: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     let early = AtomicUsize::new(0);
+                    // chunks whose pass 1 was the last they waited for, and those of them
+                    // not completed by it
+                    let (kept, missed) = (AtomicUsize::new(0), AtomicUsize::new(0));
                     let by: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     pool.install(|| {
                         (0..p.workers()).into_par_iter().for_each(|w| {
@@ -324,11 +341,20 @@ mod tests {
                                 }
                                 pass1[c].fetch_add(1, SeqCst);
                                 by[c].store(w, SeqCst);
+                                let last = p.last_reader(c);
+                                let mut own = false;
                                 for s in p.finish_pass1(c) {
                                     if readers[s].iter().any(|&k| pass1[k].load(SeqCst) != 1) {
                                         early.fetch_add(1, SeqCst);
                                     }
                                     completed[s].fetch_add(1, SeqCst);
+                                    own |= s == c;
+                                }
+                                if last {
+                                    kept.fetch_add(1, SeqCst);
+                                    if !own {
+                                        missed.fetch_add(1, SeqCst);
+                                    }
                                 }
                             }
                             p.leave();
@@ -336,6 +362,11 @@ mod tests {
                     });
                     let what = format!("{n} chunks, {workers} workers, steal {steal}");
                     assert_eq!(early.load(SeqCst), 0, "{what}: completed before a reader");
+                    assert_eq!(missed.load(SeqCst), 0, "{what}: last reader not completing");
+                    if workers == 1 && forward {
+                        // the readers of a chunk being itself and earlier ones
+                        assert_eq!(kept.load(SeqCst), n, "{what}: every chunk its last reader");
+                    }
                     assert!(p.all_completed(), "{what}");
                     assert!(pass1.iter().all(|c| c.load(SeqCst) == 1), "{what}");
                     assert!(completed.iter().all(|c| c.load(SeqCst) == 1), "{what}");

@@ -29,7 +29,10 @@ pub struct State {
     pub pos: Vec<Vec3>,
     /// Peculiar velocities `p_i / m_i` (SPEC §1).
     pub vel: Vec<Vec3>,
-    /// Total contact force on each particle from the last evaluation.
+    /// Total contact force on each particle from the last evaluation that keeps them (an
+    /// evaluation, a measured step, a Verlet step); an unmeasured Adams step hands each
+    /// chunk's forces to the update without storing them all
+    /// ([`crate::system::System::forces_current`] is then false).
     pub force: Vec<Vec3>,
     /// Previous peculiar acceleration, for the Adams–Bashforth integrator.
     pub history: Vec<Vec3>,

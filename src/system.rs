@@ -298,8 +298,9 @@ impl System {
     /// One step's forces and update in a single sweep over the chunks, on the current
     /// thread pool ([`crate::force::sweep`]): `update(pos, vel, force, history, species)`
     /// is called on each chunk's slices once its forces are complete, and returns a value
-    /// of which the largest is returned. The list is brought up to date first (the sweep
-    /// cannot rebuild it midway). The new bridge flags are tentative until
+    /// of which the largest is returned. `state.force` is not kept (most chunks' forces are
+    /// summed in a worker's buffer, [`crate::force::sweep`]). The list is brought up to date
+    /// first (the sweep cannot rebuild it midway). The new bridge flags are tentative until
     /// [`System::commit_bridges`].
     pub(crate) fn sweep(
         &mut self,

@@ -288,7 +288,11 @@ fn the_sweep_gives_the_same_bits_as_the_two_pass_step_on_any_number_of_threads()
                 assert_eq!(a.state.id, b.state.id, "{what}");
                 assert_eq!(bits(&a.state.pos), bits(&b.state.pos), "positions: {what}");
                 assert_eq!(bits(&a.state.vel), bits(&b.state.vel), "velocities: {what}");
-                assert_eq!(bits(&a.state.force), bits(&b.state.force), "forces: {what}");
+                assert_eq!(
+                    bits(&a.state.history),
+                    bits(&b.state.history),
+                    "accelerations: {what}"
+                );
                 assert_eq!(a.bridges(), b.bridges(), "bridges: {what}");
             }
         }
