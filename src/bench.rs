@@ -7,6 +7,8 @@
 //! second, the share of the wall time spent in neighbour-list builds, and the process's
 //! peak resident memory.
 
+pub mod ceiling;
+
 use std::path::PathBuf;
 use std::time::Instant;
 

@@ -218,6 +218,10 @@ pub struct BenchArgs {
     /// LAMMPS export STEM.data, STEM.dump, STEM.bridges; refuses to overwrite STEM.state.
     #[arg(long = "save-state", value_name = "STEM")]
     save_state: Option<PathBuf>,
+    /// Only measure this machine's 2-thread ceiling (`wetjam::bench::ceiling`): loops of
+    /// multiply-adds on one thread, then two at once, --repeats times; CSV on stdout.
+    #[arg(long)]
+    ceiling: bool,
 }
 
 /// Contact parameters as flags named after the scene keys.
@@ -446,6 +450,20 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             w.flush()?;
         }
         Command::Bench(a) => {
+            if a.ceiling {
+                let mut w = csv::Writer::from_writer(std::io::stdout());
+                w.write_record(["kernel", "one_thread_s", "two_threads_s", "efficiency"])?;
+                for r in bench::ceiling::measure(a.repeats) {
+                    w.write_record([
+                        r.kernel.to_string(),
+                        format!("{:.4}", r.one_thread_s),
+                        format!("{:.4}", r.two_threads_s),
+                        format!("{:.3}", r.efficiency),
+                    ])?;
+                }
+                w.flush()?;
+                return Ok(());
+            }
             if let Some(stem) = &a.save_state {
                 let mut path = stem.as_os_str().to_owned();
                 path.push(".state");
