@@ -21,7 +21,9 @@
 //! order, with pass 2 reading pair forces still in cache, one parallel region per step,
 //! and the next step's rebuild check from the displacements the update left. For lists
 //! long enough the sweep keeps the pair forces in one ring of slots per worker
-//! ([`crate::neighbor::Ring`]), a few layers of cells long, instead of one slot per entry.
+//! ([`crate::neighbor::Ring`]), a few layers of cells long, instead of one slot per entry,
+//! and each chunk's forces in a buffer of its worker, not in `force`, when that worker
+//! completes the chunk right after its pass 1 (on one thread, every chunk).
 //!
 //! The hot loops (`pair_pass`, [`gather_pass`]) load `pos[j]`, `vel[j]` and `pair_f[e]`
 //! without bounds checks: the list's index arrays are written only by its build, for a

@@ -20,7 +20,7 @@
 //! * [`protocol`] — prepare, compress, oscillate, the whole run and its figures;
 //! * [`linear`] — moduli by linear response of the contact and bridge network;
 //! * [`observe`] — observables; [`io`] — saved states, LAMMPS files, tables; [`figures`];
-//! * [`mod@bench`] — the engine benchmark.
+//! * [`mod@bench`] — the engine benchmark and the machine's 2-thread ceiling.
 
 pub mod bench;
 pub mod figures;
