@@ -1,11 +1,13 @@
 //! What this machine's second core gives code that keeps one core's units busy.
 //!
-//! On a virtual machine the two "cores" may be the two hardware threads of one physical
-//! core, which share its floating-point units; nothing in the guest says so (`lscpu` shows
-//! one thread per core either way). Then no code bound by floating-point throughput, as
-//! the vector pass 1 of the force loop is at sizes that fit in cache, runs much faster on
-//! two threads than on one, however little the threads share. These loops measure that
-//! ceiling, so that the engine's 2-thread efficiency can be read against it:
+//! On a virtual machine the two "cores" may be hardware threads whose siblings on the same
+//! physical cores run other guests, or the two threads of one physical core; nothing in
+//! the guest says so (`lscpu` shows one thread per core either way). Code bound by what
+//! such siblings share — floating-point units, loads and stores, the L1 and L2 caches —
+//! then runs less than twice as fast on two threads as on one, however little the two
+//! threads share with each other, and by an amount that changes with the other guests'
+//! load. These loops measure that ceiling, so that the engine's 2-thread efficiency can be
+//! read against it:
 //!
 //! * `fp_throughput`: independent fused multiply-adds on four-wide vectors (AVX2 + FMA
 //!   where the CPU has them, else plain multiplies and adds the compiler vectorises), ten
