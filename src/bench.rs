@@ -238,4 +238,10 @@ mod tests {
         let bad = BenchConfig { repeats: 0, ..cfg };
         assert!(run(&bad).unwrap_err().to_string().contains("repeats"));
     }
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
+    }
 }

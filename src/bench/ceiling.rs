@@ -25,6 +25,8 @@
 
 use std::time::Instant;
 
+use super::median;
+
 /// The ceiling measured by one loop.
 #[derive(Debug, Clone)]
 pub struct CeilingRow {
@@ -83,28 +85,24 @@ fn row(kernel: &'static str, repeats: usize, work: impl Fn() -> f64 + Sync) -> C
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let k = v.len();
-    if k % 2 == 1 {
-        v[k / 2]
-    } else {
-        0.5 * (v[k / 2 - 1] + v[k / 2])
-    }
+/// The chains' `m` and `c`, hidden from the optimiser: `x = x m + c` keeps `x = 1` (to
+/// rounding), its fixed point `c / (1 - m)`.
+fn coeffs() -> (f64, f64) {
+    (
+        std::hint::black_box(0.999_999_9),
+        std::hint::black_box(1e-7),
+    )
 }
 
 /// Ten independent chains `a = a m + c` of four lanes, `rounds` times; returns a sum of
-/// the lanes (so that nothing is optimised away). The values stay near `c / (1 - m)`.
+/// the lanes (so that nothing is optimised away).
 fn throughput(rounds: u64) -> f64 {
     #[cfg(target_arch = "x86_64")]
     if is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has the features `throughput_fma` is compiled for (checked)
         return unsafe { throughput_fma(rounds) };
     }
-    let (m, c) = (
-        std::hint::black_box(0.999_999_9),
-        std::hint::black_box(1e-7),
-    );
+    let (m, c) = coeffs();
     let mut a = [[1.0f64; 4]; 10];
     for _ in 0..rounds {
         for v in a.iter_mut() {
@@ -120,8 +118,8 @@ fn throughput(rounds: u64) -> f64 {
 #[target_feature(enable = "avx2,fma")]
 unsafe fn throughput_fma(rounds: u64) -> f64 {
     use std::arch::x86_64::*;
-    let m = _mm256_set1_pd(std::hint::black_box(0.999_999_9));
-    let c = _mm256_set1_pd(std::hint::black_box(1e-7));
+    let (m, c) = coeffs();
+    let (m, c) = (_mm256_set1_pd(m), _mm256_set1_pd(c));
     let mut a = [_mm256_set1_pd(1.0); 10];
     for _ in 0..rounds {
         for v in a.iter_mut() {
@@ -141,10 +139,7 @@ unsafe fn throughput_fma(rounds: u64) -> f64 {
 /// `y = y m + c` over an array of [`STREAM_LEN`] elements, `rounds` times; returns its
 /// sum.
 fn stream(rounds: u64) -> f64 {
-    let (m, c) = (
-        std::hint::black_box(0.999_999_9),
-        std::hint::black_box(1e-7),
-    );
+    let (m, c) = coeffs();
     let mut y = vec![1.0f64; STREAM_LEN];
     for _ in 0..rounds {
         for v in y.iter_mut() {
@@ -157,10 +152,7 @@ fn stream(rounds: u64) -> f64 {
 
 /// One dependent chain `x = x m + c`, `rounds` times.
 fn latency(rounds: u64) -> f64 {
-    let (m, c) = (
-        std::hint::black_box(0.999_999_9),
-        std::hint::black_box(1e-7),
-    );
+    let (m, c) = coeffs();
     let mut x = 1.0f64;
     for _ in 0..rounds {
         x = x * m + c;
@@ -178,7 +170,5 @@ mod tests {
         assert!((throughput(1000) - 40.0).abs() < 1e-9);
         assert!((latency(1000) - 1.0).abs() < 1e-12);
         assert!((stream(10) - STREAM_LEN as f64).abs() < 1e-6);
-        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
     }
 }
