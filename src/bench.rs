@@ -5,7 +5,10 @@
 //! that `scripts/bench` can run this engine and LAMMPS from the same configuration (the
 //! file is exported with [`crate::io::lammps::export`]). Per run it reports atom-steps per
 //! second, the share of the wall time spent in neighbour-list builds, and the process's
-//! peak resident memory.
+//! peak resident memory. With [`BenchConfig::interleave`] the thread counts take turns on
+//! one system, block by block, and each block's rates are compared with one another: on a
+//! shared machine whose speed drifts from one second to the next, that pairs the rates of
+//! a thread-count comparison far more closely than runs made one after the other.
 
 pub mod ceiling;
 
@@ -30,6 +33,9 @@ pub struct BenchRow {
     pub builds: u64,
     /// Median share of the timed wall time spent in neighbour-list builds.
     pub neigh_share: f64,
+    /// With [`BenchConfig::interleave`]: the median, over the blocks, of this thread
+    /// count's rate over the first thread count's in the same block (1 for the first).
+    pub paired_speedup: Option<f64>,
 }
 
 /// The two benchmark cases: the dry law, and the paper's wet law (`Gamma_s = 3e-3`);
@@ -90,6 +96,11 @@ pub struct BenchConfig {
     pub skin: f64,
     /// Implementation of the force loop's pass 1.
     pub kernel: crate::simd::Kernel,
+    /// Time the thread counts in turn on one system, blocks of this many steps each
+    /// (their order reversed every other block), instead of one after the other: each
+    /// block's rates are then measured within a fraction of a second of one another, and
+    /// [`BenchRow::paired_speedup`] compares them block by block.
+    pub interleave: Option<u64>,
 }
 
 impl Default for BenchConfig {
@@ -108,6 +119,7 @@ impl Default for BenchConfig {
             state: None,
             skin: crate::system::DEFAULT_SKIN,
             kernel: crate::simd::Kernel::Auto,
+            interleave: None,
         }
     }
 }
@@ -161,6 +173,11 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
         return Err(ParamError::new("threads", t, "threads >= 1").into());
     }
     check_min("skin", cfg.skin, 0.0, false, "skin > 0")?;
+    if let Some(k) = cfg.interleave {
+        if k == 0 || !cfg.steps.is_multiple_of(k) {
+            return Err(ParamError::new("interleave", k, "a divisor of steps, >= 1").into());
+        }
+    }
     let mut base = match &cfg.state {
         Some(p) => crate::io::state_file::load(p, cfg.skin)?.system,
         None => bench_state(cfg.n, cfg.phi, cfg.seed)?,
@@ -179,6 +196,10 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
         let mut start = take_or_clone(&mut base, ci + 1 == cfg.cases.len());
         start.set_params(case.params())?;
         start.run(cfg.integrator, cfg.dt, &Drive::Fixed, cfg.warmup)?;
+        if let Some(block) = cfg.interleave {
+            rows.extend(interleaved(cfg, case, start, block)?);
+            continue;
+        }
         let mut start = Some(start);
         for (ti, &threads) in cfg.threads.iter().enumerate() {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -207,10 +228,75 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
                 runs: rates,
                 builds,
                 neigh_share: median(shares),
+                paired_speedup: None,
             });
         }
     }
     Ok(rows)
+}
+
+/// One case with the thread counts in turn ([`BenchConfig::interleave`]): per repeat, a
+/// copy of `start` runs `cfg.steps` steps on each pool, `block` steps at a time, the pools
+/// taking turns (in reverse order every other block, so that none always follows another).
+fn interleaved(
+    cfg: &BenchConfig,
+    case: Case,
+    start: System,
+    block: u64,
+) -> Result<Vec<BenchRow>, Box<dyn std::error::Error>> {
+    let pools = cfg
+        .threads
+        .iter()
+        .map(|&t| rayon::ThreadPoolBuilder::new().num_threads(t).build())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| SimError::Failed(format!("thread pool: {e}")))?;
+    let t = cfg.threads.len();
+    let n = start.n() as f64;
+    let mut start = Some(start);
+    // per thread count: each repeat's rate and share, each block's speedup
+    let (mut rates, mut shares) = (vec![Vec::new(); t], vec![Vec::new(); t]);
+    let mut speedups = vec![Vec::new(); t];
+    let mut builds = vec![0; t];
+    for rep in 0..cfg.repeats {
+        let mut sys = take_or_clone(&mut start, rep + 1 == cfg.repeats);
+        let (mut secs, mut build_secs) = (vec![0.0; t], vec![0.0; t]);
+        let (b0, mut b_rep) = (sys.nlist.builds, vec![0; t]);
+        for b in 0..cfg.steps / block {
+            let mut rate = vec![0.0; t];
+            for k in 0..t {
+                let k = if b % 2 == 0 { k } else { t - 1 - k };
+                let (nb, tb) = (sys.nlist.builds, sys.nlist.build_seconds);
+                let clock = Instant::now();
+                pools[k].install(|| sys.run(cfg.integrator, cfg.dt, &Drive::Fixed, block))?;
+                let s = clock.elapsed().as_secs_f64();
+                secs[k] += s;
+                build_secs[k] += sys.nlist.build_seconds - tb;
+                b_rep[k] += sys.nlist.builds - nb;
+                rate[k] = n * block as f64 / s;
+            }
+            for k in 0..t {
+                speedups[k].push(rate[k] / rate[0]);
+            }
+        }
+        debug_assert_eq!(b_rep.iter().sum::<u64>(), sys.nlist.builds - b0);
+        for k in 0..t {
+            rates[k].push(n * cfg.steps as f64 / secs[k]);
+            shares[k].push(build_secs[k] / secs[k]);
+        }
+        builds = b_rep;
+    }
+    Ok((0..t)
+        .map(|k| BenchRow {
+            case: case.name().to_string(),
+            n: n as usize,
+            threads: cfg.threads[k],
+            atom_steps_per_s: median(rates[k].clone()),
+            runs: rates[k].clone(),
+            builds: builds[k],
+            neigh_share: median(shares[k].clone()),
+            paired_speedup: Some(median(speedups[k].clone())),
+        })
+        .collect())
 }
 
 #[cfg(test)]
@@ -237,6 +323,49 @@ mod tests {
         }
         let bad = BenchConfig { repeats: 0, ..cfg };
         assert!(run(&bad).unwrap_err().to_string().contains("repeats"));
+    }
+
+    #[test]
+    fn interleaved_thread_counts_are_timed_block_by_block() {
+        let cfg = BenchConfig {
+            n: 300,
+            steps: 6,
+            warmup: 5,
+            repeats: 3,
+            threads: vec![1, 2, 3],
+            cases: vec![Case::Wet],
+            interleave: Some(2),
+            ..Default::default()
+        };
+        let rows = run(&cfg).unwrap();
+        let got: Vec<(&str, usize)> = rows.iter().map(|r| (r.case.as_str(), r.threads)).collect();
+        assert_eq!(got, [("wet", 1), ("wet", 2), ("wet", 3)]);
+        // the first thread count is each block's reference: a speedup of exactly 1
+        assert_eq!(rows[0].paired_speedup, Some(1.0));
+        for r in &rows {
+            assert_eq!(r.runs.len(), 3, "{r:?}");
+            assert!(r.runs.iter().all(|x| x.is_finite() && *x > 0.0), "{r:?}");
+            let s = r.paired_speedup.expect("a paired speedup per thread count");
+            assert!(s.is_finite() && s > 0.0, "{r:?}");
+        }
+        // one after the other, no pairing
+        let plain = run(&BenchConfig {
+            interleave: None,
+            ..cfg.clone()
+        })
+        .unwrap();
+        assert!(plain.iter().all(|r| r.paired_speedup.is_none()));
+        for k in [0, 4] {
+            let bad = BenchConfig {
+                interleave: Some(k),
+                ..cfg.clone()
+            };
+            let e = run(&bad).unwrap_err().to_string();
+            assert!(
+                e.contains("interleave") && e.contains("divisor of steps"),
+                "{e}"
+            );
+        }
     }
 
     #[test]

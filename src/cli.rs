@@ -222,6 +222,11 @@ pub struct BenchArgs {
     /// multiply-adds on one thread, then two at once, --repeats times; CSV on stdout.
     #[arg(long)]
     ceiling: bool,
+    /// Time the thread counts in turn on one system, K steps each (a divisor of --steps),
+    /// so that their rates are compared block by block (column paired_speedup: the median
+    /// of each block's rate over the first thread count's).
+    #[arg(long, value_name = "K")]
+    interleave: Option<u64>,
 }
 
 /// Contact parameters as flags named after the scene keys.
@@ -503,6 +508,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 state: a.state,
                 skin: a.skin,
                 kernel: a.kernel.parse()?,
+                interleave: a.interleave,
                 ..Default::default()
             };
             let rows = bench::run(&cfg)?;
@@ -518,6 +524,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "neigh_share",
                 "peak_rss_kib",
                 "kernel",
+                "paired_speedup",
             ])?;
             for r in &rows {
                 let runs: Vec<String> = r.runs.iter().map(|x| format!("{x:.4e}")).collect();
@@ -531,6 +538,8 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                     format!("{:.4}", r.neigh_share),
                     rss.clone(),
                     cfg.kernel.effective_name(r.n).to_string(),
+                    r.paired_speedup
+                        .map_or(String::new(), |x| format!("{x:.4}")),
                 ])?;
             }
             w.flush()?;

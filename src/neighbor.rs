@@ -307,9 +307,14 @@ fn inner_chunks(seg: &[usize], reads_start: &[u32], reads: &[u32]) -> Vec<bool> 
     inner
 }
 
-/// The ring of the last [`NeighborList::ring`] call, for one number of workers.
+/// Layouts kept per build, for the last numbers of workers laid out for (a benchmark
+/// alternating thread pools; a run uses one).
+const RING_LAYOUTS: usize = 2;
+
+/// The rings of the last numbers of workers [`NeighborList::ring`] laid out for, the
+/// first laid out first.
 #[derive(Debug, Default)]
-struct RingCache(Mutex<Option<(usize, Option<Arc<Ring>>)>>);
+struct RingCache(Mutex<Vec<(usize, Option<Arc<Ring>>)>>);
 
 impl Clone for RingCache {
     fn clone(&self) -> Self {
@@ -435,18 +440,20 @@ impl NeighborList {
     }
 
     /// Where a sweep of `workers` workers keeps the pair forces ([`Ring`]), laid out on
-    /// the first call for that number after a build; `None` when the list is too small
+    /// the first call for that number after a build (the layouts for the last
+    /// [`RING_LAYOUTS`] numbers are kept); `None` when the list is too small
     /// for rings to be much shorter than one force per entry.
     pub fn ring(&self, workers: usize) -> Option<Arc<Ring>> {
         let mut cache = self.ring.0.lock().expect("ring cache");
-        match &*cache {
-            Some((w, r)) if *w == workers => r.clone(),
-            _ => {
-                let r = Ring::layout(self, workers).map(Arc::new);
-                *cache = Some((workers, r.clone()));
-                r
-            }
+        if let Some((_, r)) = cache.iter().find(|(w, _)| *w == workers) {
+            return r.clone();
         }
+        let r = Ring::layout(self, workers).map(Arc::new);
+        if cache.len() == RING_LAYOUTS {
+            cache.remove(0);
+        }
+        cache.push((workers, r.clone()));
+        r
     }
 
     /// Does a largest displacement `max_disp` since the build (with the strain and
@@ -960,6 +967,28 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn ring_layouts_are_kept_for_the_last_worker_counts_until_a_build() {
+        let mut st = crate::prepare::random_state(20000, 0.5, 5).unwrap();
+        let mut nl = NeighborList::new(0.1);
+        nl.build(&mut st, 1.0, false);
+        let one = nl.ring(1).expect("a ring for one worker");
+        let two = nl.ring(2).expect("rings for two workers");
+        // alternating thread counts reuse both layouts
+        assert!(Arc::ptr_eq(&one, &nl.ring(1).unwrap()));
+        assert!(Arc::ptr_eq(&two, &nl.ring(2).unwrap()));
+        // a third count (rings or none) displaces the first laid out, not the other
+        let _ = nl.ring(3);
+        assert!(Arc::ptr_eq(&two, &nl.ring(2).unwrap()));
+        assert!(
+            !Arc::ptr_eq(&one, &nl.ring(1).unwrap()),
+            "kept more than {RING_LAYOUTS}"
+        );
+        // a build lays them out again
+        nl.build(&mut st, 1.0, false);
+        assert!(!Arc::ptr_eq(&two, &nl.ring(2).unwrap()));
     }
 
     #[test]
