@@ -440,8 +440,8 @@ impl NeighborList {
     }
 
     /// Where a sweep of `workers` workers keeps the pair forces ([`Ring`]), laid out on
-    /// the first call for that number after a build (the layouts for the last
-    /// [`RING_LAYOUTS`] numbers are kept); `None` when the list is too small
+    /// the first call for that number after a build (the layouts for the last two
+    /// numbers are kept); `None` when the list is too small
     /// for rings to be much shorter than one force per entry.
     pub fn ring(&self, workers: usize) -> Option<Arc<Ring>> {
         let mut cache = self.ring.0.lock().expect("ring cache");
