@@ -155,6 +155,14 @@ pub fn peak_rss_kib() -> Option<u64> {
     line.split_whitespace().nth(1)?.parse().ok()
 }
 
+/// A rayon pool of `threads` threads for the timed steps.
+fn pool(threads: usize) -> Result<rayon::ThreadPool, SimError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| SimError::Failed(format!("thread pool: {e}")))
+}
+
 /// The state in `slot`: taken on its last use, else a copy.
 fn take_or_clone(slot: &mut Option<System>, last: bool) -> System {
     let s = if last { slot.take() } else { slot.clone() };
@@ -202,10 +210,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
         }
         let mut start = Some(start);
         for (ti, &threads) in cfg.threads.iter().enumerate() {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| SimError::Failed(format!("thread pool: {e}")))?;
+            let pool = pool(threads)?;
             let mut rates = Vec::new();
             let mut shares = Vec::new();
             let mut builds = 0;
@@ -247,9 +252,8 @@ fn interleaved(
     let pools = cfg
         .threads
         .iter()
-        .map(|&t| rayon::ThreadPoolBuilder::new().num_threads(t).build())
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| SimError::Failed(format!("thread pool: {e}")))?;
+        .map(|&t| pool(t))
+        .collect::<Result<Vec<_>, _>>()?;
     let t = cfg.threads.len();
     let n = start.n() as f64;
     let mut start = Some(start);
