@@ -8,7 +8,10 @@
 //! peak resident memory. With [`BenchConfig::interleave`] the thread counts take turns on
 //! one system, block by block, and each block's rates are compared with one another: on a
 //! shared machine whose speed drifts from one second to the next, that pairs the rates of
-//! a thread-count comparison far more closely than runs made one after the other.
+//! a thread-count comparison far more closely than runs made one after the other. With
+//! [`BenchConfig::reference`] as well, a second (smaller) system takes its turn after each
+//! block on the same pool, so that the cost per atom-step of one size is compared with
+//! another's block by block too.
 
 pub mod ceiling;
 
@@ -36,6 +39,12 @@ pub struct BenchRow {
     /// With [`BenchConfig::interleave`]: the median, over the blocks, of this thread
     /// count's rate over the first thread count's in the same block (1 for the first).
     pub paired_speedup: Option<f64>,
+    /// With [`BenchConfig::reference`]: the median, over the blocks, of the reference
+    /// system's rate over this one's on the same pool in the same block — this size's cost
+    /// per atom-step relative to the reference's.
+    pub cost_vs_reference: Option<f64>,
+    /// Particles of the reference system.
+    pub reference_n: Option<usize>,
 }
 
 /// The two benchmark cases: the dry law, and the paper's wet law (`Gamma_s = 3e-3`);
@@ -101,6 +110,10 @@ pub struct BenchConfig {
     /// block's rates are then measured within a fraction of a second of one another, and
     /// [`BenchRow::paired_speedup`] compares them block by block.
     pub interleave: Option<u64>,
+    /// With `interleave`: a saved state that takes a turn after each block on the same
+    /// pool, for about as many atom-steps (`interleave * N / N_ref` steps, at least one),
+    /// with the same case, skin, kernel and warm-up ([`BenchRow::cost_vs_reference`]).
+    pub reference: Option<PathBuf>,
 }
 
 impl Default for BenchConfig {
@@ -120,6 +133,7 @@ impl Default for BenchConfig {
             skin: crate::system::DEFAULT_SKIN,
             kernel: crate::simd::Kernel::Auto,
             interleave: None,
+            reference: None,
         }
     }
 }
@@ -186,14 +200,29 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
             return Err(ParamError::new("interleave", k, "a divisor of steps, >= 1").into());
         }
     }
-    let mut base = match &cfg.state {
-        Some(p) => crate::io::state_file::load(p, cfg.skin)?.system,
-        None => bench_state(cfg.n, cfg.phi, cfg.seed)?,
-    };
-    if base.nlist.skin != cfg.skin {
-        base.nlist = crate::neighbor::NeighborList::new(cfg.skin);
+    if let (Some(r), None) = (&cfg.reference, cfg.interleave) {
+        return Err(ParamError::new(
+            "reference-state",
+            r.display(),
+            "a state file, given together with --interleave",
+        )
+        .into());
     }
-    base.kernel = cfg.kernel;
+    let prepare = |mut sys: System| {
+        if sys.nlist.skin != cfg.skin {
+            sys.nlist = crate::neighbor::NeighborList::new(cfg.skin);
+        }
+        sys.kernel = cfg.kernel;
+        sys
+    };
+    let load = |p: &PathBuf| -> Result<System, Box<dyn std::error::Error>> {
+        Ok(prepare(crate::io::state_file::load(p, cfg.skin)?.system))
+    };
+    let base = match &cfg.state {
+        Some(p) => load(p)?,
+        None => prepare(bench_state(cfg.n, cfg.phi, cfg.seed)?),
+    };
+    let reference = cfg.reference.as_ref().map(load).transpose()?;
     let n = base.n();
     let mut rows = Vec::new();
     // the last use of a state takes it instead of a copy, so that a process timing one
@@ -205,7 +234,16 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
         start.set_params(case.params())?;
         start.run(cfg.integrator, cfg.dt, &Drive::Fixed, cfg.warmup)?;
         if let Some(block) = cfg.interleave {
-            rows.extend(interleaved(cfg, case, start, block)?);
+            let reference = match &reference {
+                Some(r) => {
+                    let mut r = r.clone();
+                    r.set_params(case.params())?;
+                    r.run(cfg.integrator, cfg.dt, &Drive::Fixed, cfg.warmup)?;
+                    Some(r)
+                }
+                None => None,
+            };
+            rows.extend(interleaved(cfg, case, start, block, reference)?);
             continue;
         }
         let mut start = Some(start);
@@ -234,6 +272,8 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
                 builds,
                 neigh_share: median(shares),
                 paired_speedup: None,
+                cost_vs_reference: None,
+                reference_n: None,
             });
         }
     }
@@ -243,11 +283,15 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
 /// One case with the thread counts in turn ([`BenchConfig::interleave`]): per repeat, a
 /// copy of `start` runs `cfg.steps` steps on each pool, `block` steps at a time, the pools
 /// taking turns (in reverse order every other block, so that none always follows another).
+/// With a `reference` system, each pool's block is followed (every other block: preceded)
+/// by the reference's on that pool, for about the same atom-steps; the reference's state
+/// carries on from block to block (its runs are not repeats of one another).
 fn interleaved(
     cfg: &BenchConfig,
     case: Case,
     start: System,
     block: u64,
+    mut reference: Option<System>,
 ) -> Result<Vec<BenchRow>, Box<dyn std::error::Error>> {
     let pools = cfg
         .threads
@@ -260,7 +304,11 @@ fn interleaved(
     // per thread count: each repeat's rate and share, each block's speedup
     let (mut rates, mut shares) = (vec![Vec::new(); t], vec![Vec::new(); t]);
     let mut speedups = vec![Vec::new(); t];
+    let mut costs = vec![Vec::new(); t];
     let mut builds = vec![0; t];
+    let n_ref = reference.as_ref().map(|r| r.n());
+    // the reference's steps per block: about as many atom-steps as the system's
+    let ref_block = n_ref.map(|m| ((block as f64 * n / m as f64).round() as u64).max(1));
     for rep in 0..cfg.repeats {
         let mut sys = take_or_clone(&mut start, rep + 1 == cfg.repeats);
         let (mut secs, mut build_secs) = (vec![0.0; t], vec![0.0; t]);
@@ -269,6 +317,16 @@ fn interleaved(
             let mut rate = vec![0.0; t];
             for k in 0..t {
                 let k = if b % 2 == 0 { k } else { t - 1 - k };
+                let reference_turn = |r: &mut System, steps: u64| {
+                    let clock = Instant::now();
+                    pools[k].install(|| r.run(cfg.integrator, cfg.dt, &Drive::Fixed, steps))?;
+                    Ok::<_, SimError>(r.n() as f64 * steps as f64 / clock.elapsed().as_secs_f64())
+                };
+                let ref_first = b % 2 == 1;
+                let mut ref_rate = None;
+                if let (Some(r), Some(m), true) = (reference.as_mut(), ref_block, ref_first) {
+                    ref_rate = Some(reference_turn(r, m)?);
+                }
                 let (nb, tb) = (sys.nlist.builds, sys.nlist.build_seconds);
                 let clock = Instant::now();
                 pools[k].install(|| sys.run(cfg.integrator, cfg.dt, &Drive::Fixed, block))?;
@@ -277,6 +335,12 @@ fn interleaved(
                 build_secs[k] += sys.nlist.build_seconds - tb;
                 b_rep[k] += sys.nlist.builds - nb;
                 rate[k] = n * block as f64 / s;
+                if let (Some(r), Some(m), false) = (reference.as_mut(), ref_block, ref_first) {
+                    ref_rate = Some(reference_turn(r, m)?);
+                }
+                if let Some(rr) = ref_rate {
+                    costs[k].push(rr / rate[k]);
+                }
             }
             for k in 0..t {
                 speedups[k].push(rate[k] / rate[0]);
@@ -299,6 +363,8 @@ fn interleaved(
             builds: builds[k],
             neigh_share: median(shares[k].clone()),
             paired_speedup: Some(median(speedups[k].clone())),
+            cost_vs_reference: n_ref.map(|_| median(costs[k].clone())),
+            reference_n: n_ref,
         })
         .collect())
 }
@@ -370,6 +436,60 @@ mod tests {
                 "{e}"
             );
         }
+    }
+
+    #[test]
+    fn a_reference_state_is_timed_in_turn_with_each_block() {
+        let dir = std::env::temp_dir().join(format!("wetjam-bench-ref-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("ref.state");
+        let mut small = bench_state(150, 0.66, 3).unwrap();
+        crate::io::state_file::save(&mut small, 3, &path).unwrap();
+        let cfg = BenchConfig {
+            n: 400,
+            steps: 4,
+            warmup: 3,
+            repeats: 2,
+            threads: vec![1, 2],
+            cases: vec![Case::Dry, Case::Wet],
+            interleave: Some(2),
+            reference: Some(path.clone()),
+            ..Default::default()
+        };
+        let rows = run(&cfg).unwrap();
+        assert_eq!(rows.len(), 4);
+        for r in &rows {
+            assert_eq!((r.n, r.reference_n), (400, Some(150)), "{r:?}");
+            let c = r.cost_vs_reference.expect("a paired cost per row");
+            assert!(c.is_finite() && c > 0.0, "{r:?}");
+            assert!(r.paired_speedup.is_some(), "{r:?}");
+        }
+        // without the reference, no cost; without --interleave, refused by name
+        let plain = run(&BenchConfig {
+            reference: None,
+            ..cfg.clone()
+        })
+        .unwrap();
+        assert!(plain
+            .iter()
+            .all(|r| r.cost_vs_reference.is_none() && r.reference_n.is_none()));
+        let e = run(&BenchConfig {
+            interleave: None,
+            ..cfg.clone()
+        })
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("reference-state") && e.contains("--interleave"),
+            "{e}"
+        );
+        // a reference that cannot be read is an error, not a run without it
+        let e = run(&BenchConfig {
+            reference: Some(dir.join("missing.state")),
+            ..cfg
+        });
+        assert!(e.is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

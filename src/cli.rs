@@ -227,6 +227,12 @@ pub struct BenchArgs {
     /// of each block's rate over the first thread count's).
     #[arg(long, value_name = "K")]
     interleave: Option<u64>,
+    /// With --interleave: a saved state (a smaller system, say) that takes a turn on the
+    /// same pool after each block, for about as many atom-steps (column cost_vs_reference:
+    /// the median of each block's reference rate over this state's, i.e. this size's cost
+    /// per atom-step relative to the reference's).
+    #[arg(long = "reference-state", value_name = "PATH")]
+    reference_state: Option<PathBuf>,
 }
 
 /// Contact parameters as flags named after the scene keys.
@@ -509,6 +515,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 skin: a.skin,
                 kernel: a.kernel.parse()?,
                 interleave: a.interleave,
+                reference: a.reference_state,
                 ..Default::default()
             };
             let rows = bench::run(&cfg)?;
@@ -525,6 +532,8 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "peak_rss_kib",
                 "kernel",
                 "paired_speedup",
+                "cost_vs_reference",
+                "reference_n",
             ])?;
             for r in &rows {
                 let runs: Vec<String> = r.runs.iter().map(|x| format!("{x:.4e}")).collect();
@@ -540,6 +549,9 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                     cfg.kernel.effective_name(r.n).to_string(),
                     r.paired_speedup
                         .map_or(String::new(), |x| format!("{x:.4}")),
+                    r.cost_vs_reference
+                        .map_or(String::new(), |x| format!("{x:.4}")),
+                    r.reference_n.map_or(String::new(), |m| m.to_string()),
                 ])?;
             }
             w.flush()?;
