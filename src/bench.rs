@@ -9,7 +9,7 @@
 //! one system, block by block, and each block's rates are compared with one another: on a
 //! shared machine whose speed drifts from one second to the next, that pairs the rates of
 //! a thread-count comparison far more closely than runs made one after the other. With
-//! [`BenchConfig::reference`] as well, a second (smaller) system takes its turn after each
+//! [`BenchConfig::reference`] as well, a second (smaller) system takes a turn next to each
 //! block on the same pool, so that the cost per atom-step of one size is compared with
 //! another's block by block too.
 
@@ -110,8 +110,8 @@ pub struct BenchConfig {
     /// block's rates are then measured within a fraction of a second of one another, and
     /// [`BenchRow::paired_speedup`] compares them block by block.
     pub interleave: Option<u64>,
-    /// With `interleave`: a saved state that takes a turn after each block on the same
-    /// pool, for about as many atom-steps (`interleave * N / N_ref` steps, at least one),
+    /// With `interleave`: a saved state that takes a turn next to each block on the same
+    /// pool (after it, before it every other block), for about as many atom-steps (`interleave * N / N_ref` steps, at least one),
     /// with the same case, skin, kernel and warm-up ([`BenchRow::cost_vs_reference`]).
     pub reference: Option<PathBuf>,
 }
