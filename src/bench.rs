@@ -111,8 +111,9 @@ pub struct BenchConfig {
     /// [`BenchRow::paired_speedup`] compares them block by block.
     pub interleave: Option<u64>,
     /// With `interleave`: a saved state that takes a turn next to each block on the same
-    /// pool (after it, before it every other block), for about as many atom-steps (`interleave * N / N_ref` steps, at least one),
-    /// with the same case, skin, kernel and warm-up ([`BenchRow::cost_vs_reference`]).
+    /// pool (after it, before it every other block), for about as many atom-steps
+    /// (`interleave * N / N_ref` steps, at least one), with the same case, skin, kernel and
+    /// warm-up ([`BenchRow::cost_vs_reference`]).
     pub reference: Option<PathBuf>,
 }
 

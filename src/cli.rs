@@ -228,9 +228,10 @@ pub struct BenchArgs {
     #[arg(long, value_name = "K")]
     interleave: Option<u64>,
     /// With --interleave: a saved state (a smaller system, say) that takes a turn on the
-    /// same pool next to each block (after it, before it every other block), for about as many atom-steps (column cost_vs_reference:
-    /// the median of each block's reference rate over this state's, i.e. this size's cost
-    /// per atom-step relative to the reference's).
+    /// same pool next to each block (after it, before it every other block), for about as
+    /// many atom-steps (column cost_vs_reference: the median of each block's reference
+    /// rate over this state's, i.e. this size's cost per atom-step relative to the
+    /// reference's).
     #[arg(long = "reference-state", value_name = "PATH")]
     reference_state: Option<PathBuf>,
 }
