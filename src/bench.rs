@@ -11,7 +11,10 @@
 //! a thread-count comparison far more closely than runs made one after the other. With
 //! [`BenchConfig::reference`] as well, a second (smaller) system takes a turn next to each
 //! block on the same pool, so that the cost per atom-step of one size is compared with
-//! another's block by block too.
+//! another's block by block too; with [`BenchConfig::copies`], copies of the system run
+//! at once, one thread each, after each block of more than one thread, so that the
+//! efficiency of the threads sharing one system is set beside that of runs sharing
+//! nothing on the same machine at the same moment.
 
 pub mod ceiling;
 
@@ -45,6 +48,12 @@ pub struct BenchRow {
     pub cost_vs_reference: Option<f64>,
     /// Particles of the reference system.
     pub reference_n: Option<usize>,
+    /// With [`BenchConfig::copies`], for a thread count `t > 1`: the median, over the
+    /// blocks, of the rate `t` copies of the system reach running at once, each on one
+    /// thread of its own, over `t` times the first (one-thread) count's rate in the same
+    /// block — the `t`-thread efficiency of runs that share nothing, this machine's
+    /// ceiling for this very workload at that moment.
+    pub copies_efficiency: Option<f64>,
 }
 
 /// The two benchmark cases: the dry law, and the paper's wet law (`Gamma_s = 3e-3`);
@@ -115,6 +124,11 @@ pub struct BenchConfig {
     /// (`interleave * N / N_ref` steps, at least one), with the same case, skin, kernel and
     /// warm-up ([`BenchRow::cost_vs_reference`]).
     pub reference: Option<PathBuf>,
+    /// With `interleave` and a first thread count of 1: after each block of a thread count
+    /// `t > 1`, `t` copies of the system run a block at once, each on a one-thread pool of
+    /// its own, started together and timed until the last ends
+    /// ([`BenchRow::copies_efficiency`]); the copies carry on from block to block.
+    pub copies: bool,
 }
 
 impl Default for BenchConfig {
@@ -135,6 +149,7 @@ impl Default for BenchConfig {
             kernel: crate::simd::Kernel::Auto,
             interleave: None,
             reference: None,
+            copies: false,
         }
     }
 }
@@ -209,6 +224,14 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
         )
         .into());
     }
+    if cfg.copies && (cfg.interleave.is_none() || cfg.threads.first() != Some(&1)) {
+        return Err(ParamError::new(
+            "copies",
+            format!("threads {:?}", cfg.threads),
+            "given together with --interleave, the first thread count 1",
+        )
+        .into());
+    }
     let prepare = |mut sys: System| {
         if sys.nlist.skin != cfg.skin {
             sys.nlist = crate::neighbor::NeighborList::new(cfg.skin);
@@ -275,6 +298,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
                 paired_speedup: None,
                 cost_vs_reference: None,
                 reference_n: None,
+                copies_efficiency: None,
             });
         }
     }
@@ -308,6 +332,16 @@ fn interleaved(
     let mut costs = vec![Vec::new(); t];
     let mut builds = vec![0; t];
     let n_ref = reference.as_ref().map(|r| r.n());
+    // the copies for the ceiling: as many as the most threads, each with a pool of one
+    let most = cfg.threads.iter().copied().max().unwrap_or(1);
+    let mut copies = match (cfg.copies, &start) {
+        (true, Some(s)) if most > 1 => vec![s.clone(); most],
+        _ => Vec::new(),
+    };
+    let solo = (0..copies.len())
+        .map(|_| pool(1))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut copies_eff = vec![Vec::new(); t];
     // the reference's steps per block: about as many atom-steps as the system's
     let ref_block = n_ref.map(|m| ((block as f64 * n / m as f64).round() as u64).max(1));
     for rep in 0..cfg.repeats {
@@ -345,6 +379,11 @@ fn interleaved(
             }
             for k in 0..t {
                 speedups[k].push(rate[k] / rate[0]);
+                let c = cfg.threads[k];
+                if c > 1 && !copies.is_empty() {
+                    let wall = copies_at_once(cfg, &mut copies[..c], &solo[..c], block)?;
+                    copies_eff[k].push(n * block as f64 / wall / rate[0]);
+                }
             }
         }
         debug_assert_eq!(b_rep.iter().sum::<u64>(), sys.nlist.builds - b0);
@@ -366,8 +405,39 @@ fn interleaved(
             paired_speedup: Some(median(speedups[k].clone())),
             cost_vs_reference: n_ref.map(|_| median(costs[k].clone())),
             reference_n: n_ref,
+            copies_efficiency: (!copies_eff[k].is_empty()).then(|| median(copies_eff[k].clone())),
         })
         .collect())
+}
+
+/// `copies` each run `block` steps at once, each on its pool of `solo` (one thread), all
+/// started together; the wall time in seconds from the start to the last one's end.
+fn copies_at_once(
+    cfg: &BenchConfig,
+    copies: &mut [System],
+    solo: &[rayon::ThreadPool],
+    block: u64,
+) -> Result<f64, SimError> {
+    let start = std::sync::Barrier::new(copies.len() + 1);
+    std::thread::scope(|scope| {
+        let runs: Vec<_> = copies
+            .iter_mut()
+            .zip(solo)
+            .map(|(sys, p)| {
+                let start = &start;
+                scope.spawn(move || {
+                    start.wait();
+                    p.install(|| sys.run(cfg.integrator, cfg.dt, &Drive::Fixed, block))
+                })
+            })
+            .collect();
+        start.wait();
+        let clock = Instant::now();
+        for r in runs {
+            r.join().expect("a copy's thread panicked")?;
+        }
+        Ok(clock.elapsed().as_secs_f64())
+    })
 }
 
 #[cfg(test)]
@@ -491,6 +561,63 @@ mod tests {
         });
         assert!(e.is_err());
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn copies_run_at_once_for_the_ceiling_of_each_thread_count_above_one() {
+        let cfg = BenchConfig {
+            n: 400,
+            steps: 4,
+            warmup: 3,
+            repeats: 2,
+            threads: vec![1, 2, 3],
+            cases: vec![Case::Dry, Case::Wet],
+            interleave: Some(2),
+            copies: true,
+            ..Default::default()
+        };
+        let rows = run(&cfg).unwrap();
+        assert_eq!(rows.len(), 6);
+        for r in &rows {
+            match (r.threads, r.copies_efficiency) {
+                (1, None) => {}
+                (2 | 3, Some(e)) => assert!(e.is_finite() && e > 0.0, "{r:?}"),
+                _ => panic!("{r:?}"),
+            }
+        }
+        // each copy runs the block's steps: every copy ends where one system run alone does
+        let mut one = bench_state(400, 0.66, 1).unwrap();
+        one.set_params(Case::Wet.params()).unwrap();
+        let mut copies = vec![one.clone(); 2];
+        let solo = [pool(1).unwrap(), pool(1).unwrap()];
+        let wall = copies_at_once(&cfg, &mut copies, &solo, 5).unwrap();
+        assert!(wall > 0.0);
+        one.run(cfg.integrator, cfg.dt, &Drive::Fixed, 5).unwrap();
+        for c in &copies {
+            assert_eq!(c.state.pos, one.state.pos);
+            assert_eq!(c.state.vel, one.state.vel);
+        }
+        // without --interleave, or with a first thread count other than 1, refused by name
+        for bad in [
+            BenchConfig {
+                interleave: None,
+                ..cfg.clone()
+            },
+            BenchConfig {
+                threads: vec![2, 1],
+                ..cfg.clone()
+            },
+        ] {
+            let e = run(&bad).unwrap_err().to_string();
+            assert!(e.contains("copies") && e.contains("--interleave"), "{e}");
+        }
+        // without the flag, no ceiling
+        let plain = run(&BenchConfig {
+            copies: false,
+            ..cfg
+        })
+        .unwrap();
+        assert!(plain.iter().all(|r| r.copies_efficiency.is_none()));
     }
 
     #[test]

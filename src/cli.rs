@@ -234,6 +234,12 @@ pub struct BenchArgs {
     /// reference's).
     #[arg(long = "reference-state", value_name = "PATH")]
     reference_state: Option<PathBuf>,
+    /// With --interleave and a first thread count of 1: after each block of a thread count
+    /// T > 1, T copies of the system run a block at once, each on one thread of its own
+    /// (column copies_efficiency: the median of their rate over T times the block's
+    /// 1-thread rate, the T-thread efficiency of runs that share nothing).
+    #[arg(long)]
+    copies: bool,
 }
 
 /// Contact parameters as flags named after the scene keys.
@@ -517,6 +523,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 kernel: a.kernel.parse()?,
                 interleave: a.interleave,
                 reference: a.reference_state,
+                copies: a.copies,
                 ..Default::default()
             };
             let rows = bench::run(&cfg)?;
@@ -535,6 +542,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "paired_speedup",
                 "cost_vs_reference",
                 "reference_n",
+                "copies_efficiency",
             ])?;
             for r in &rows {
                 let runs: Vec<String> = r.runs.iter().map(|x| format!("{x:.4e}")).collect();
@@ -553,6 +561,8 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                     r.cost_vs_reference
                         .map_or(String::new(), |x| format!("{x:.4}")),
                     r.reference_n.map_or(String::new(), |m| m.to_string()),
+                    r.copies_efficiency
+                        .map_or(String::new(), |x| format!("{x:.4}")),
                 ])?;
             }
             w.flush()?;
