@@ -12,7 +12,7 @@
 //! [`BenchConfig::reference`] as well, a second (smaller) system takes a turn next to each
 //! block on the same pool, so that the cost per atom-step of one size is compared with
 //! another's block by block too; with [`BenchConfig::copies`], copies of the system run
-//! at once, one thread each, after each block of more than one thread, so that the
+//! at once, one thread each, in each round of blocks, so that the
 //! efficiency of the threads sharing one system is set beside that of runs sharing
 //! nothing on the same machine at the same moment.
 
@@ -49,9 +49,9 @@ pub struct BenchRow {
     /// Particles of the reference system.
     pub reference_n: Option<usize>,
     /// With [`BenchConfig::copies`], for a thread count `t > 1`: the median, over the
-    /// blocks, of the rate `t` copies of the system reach running at once, each on one
-    /// thread of its own, over `t` times the first (one-thread) count's rate in the same
-    /// block — the `t`-thread efficiency of runs that share nothing, this machine's
+    /// rounds of blocks, of the rate `t` copies of the system reach running at once, each
+    /// on one thread of its own, over `t` times the first (one-thread) count's rate in the
+    /// same round — the `t`-thread efficiency of runs that share nothing, this machine's
     /// ceiling for this very workload at that moment.
     pub copies_efficiency: Option<f64>,
 }
@@ -124,10 +124,11 @@ pub struct BenchConfig {
     /// (`interleave * N / N_ref` steps, at least one), with the same case, skin, kernel and
     /// warm-up ([`BenchRow::cost_vs_reference`]).
     pub reference: Option<PathBuf>,
-    /// With `interleave` and a first thread count of 1: after each block of a thread count
-    /// `t > 1`, `t` copies of the system run a block at once, each on a one-thread pool of
-    /// its own, started together and timed until the last ends
-    /// ([`BenchRow::copies_efficiency`]); the copies carry on from block to block.
+    /// With `interleave` and a first thread count of 1: in each round of blocks, once every
+    /// thread count has had its turn, for each thread count `t > 1`, `t` copies of the
+    /// system run a block at once, each on a one-thread pool of its own, started together
+    /// and timed until the last ends ([`BenchRow::copies_efficiency`]); the copies carry on
+    /// from block to block.
     pub copies: bool,
 }
 

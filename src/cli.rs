@@ -234,10 +234,10 @@ pub struct BenchArgs {
     /// reference's).
     #[arg(long = "reference-state", value_name = "PATH")]
     reference_state: Option<PathBuf>,
-    /// With --interleave and a first thread count of 1: after each block of a thread count
-    /// T > 1, T copies of the system run a block at once, each on one thread of its own
-    /// (column copies_efficiency: the median of their rate over T times the block's
-    /// 1-thread rate, the T-thread efficiency of runs that share nothing).
+    /// With --interleave and a first thread count of 1: in each round of blocks, for each
+    /// thread count T > 1, T copies of the system run a block at once, each on one thread
+    /// of its own (column copies_efficiency: the median of their rate over T times the
+    /// round's 1-thread rate, the T-thread efficiency of runs that share nothing).
     #[arg(long)]
     copies: bool,
 }
