@@ -12,9 +12,9 @@
 //! [`BenchConfig::reference`] as well, a second (smaller) system takes a turn next to each
 //! block on the same pool, so that the cost per atom-step of one size is compared with
 //! another's block by block too; with [`BenchConfig::copies`], copies of the system run
-//! at once, one thread each, in each round of blocks, so that the
-//! efficiency of the threads sharing one system is set beside that of runs sharing
-//! nothing on the same machine at the same moment.
+//! at once, one thread each, in each round of blocks, so that the efficiency of threads
+//! sharing one system is set beside that of runs sharing nothing, on the same machine at
+//! the same moment.
 
 pub mod ceiling;
 
