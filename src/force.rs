@@ -330,8 +330,10 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     let (reads_start, reads) = nl.chunk_reads();
     // pair forces in rings (and no stealing) for lists long enough
     let threads = rayon::current_num_threads();
-    let ring = nl.ring(threads);
-    let progress = Progress::new(reads_start, reads, threads, ring.is_none());
+    let (ring, segments) = (nl.ring(threads), nl.segments(threads));
+    debug_assert!(ring.as_ref().is_none_or(|r| r.segments() == &segments[..]));
+    // one segment per worker, balanced for the work each will do (par::balanced_segments)
+    let progress = Progress::new(reads_start, reads, &segments, ring.is_none());
     let ring = ring.as_deref();
     debug_assert!(ring.is_none_or(|r| r.workers() == progress.workers()));
     let (slots, index) = match ring {

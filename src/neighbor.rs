@@ -113,7 +113,7 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
 /// has in flight stays in cache.
 ///
 /// The sweep's workers (`force::sweep`) each run the passes 1 of their own segment of
-/// chunks (`par::segments`) in order, without stealing, each pass 1 followed by
+/// chunks ([`NeighborList::segments`]) in order, without stealing, each pass 1 followed by
 /// the completions (pass 2) it allows. An entry's force is written by its first particle's
 /// chunk `a` and read by its second's, `b >= a`, once every chunk that reads `b` has done
 /// its pass 1: right after `b`'s own pass 1, on the same worker, when those readers are
@@ -138,6 +138,8 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
 pub struct Ring {
     /// Segments it is laid out for (the sweep's workers).
     workers: usize,
+    /// Those segments' chunks.
+    segments: Vec<std::ops::Range<usize>>,
     /// Slots per segment's ring; the far entries' copies follow the `workers` rings.
     len: usize,
     /// Per chunk, its first slot.
@@ -151,10 +153,10 @@ pub struct Ring {
 }
 
 impl Ring {
-    /// The layout of `nl`'s pair forces for `workers` segments, or `None` when the buffer
+    /// The layout of `nl`'s pair forces for the segments `segs`, or `None` when the buffer
     /// would hold more than half as many forces as there are entries (small systems, whose
     /// forces stay in cache anyway; more workers need more rings).
-    fn layout(nl: &NeighborList, workers: usize) -> Option<Ring> {
+    fn layout(nl: &NeighborList, segs: &[std::ops::Range<usize>]) -> Option<Ring> {
         let (m, nch) = (nl.entries(), nl.n_built.div_ceil(CHUNK));
         if nch < 4 {
             return None;
@@ -163,7 +165,7 @@ impl Ring {
             .map(|c| nl.chunk_entries(c).len())
             .max()
             .unwrap_or(0);
-        let seg = crate::par::segment_of(nch, workers);
+        let seg = crate::par::segment_of(segs);
         let inner = inner_chunks(&seg, &nl.reads_start, &nl.reads);
         // the most entries a near entry holds in flight: its first chunk's start to the end
         // of its second's, among those spanning at most half the list
@@ -236,14 +238,27 @@ impl Ring {
             far_start.push(far_slot.len() as u32);
         }
         let rslot = nl.rentry.iter().map(|&e| slot_of[e as usize]).collect();
+        let mut segments: Vec<std::ops::Range<usize>> = Vec::with_capacity(workers);
+        for (c, &k) in seg.iter().enumerate() {
+            match segments.get_mut(k) {
+                Some(r) => r.end = c + 1,
+                None => segments.push(c..c + 1),
+            }
+        }
         Ring {
             workers,
+            segments,
             len,
             base,
             far_start,
             far_slot,
             rslot,
         }
+    }
+
+    /// The segments of chunks it is laid out for, one per worker.
+    pub fn segments(&self) -> &[std::ops::Range<usize>] {
+        &self.segments
     }
 
     /// Segments (workers) it is laid out for.
@@ -311,10 +326,14 @@ fn inner_chunks(seg: &[usize], reads_start: &[u32], reads: &[u32]) -> Vec<bool> 
 /// alternating thread pools; a run uses one).
 const RING_LAYOUTS: usize = 2;
 
-/// The rings of the last numbers of workers [`NeighborList::ring`] laid out for, the
-/// first laid out first.
+/// A sweep's layout for one number of workers: its segments of chunks
+/// ([`crate::par::balanced_segments`]) and rings.
+type Layout = (Arc<[std::ops::Range<usize>]>, Option<Arc<Ring>>);
+
+/// The layouts of the last numbers of workers [`NeighborList::ring`] or
+/// [`NeighborList::segments`] laid out for, the first laid out first.
 #[derive(Debug, Default)]
-struct RingCache(Mutex<Vec<(usize, Option<Arc<Ring>>)>>);
+struct RingCache(Mutex<Vec<(usize, Layout)>>);
 
 impl Clone for RingCache {
     fn clone(&self) -> Self {
@@ -444,16 +463,46 @@ impl NeighborList {
     /// numbers are kept); `None` when the list is too small
     /// for rings to be much shorter than one force per entry.
     pub fn ring(&self, workers: usize) -> Option<Arc<Ring>> {
+        self.layout(workers).1
+    }
+
+    /// The segments of chunks of a sweep of `workers` workers, one per worker (at most
+    /// one per chunk), balanced for their expected work ([`crate::par::balanced_segments`]),
+    /// laid out with the rings ([`NeighborList::ring`]).
+    pub fn segments(&self, workers: usize) -> Arc<[std::ops::Range<usize>]> {
+        self.layout(workers).0
+    }
+
+    fn layout(&self, workers: usize) -> Layout {
         let mut cache = self.ring.0.lock().expect("ring cache");
-        if let Some((_, r)) = cache.iter().find(|(w, _)| *w == workers) {
-            return r.clone();
+        if let Some((_, l)) = cache.iter().find(|(w, _)| *w == workers) {
+            return l.clone();
         }
-        let r = Ring::layout(self, workers).map(Arc::new);
+        let nch = self.n_built.div_ceil(CHUNK);
+        let entries: Vec<usize> = (0..nch).map(|c| self.chunk_entries(c).len()).collect();
+        let second: Vec<usize> = (0..nch)
+            .map(|c| {
+                let (a, b) = (
+                    (c * CHUNK).min(self.n_built),
+                    ((c + 1) * CHUNK).min(self.n_built),
+                );
+                (self.rstart[b] - self.rstart[a]) as usize
+            })
+            .collect();
+        let segs: Arc<[std::ops::Range<usize>]> = crate::par::balanced_segments(
+            &self.reads_start,
+            &self.reads,
+            &entries,
+            &second,
+            workers,
+        )
+        .into();
+        let l = (segs.clone(), Ring::layout(self, &segs).map(Arc::new));
         if cache.len() == RING_LAYOUTS {
             cache.remove(0);
         }
-        cache.push((workers, r.clone()));
-        r
+        cache.push((workers, l.clone()));
+        l
     }
 
     /// Does a largest displacement `max_disp` since the build (with the strain and
@@ -830,7 +879,7 @@ mod tests {
         for &c in reads {
             waiting[c as usize] += 1;
         }
-        let mut next: Vec<_> = crate::par::segments(nch, r.workers()).collect();
+        let mut next: Vec<_> = r.segments().to_vec();
         assert_eq!(next.len(), r.workers());
         for step in 0.. {
             let ready: Vec<usize> = (0..next.len()).filter(|&w| !next[w].is_empty()).collect();
@@ -950,7 +999,8 @@ mod tests {
         let nch = nl.built_for().div_ceil(CHUNK);
         let longest = (0..nch).map(|c| nl.chunk_entries(c).len()).max().unwrap();
         for workers in [1, 2, 3] {
-            let seg = crate::par::segment_of(nch, workers);
+            let seg =
+                crate::par::segment_of(&crate::par::segments(nch, workers).collect::<Vec<_>>());
             let (reads_start, reads) = nl.chunk_reads();
             let inner = inner_chunks(&seg, reads_start, reads);
             for len in [
@@ -986,6 +1036,16 @@ mod tests {
             !Arc::ptr_eq(&one, &nl.ring(1).unwrap()),
             "kept more than {RING_LAYOUTS}"
         );
+        // with the segments the rings are laid out for: balanced, not the even split (the
+        // first worker completes the second's first chunks), covering the chunks in order
+        let segs = nl.segments(2);
+        assert!(Arc::ptr_eq(&segs, &nl.segments(2)));
+        assert_eq!(two.segments(), &segs[..]);
+        let nch = nl.built_for().div_ceil(CHUNK);
+        let even: Vec<_> = crate::par::segments(nch, 2).collect();
+        assert_eq!((segs.len(), segs[0].start, segs[1].end), (2, 0, nch));
+        assert_eq!(segs[0].end, segs[1].start);
+        assert!(segs[0].end < even[0].end, "{segs:?} against {even:?}");
         // a build lays them out again
         nl.build(&mut st, 1.0, false);
         assert!(!Arc::ptr_eq(&two, &nl.ring(2).unwrap()));

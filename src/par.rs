@@ -144,20 +144,133 @@ pub(crate) struct Progress<'a> {
 /// Longest a worker spins in [`Progress::leave`] (about the time of a few chunks).
 const LEAVE_SPIN: std::time::Duration = std::time::Duration::from_micros(100);
 
-/// The segments of `chunks` chunks for `workers` workers: `t` of them, as many as workers
-/// but at most one per chunk, segment `k` the chunks `k chunks / t..(k + 1) chunks / t`.
+/// The even segments of `chunks` chunks for `workers` workers: `t` of them, as many as
+/// workers but at most one per chunk, segment `k` the chunks `k chunks / t..(k + 1)
+/// chunks / t` (where [`balanced_segments`] starts).
 pub(crate) fn segments(chunks: usize, workers: usize) -> impl Iterator<Item = Range<usize>> {
     let t = workers.clamp(1, chunks.max(1));
     (0..t).map(move |k| k * chunks / t..(k + 1) * chunks / t)
 }
 
-/// The segment of each of `chunks` chunks ([`segments`]).
-pub(crate) fn segment_of(chunks: usize, workers: usize) -> Vec<usize> {
-    let mut seg = vec![0; chunks];
-    for (k, r) in segments(chunks, workers).enumerate() {
-        seg[r].fill(k);
+/// The segment of each chunk, for segments `segs` (consecutive ranges from chunk 0).
+pub(crate) fn segment_of(segs: &[Range<usize>]) -> Vec<usize> {
+    let mut seg = vec![0; segs.last().map_or(0, |r| r.end)];
+    for (k, r) in segs.iter().enumerate() {
+        seg[r.clone()].fill(k);
     }
     seg
+}
+
+/// What completing a chunk costs against its pass 1, per entry: the gather reads each
+/// entry's force once where pass 1 computed it (timed per chunk on one thread at
+/// N = 1e4, `validation/PERFORMANCE.md`, twelfth round: 6.3 µs against 12.4).
+pub(crate) const COMPLETE_PER_ENTRY: f64 = 0.5;
+
+/// How much more a completion costs on a worker other than its segment's: the chunk's
+/// particles and pair forces were last written or read by the other core, and its update
+/// is read there next. Timed so on two threads, 1.9–2.2×, but the boundary it puts at
+/// N = 1e4 (one chunk further than 1.5's) gained less when both were measured
+/// (`validation/PERFORMANCE.md`, twelfth round), so the model takes 1.5.
+pub(crate) const COMPLETE_ELSEWHERE: f64 = 1.5;
+
+/// Segments of the chunks, as many as [`segments`], with boundaries moved so that the
+/// workers' expected work is even. A chunk's completion falls to the worker of its last
+/// reader ([`Progress`]): the first chunks of each segment but the first are read by the
+/// end of the segment before, whose worker completes them at the end of its passes, so
+/// an even split leaves that worker the most to do (on two threads at N = 1e4, about 9 %
+/// of a step more than the other). Here a chunk's pass 1 costs its entries (`entries[c]`)
+/// and its completion [`COMPLETE_PER_ENTRY`] times the entries that name one of its
+/// particles second (`second[c]`), [`COMPLETE_ELSEWHERE`] times that on another segment's
+/// worker; the last reader is the one furthest through its segment (the worker runs its
+/// segment's passes 1 in order). The interior boundaries are moved one at a time, each to
+/// where the larger of all segments' work is least (the nearest to the even split among
+/// equals) within a sixteenth of a segment, until none moves (at most `4 t` rounds).
+/// `reads_start`/`reads` are [`crate::neighbor::NeighborList::chunk_reads`].
+pub(crate) fn balanced_segments(
+    reads_start: &[u32],
+    reads: &[u32],
+    entries: &[usize],
+    second: &[usize],
+    workers: usize,
+) -> Vec<Range<usize>> {
+    let n = entries.len();
+    assert_eq!(second.len(), n);
+    assert_eq!(reads_start.len(), n + 1);
+    let even: Vec<Range<usize>> = segments(n, workers).collect();
+    let t = even.len();
+    if t < 2 {
+        return even;
+    }
+    let mut readers = vec![Vec::new(); n];
+    for c in 0..n {
+        for &s in &reads[reads_start[c] as usize..reads_start[c + 1] as usize] {
+            readers[s as usize].push(c);
+        }
+    }
+    // the most work of a segment, for the boundaries `b` (b[0] = 0, b[t] = n)
+    let most = |b: &[usize]| -> f64 {
+        let mut seg = vec![0usize; n];
+        for k in 0..t {
+            seg[b[k]..b[k + 1]].fill(k);
+        }
+        let through = |c: usize| {
+            let k = seg[c];
+            (c + 1 - b[k]) as f64 / (b[k + 1] - b[k]) as f64
+        };
+        let mut work = vec![0.0f64; t];
+        for s in 0..n {
+            work[seg[s]] += entries[s] as f64;
+            // the last reader, its own segment's among equals
+            let last = readers[s]
+                .iter()
+                .copied()
+                .fold(None, |best: Option<usize>, c| match best {
+                    Some(q)
+                        if through(q) > through(c)
+                            || (through(q) == through(c) && seg[q] == seg[s]) =>
+                    {
+                        Some(q)
+                    }
+                    _ => Some(c),
+                });
+            let k = last.map_or(seg[s], |c| seg[c]);
+            let elsewhere = if k == seg[s] { 1.0 } else { COMPLETE_ELSEWHERE };
+            work[k] += COMPLETE_PER_ENTRY * elsewhere * second[s] as f64;
+        }
+        work.into_iter().fold(0.0, f64::max)
+    };
+    let mut b: Vec<usize> = even.iter().map(|r| r.start).chain([n]).collect();
+    let start = b.clone();
+    // a boundary moves by at most this many chunks a round (a sixteenth of a segment)
+    let reach = (n / (16 * t)).max(2);
+    // at most a few rounds: each move lowers the objective or keeps it and moves nearer
+    // to the even split
+    for _ in 0..4 * t {
+        let mut moved = false;
+        for i in 1..t {
+            let (lo, hi) = (
+                (b[i - 1] + 1).max(b[i].saturating_sub(reach)),
+                (b[i + 1] - 1).min(b[i] + reach),
+            );
+            let mut best = (most(&b), b[i].abs_diff(start[i]), b[i]);
+            for x in lo..=hi {
+                let mut trial = b.clone();
+                trial[i] = x;
+                let cand = (most(&trial), x.abs_diff(start[i]), x);
+                if cand.0 < best.0 || (cand.0 == best.0 && cand.1 < best.1) {
+                    best = cand;
+                }
+            }
+            if best.2 != b[i] {
+                b[i] = best.2;
+                moved = true;
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+    (0..t).map(|k| b[k]..b[k + 1]).collect()
 }
 
 fn pack(front: usize, back: usize) -> u64 {
@@ -170,12 +283,26 @@ fn unpack(v: u64) -> (usize, usize) {
 
 impl<'a> Progress<'a> {
     /// Progress over the chunks `c` that read `reads[reads_start[c]..reads_start[c + 1]]`
-    /// ([`crate::neighbor::NeighborList::chunk_reads`]), for `workers` workers, which
-    /// `steal` passes from one another's [`segments`] or not.
-    pub fn new(reads_start: &'a [u32], reads: &'a [u32], workers: usize, steal: bool) -> Self {
+    /// ([`crate::neighbor::NeighborList::chunk_reads`]), for one worker per segment of
+    /// `segs` (consecutive ranges covering the chunks: [`segments`],
+    /// [`balanced_segments`]), which `steal` passes from one another's segments or not.
+    pub fn new(
+        reads_start: &'a [u32],
+        reads: &'a [u32],
+        segs: &[Range<usize>],
+        steal: bool,
+    ) -> Self {
         let n = reads_start.len() - 1;
         assert!(n < 1 << 31, "{n} chunks");
-        let segments = segments(n, workers)
+        assert!(
+            !segs.is_empty()
+                && segs[0].start == 0
+                && segs.last().is_some_and(|r| r.end == n)
+                && segs.windows(2).all(|w| w[0].end == w[1].start),
+            "segments {segs:?} of {n} chunks"
+        );
+        let segments = segs
+            .iter()
             .map(|r| AtomicU64::new(pack(r.start, r.end)))
             .collect();
         let mut count = vec![0u32; n];
@@ -319,9 +446,17 @@ mod tests {
                         .collect()
                 })
                 .collect();
-            for (workers, steal) in [(1, true), (2, true), (2, false), (3, true), (6, false)] {
-                for round in 0..100u64 {
-                    let p = Progress::new(&reads_start, &reads, workers, steal);
+            let cases = [(1, true), (2, true), (2, false), (3, true), (6, false)];
+            for ((workers, steal), balanced) in
+                cases.into_iter().flat_map(|c| [(c, false), (c, true)])
+            {
+                let segs: Vec<_> = if balanced {
+                    balanced_segments(&reads_start, &reads, &vec![100; n], &vec![100; n], workers)
+                } else {
+                    segments(n, workers).collect()
+                };
+                for round in 0..50u64 {
+                    let p = Progress::new(&reads_start, &reads, &segs, steal);
                     let pass1: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     let completed: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     let early = AtomicUsize::new(0);
@@ -360,7 +495,7 @@ mod tests {
                             p.leave();
                         })
                     });
-                    let what = format!("{n} chunks, {workers} workers, steal {steal}");
+                    let what = format!("{n} chunks, {segs:?}, steal {steal}");
                     assert_eq!(early.load(SeqCst), 0, "{what}: completed before a reader");
                     assert_eq!(missed.load(SeqCst), 0, "{what}: last reader not completing");
                     if workers == 1 && forward {
@@ -371,12 +506,87 @@ mod tests {
                     assert!(pass1.iter().all(|c| c.load(SeqCst) == 1), "{what}");
                     assert!(completed.iter().all(|c| c.load(SeqCst) == 1), "{what}");
                     if !steal {
-                        for (w, seg) in segments(n, workers).enumerate() {
+                        for (w, seg) in segs.iter().cloned().enumerate() {
                             assert!(seg.clone().all(|c| by[c].load(SeqCst) == w), "{what}");
                         }
                     }
                 }
             }
+        }
+    }
+
+    /// Chunks that read themselves and the next three, the first two also the last two
+    /// (a half list's pattern): the first chunks of a segment are completed by the worker
+    /// before, so on two workers the balanced split gives the first fewer chunks and
+    /// lowers the most either has to do; on more it never raises it; one worker or one
+    /// chunk per worker are left as they are, and the segments always cover the chunks in
+    /// order.
+    #[test]
+    fn balanced_segments_give_the_worker_completing_its_neighbours_chunks_fewer() {
+        for n in [8usize, 40, 391] {
+            let mut reads_start = vec![0u32];
+            let mut reads = Vec::new();
+            for c in 0..n {
+                let mut r: Vec<u32> = (c..(c + 4).min(n)).map(|s| s as u32).collect();
+                if c < 2 {
+                    r.extend((n - 2..n).map(|s| s as u32));
+                }
+                r.sort_unstable();
+                r.dedup();
+                reads.extend(r);
+                reads_start.push(reads.len() as u32);
+            }
+            let (entries, second) = (vec![1000; n], vec![1000; n]);
+            // the model's work of each segment, as balanced_segments reckons it
+            let work = |segs: &[Range<usize>]| {
+                let seg = segment_of(segs);
+                let through = |c: usize| {
+                    let r = &segs[seg[c]];
+                    (c + 1 - r.start) as f64 / r.len() as f64
+                };
+                let mut w = vec![0.0; segs.len()];
+                for s in 0..n {
+                    w[seg[s]] += entries[s] as f64;
+                    let readers = (0..n).filter(|&c| {
+                        reads[reads_start[c] as usize..reads_start[c + 1] as usize]
+                            .contains(&(s as u32))
+                    });
+                    let last = readers
+                        .max_by(|&a, &b| {
+                            through(a)
+                                .total_cmp(&through(b))
+                                .then((seg[a] == seg[s]).cmp(&(seg[b] == seg[s])))
+                        })
+                        .unwrap();
+                    let f = if seg[last] == seg[s] {
+                        1.0
+                    } else {
+                        COMPLETE_ELSEWHERE
+                    };
+                    w[seg[last]] += COMPLETE_PER_ENTRY * f * second[s] as f64;
+                }
+                w
+            };
+            for workers in [1, 2, 3, 4] {
+                let even: Vec<_> = segments(n, workers).collect();
+                let bal = balanced_segments(&reads_start, &reads, &entries, &second, workers);
+                assert_eq!(bal.len(), even.len());
+                assert!(bal[0].start == 0 && bal.last().unwrap().end == n);
+                assert!(bal
+                    .windows(2)
+                    .all(|w| w[0].end == w[1].start && !w[1].is_empty()));
+                let most = |s: &[Range<usize>]| work(s).into_iter().fold(0.0, f64::max);
+                assert!(most(&bal) <= most(&even), "{n} chunks, {workers}: {bal:?}");
+                if workers == 1 {
+                    assert_eq!(bal, even);
+                } else if workers == 2 && n >= 40 {
+                    // the first segment completes the second's first chunks
+                    assert!(bal[0].end < even[0].end, "{n} chunks: {bal:?}");
+                    assert!(most(&bal) < most(&even), "{n} chunks, {workers}: {bal:?}");
+                }
+            }
+            let one_each = balanced_segments(&reads_start, &reads, &entries, &second, n + 3);
+            assert_eq!(one_each, segments(n, n).collect::<Vec<_>>());
         }
     }
 }
