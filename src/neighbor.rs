@@ -467,8 +467,10 @@ impl NeighborList {
     }
 
     /// The segments of chunks of a sweep of `workers` workers, one per worker (at most
-    /// one per chunk), balanced for their expected work ([`crate::par::balanced_segments`]),
-    /// laid out with the rings ([`NeighborList::ring`]).
+    /// one per chunk), laid out with the rings ([`NeighborList::ring`]) and balanced for
+    /// the work each worker will do: a chunk's pass 1 costs its entries, its completion
+    /// about half its entries as second particles, more on the worker of another segment,
+    /// which completes a segment's first chunks (`par::balanced_segments`).
     pub fn segments(&self, workers: usize) -> Arc<[std::ops::Range<usize>]> {
         self.layout(workers).0
     }
