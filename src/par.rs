@@ -177,7 +177,7 @@ pub(crate) const COMPLETE_ELSEWHERE: f64 = 1.5;
 /// workers' expected work is even. A chunk's completion falls to the worker of its last
 /// reader ([`Progress`]): the first chunks of each segment but the first are read by the
 /// end of the segment before, whose worker completes them at the end of its passes, so
-/// an even split leaves that worker the most to do (on two threads at N = 1e4, about 9 %
+/// an even split leaves that worker the most to do (on two threads at N = 1e4, 6–9 %
 /// of a step more than the other). Here a chunk's pass 1 costs its entries (`entries[c]`)
 /// and its completion [`COMPLETE_PER_ENTRY`] times the entries that name one of its
 /// particles second (`second[c]`), [`COMPLETE_ELSEWHERE`] times that on another segment's
