@@ -201,43 +201,11 @@ pub(crate) fn balanced_segments(
     if t < 2 {
         return even;
     }
-    let mut readers = vec![Vec::new(); n];
-    for c in 0..n {
-        for &s in &reads[reads_start[c] as usize..reads_start[c + 1] as usize] {
-            readers[s as usize].push(c);
-        }
-    }
-    // the most work of a segment, for the boundaries `b` (b[0] = 0, b[t] = n)
-    let most = |b: &[usize]| -> f64 {
-        let mut seg = vec![0usize; n];
-        for k in 0..t {
-            seg[b[k]..b[k + 1]].fill(k);
-        }
-        let through = |c: usize| {
-            let k = seg[c];
-            (c + 1 - b[k]) as f64 / (b[k + 1] - b[k]) as f64
-        };
-        let mut work = vec![0.0f64; t];
-        for s in 0..n {
-            work[seg[s]] += entries[s] as f64;
-            // the last reader, its own segment's among equals
-            let last = readers[s]
-                .iter()
-                .copied()
-                .fold(None, |best: Option<usize>, c| match best {
-                    Some(q)
-                        if through(q) > through(c)
-                            || (through(q) == through(c) && seg[q] == seg[s]) =>
-                    {
-                        Some(q)
-                    }
-                    _ => Some(c),
-                });
-            let k = last.map_or(seg[s], |c| seg[c]);
-            let elsewhere = if k == seg[s] { 1.0 } else { COMPLETE_ELSEWHERE };
-            work[k] += COMPLETE_PER_ENTRY * elsewhere * second[s] as f64;
-        }
-        work.into_iter().fold(0.0, f64::max)
+    let readers = readers_of(reads_start, reads);
+    let most = |b: &[usize]| {
+        segment_work(&readers, entries, second, b)
+            .into_iter()
+            .fold(0.0, f64::max)
     };
     let mut b: Vec<usize> = even.iter().map(|r| r.start).chain([n]).collect();
     let start = b.clone();
@@ -271,6 +239,61 @@ pub(crate) fn balanced_segments(
         }
     }
     (0..t).map(|k| b[k]..b[k + 1]).collect()
+}
+
+/// Per chunk, the chunks whose pass 1 reads it (`reads_start`/`reads` as in
+/// [`balanced_segments`]), ascending.
+fn readers_of(reads_start: &[u32], reads: &[u32]) -> Vec<Vec<usize>> {
+    let n = reads_start.len() - 1;
+    let mut readers = vec![Vec::new(); n];
+    for c in 0..n {
+        for &s in &reads[reads_start[c] as usize..reads_start[c + 1] as usize] {
+            readers[s as usize].push(c);
+        }
+    }
+    readers
+}
+
+/// The model's work of each segment for the boundaries `b` (`b[0] = 0`, the last the
+/// number of chunks; [`balanced_segments`]): its chunks' passes 1, and the completions of
+/// the chunks whose last reader it runs.
+fn segment_work(
+    readers: &[Vec<usize>],
+    entries: &[usize],
+    second: &[usize],
+    b: &[usize],
+) -> Vec<f64> {
+    let (n, t) = (entries.len(), b.len() - 1);
+    let mut seg = vec![0usize; n];
+    for k in 0..t {
+        seg[b[k]..b[k + 1]].fill(k);
+    }
+    // how far through its segment a chunk's pass 1 runs
+    let through = |c: usize| {
+        let k = seg[c];
+        (c + 1 - b[k]) as f64 / (b[k + 1] - b[k]) as f64
+    };
+    let mut work = vec![0.0f64; t];
+    for s in 0..n {
+        work[seg[s]] += entries[s] as f64;
+        // the last reader, its own segment's among equals
+        let last = readers[s]
+            .iter()
+            .copied()
+            .fold(None, |best: Option<usize>, c| match best {
+                Some(q)
+                    if through(q) > through(c)
+                        || (through(q) == through(c) && seg[q] == seg[s]) =>
+                {
+                    Some(q)
+                }
+                _ => Some(c),
+            });
+        let k = last.map_or(seg[s], |c| seg[c]);
+        let elsewhere = if k == seg[s] { 1.0 } else { COMPLETE_ELSEWHERE };
+        work[k] += COMPLETE_PER_ENTRY * elsewhere * second[s] as f64;
+    }
+    work
 }
 
 fn pack(front: usize, back: usize) -> u64 {
@@ -537,36 +560,22 @@ mod tests {
                 reads_start.push(reads.len() as u32);
             }
             let (entries, second) = (vec![1000; n], vec![1000; n]);
-            // the model's work of each segment, as balanced_segments reckons it
-            let work = |segs: &[Range<usize>]| {
-                let seg = segment_of(segs);
-                let through = |c: usize| {
-                    let r = &segs[seg[c]];
-                    (c + 1 - r.start) as f64 / r.len() as f64
-                };
-                let mut w = vec![0.0; segs.len()];
-                for s in 0..n {
-                    w[seg[s]] += entries[s] as f64;
-                    let readers = (0..n).filter(|&c| {
-                        reads[reads_start[c] as usize..reads_start[c + 1] as usize]
-                            .contains(&(s as u32))
-                    });
-                    let last = readers
-                        .max_by(|&a, &b| {
-                            through(a)
-                                .total_cmp(&through(b))
-                                .then((seg[a] == seg[s]).cmp(&(seg[b] == seg[s])))
-                        })
-                        .unwrap();
-                    let f = if seg[last] == seg[s] {
-                        1.0
-                    } else {
-                        COMPLETE_ELSEWHERE
-                    };
-                    w[seg[last]] += COMPLETE_PER_ENTRY * f * second[s] as f64;
-                }
-                w
+            let readers = readers_of(&reads_start, &reads);
+            let most = |segs: &[Range<usize>]| {
+                let b: Vec<usize> = segs.iter().map(|r| r.start).chain([n]).collect();
+                segment_work(&readers, &entries, &second, &b)
+                    .into_iter()
+                    .fold(0.0, f64::max)
             };
+            if n == 8 {
+                // by hand: segment 0 runs its four passes (4000) and completes its own
+                // chunks (4 x 500) and chunks 4-6, whose last reader is its chunk 3
+                // (3 x 750); segment 1 its passes and chunk 7
+                assert_eq!(
+                    segment_work(&readers, &entries, &second, &[0, 4, 8]),
+                    [8250.0, 4500.0]
+                );
+            }
             for workers in [1, 2, 3, 4] {
                 let even: Vec<_> = segments(n, workers).collect();
                 let bal = balanced_segments(&reads_start, &reads, &entries, &second, workers);
@@ -575,7 +584,6 @@ mod tests {
                 assert!(bal
                     .windows(2)
                     .all(|w| w[0].end == w[1].start && !w[1].is_empty()));
-                let most = |s: &[Range<usize>]| work(s).into_iter().fold(0.0, f64::max);
                 assert!(most(&bal) <= most(&even), "{n} chunks, {workers}: {bal:?}");
                 if workers == 1 {
                     assert_eq!(bal, even);
