@@ -136,9 +136,7 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
 /// chunk (the slots skipped at a wrap), so that every such entry is near.
 #[derive(Debug)]
 pub struct Ring {
-    /// Segments it is laid out for (the sweep's workers).
-    workers: usize,
-    /// Those segments' chunks.
+    /// The segments of chunks it is laid out for, one per worker of the sweep.
     segments: Vec<std::ops::Range<usize>>,
     /// Slots per segment's ring; the far entries' copies follow the `workers` rings.
     len: usize,
@@ -185,15 +183,20 @@ impl Ring {
         if 2 * rings * len > m {
             return None;
         }
-        let ring = Ring::place(nl, &seg, &inner, len);
+        let ring = Ring::place(nl, segs, &inner, len);
         (2 * ring.buffer_len() <= m).then_some(ring)
     }
 
     /// The layout with rings of `len` slots (at least the longest chunk's entries) for the
-    /// segments `seg` (per chunk) and inner chunks `inner`.
-    fn place(nl: &NeighborList, seg: &[usize], inner: &[bool], len: usize) -> Ring {
-        let nch = seg.len();
-        let workers = seg.last().map_or(1, |&s| s + 1);
+    /// segments `segs` and inner chunks `inner`.
+    fn place(
+        nl: &NeighborList,
+        segs: &[std::ops::Range<usize>],
+        inner: &[bool],
+        len: usize,
+    ) -> Ring {
+        let seg = crate::par::segment_of(segs);
+        let (nch, workers) = (seg.len(), segs.len());
         let chunk_len = |c: usize| nl.chunk_entries(c).len();
         // slots, chunk after chunk in each segment's ring, from its start again when the
         // next chunk does not fit
@@ -238,16 +241,8 @@ impl Ring {
             far_start.push(far_slot.len() as u32);
         }
         let rslot = nl.rentry.iter().map(|&e| slot_of[e as usize]).collect();
-        let mut segments: Vec<std::ops::Range<usize>> = Vec::with_capacity(workers);
-        for (c, &k) in seg.iter().enumerate() {
-            match segments.get_mut(k) {
-                Some(r) => r.end = c + 1,
-                None => segments.push(c..c + 1),
-            }
-        }
         Ring {
-            workers,
-            segments,
+            segments: segs.to_vec(),
             len,
             base,
             far_start,
@@ -263,7 +258,7 @@ impl Ring {
 
     /// Segments (workers) it is laid out for.
     pub fn workers(&self) -> usize {
-        self.workers
+        self.segments.len()
     }
 
     /// Slots in each segment's ring.
@@ -273,7 +268,7 @@ impl Ring {
 
     /// The slot of the first far entry's copy (past the rings).
     pub fn far_base(&self) -> usize {
-        self.workers * self.len
+        self.workers() * self.len
     }
 
     /// Number of far entries.
@@ -1001,10 +996,9 @@ mod tests {
         let nch = nl.built_for().div_ceil(CHUNK);
         let longest = (0..nch).map(|c| nl.chunk_entries(c).len()).max().unwrap();
         for workers in [1, 2, 3] {
-            let seg =
-                crate::par::segment_of(&crate::par::segments(nch, workers).collect::<Vec<_>>());
+            let segs: Vec<_> = crate::par::segments(nch, workers).collect();
             let (reads_start, reads) = nl.chunk_reads();
-            let inner = inner_chunks(&seg, reads_start, reads);
+            let inner = inner_chunks(&crate::par::segment_of(&segs), reads_start, reads);
             for len in [
                 longest,
                 longest + 1,
@@ -1012,7 +1006,7 @@ mod tests {
                 3 * longest + 7,
                 5 * longest,
             ] {
-                let r = Ring::place(&nl, &seg, &inner, len);
+                let r = Ring::place(&nl, &segs, &inner, len);
                 for pick in schedules() {
                     let far = replay(&nl, &r, pick);
                     assert!(far > 0 && far < nl.entries(), "{far} far entries");
