@@ -335,7 +335,6 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     // one segment per worker, balanced for the work each will do (par::balanced_segments)
     let progress = Progress::new(reads_start, reads, &segments, ring.is_none());
     let ring = ring.as_deref();
-    debug_assert!(ring.is_none_or(|r| r.workers() == progress.workers()));
     let (slots, index) = match ring {
         Some(r) => (r.buffer_len() - 1, r.rslot()),
         None => (nl.entries(), nl.rentry()),
