@@ -152,8 +152,12 @@ pub struct Ring {
 
 impl Ring {
     /// The layout of `nl`'s pair forces for the segments `segs`, or `None` when the buffer
-    /// would hold more than half as many forces as there are entries (small systems, whose
-    /// forces stay in cache anyway; more workers need more rings).
+    /// would hold more forces than there are entries, or on one worker more than half as
+    /// many (small systems, whose forces stay in cache anyway; more workers need more
+    /// rings). On several workers a ring as long as the worker's share of the entries still
+    /// pays: it stays in the worker's core's cache, where that share of one slot per entry
+    /// need not (N = 1e4 on two workers, a buffer of 0.59 slots per entry, 3–6 % faster;
+    /// `validation/PERFORMANCE.md`, thirteenth round).
     fn layout(nl: &NeighborList, segs: &[std::ops::Range<usize>]) -> Option<Ring> {
         let (m, nch) = (nl.entries(), nl.n_built.div_ceil(CHUNK));
         if nch < 4 {
@@ -180,11 +184,12 @@ impl Ring {
         }
         let len = span + longest;
         let rings = seg[nch - 1] + 1;
-        if 2 * rings * len > m {
+        let most = if rings > 1 { m } else { m / 2 };
+        if rings * len > most {
             return None;
         }
         let ring = Ring::place(nl, segs, &inner, len);
-        (2 * ring.buffer_len() <= m).then_some(ring)
+        (ring.buffer_len() <= most).then_some(ring)
     }
 
     /// The layout with rings of `len` slots (at least the longest chunk's entries) for the
@@ -1051,5 +1056,27 @@ mod tests {
     fn small_lists_have_no_ring() {
         let nl = list(500, 0.6, 0.0, 1);
         assert!(nl.ring(1).is_none());
+    }
+
+    #[test]
+    fn several_workers_keep_rings_up_to_one_slot_per_entry_one_up_to_half() {
+        // 10 000 particles as the benchmark's packing: on one worker a ring of at most
+        // half a slot per entry; on two, rings of more than that (refused on one worker)
+        // and at most one; on five, none (they would be longer than the entries)
+        let nl = list(10000, 0.64, 0.0, 3);
+        let m = nl.entries();
+        let one = nl.ring(1).expect("a ring for one worker");
+        assert!(
+            2 * one.buffer_len() <= m,
+            "{} slots, {m} entries",
+            one.buffer_len()
+        );
+        let two = nl.ring(2).expect("rings for two workers");
+        assert!(
+            2 * two.buffer_len() > m && two.buffer_len() <= m,
+            "{} slots, {m} entries",
+            two.buffer_len()
+        );
+        assert!(nl.ring(5).is_none());
     }
 }
