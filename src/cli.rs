@@ -222,6 +222,11 @@ pub struct BenchArgs {
     /// multiply-adds on one thread, then two at once, --repeats times; CSV on stdout.
     #[arg(long)]
     ceiling: bool,
+    /// Only measure how long a cache line takes between two threads and back
+    /// (`wetjam::bench::ceiling::round_trip_ns`, 20 000 round trips, the median of
+    /// --repeats runs), in nanoseconds: a column round_trip_ns on stdout.
+    #[arg(long = "round-trip")]
+    round_trip: bool,
     /// Time the thread counts in turn on one system, K steps each (a divisor of --steps),
     /// so that their rates are compared block by block (column paired_speedup: the median
     /// of each block's rate over the first thread count's).
@@ -468,6 +473,11 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             w.flush()?;
         }
         Command::Bench(a) => {
+            if a.round_trip {
+                let ns = bench::ceiling::round_trip_ns(20_000, a.repeats);
+                println!("round_trip_ns\n{ns:.1}");
+                return Ok(());
+            }
             if a.ceiling {
                 let mut w = csv::Writer::from_writer(std::io::stdout());
                 w.write_record(["kernel", "one_thread_s", "two_threads_s", "efficiency"])?;

@@ -22,6 +22,9 @@
 //! Each repeat times the loop on one thread, then on two threads at once (the same work on
 //! each); the efficiency is the one-thread time over the two-thread wall time, the median
 //! over the repeats. Not a test: the figures are the machine's, and change with its load.
+//!
+//! Beside them, [`round_trip_ns`]: how far apart the two cores are, which limits code
+//! whose threads do share data.
 
 use std::time::Instant;
 
@@ -83,6 +86,46 @@ fn row(kernel: &'static str, repeats: usize, work: impl Fn() -> f64 + Sync) -> C
         two_threads_s: median(two),
         efficiency: median(eff),
     }
+}
+
+/// How long one cache line takes to go from one thread to another and back, in
+/// nanoseconds: two threads spinning on one line, each writing it in turn, `rounds` round
+/// trips; the median of `repeats` runs (at least one). About 100 ns when the two cores
+/// share a cache, several hundred when they do not — on a virtual machine this changes
+/// with where the host runs its two virtual CPUs, and with it the 2-thread efficiency of
+/// code whose threads share data (`validation/PERFORMANCE.md`, thirteenth round).
+pub fn round_trip_ns(rounds: u64, repeats: usize) -> f64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    #[repr(align(128))]
+    struct Line(AtomicU64);
+
+    let rounds = rounds.max(1);
+    let times = (0..repeats.max(1))
+        .map(|_| {
+            let flag = Line(AtomicU64::new(0));
+            let t = std::thread::scope(|s| {
+                s.spawn(|| {
+                    for i in 0..rounds {
+                        while flag.0.load(Ordering::Acquire) != 2 * i + 1 {
+                            std::hint::spin_loop();
+                        }
+                        flag.0.store(2 * i + 2, Ordering::Release);
+                    }
+                });
+                let t0 = Instant::now();
+                for i in 0..rounds {
+                    flag.0.store(2 * i + 1, Ordering::Release);
+                    while flag.0.load(Ordering::Acquire) != 2 * i + 2 {
+                        std::hint::spin_loop();
+                    }
+                }
+                t0.elapsed()
+            });
+            t.as_secs_f64() * 1e9 / rounds as f64
+        })
+        .collect();
+    median(times)
 }
 
 /// The chains' `m` and `c`, hidden from the optimiser: `x = x m + c` keeps `x = 1` (to
@@ -170,5 +213,11 @@ mod tests {
         assert!((throughput(1000) - 40.0).abs() < 1e-9);
         assert!((latency(1000) - 1.0).abs() < 1e-12);
         assert!((stream(10) - STREAM_LEN as f64).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_round_trip_takes_a_positive_finite_time() {
+        let t = round_trip_ns(1000, 3);
+        assert!(t.is_finite() && t > 0.0, "{t} ns");
     }
 }
