@@ -90,7 +90,8 @@ fn row(kernel: &'static str, repeats: usize, work: impl Fn() -> f64 + Sync) -> C
 
 /// How long one cache line takes to go from one thread to another and back, in
 /// nanoseconds: two threads spinning on one line, each writing it in turn, `rounds` round
-/// trips; the median of `repeats` runs (at least one). About 100 ns when the two cores
+/// trips after as many untimed ones (a new thread may share its parent's CPU until the
+/// scheduler moves it); the median of `repeats` runs (at least one). About 100 ns when the two cores
 /// share a cache, several hundred when they do not — on a virtual machine this changes
 /// with where the host runs its two virtual CPUs, and with it the 2-thread efficiency of
 /// code whose threads share data (`validation/PERFORMANCE.md`, thirteenth round).
@@ -106,15 +107,18 @@ pub fn round_trip_ns(rounds: u64, repeats: usize) -> f64 {
             let flag = Line(AtomicU64::new(0));
             let t = std::thread::scope(|s| {
                 s.spawn(|| {
-                    for i in 0..rounds {
+                    for i in 0..2 * rounds {
                         while flag.0.load(Ordering::Acquire) != 2 * i + 1 {
                             std::hint::spin_loop();
                         }
                         flag.0.store(2 * i + 2, Ordering::Release);
                     }
                 });
-                let t0 = Instant::now();
-                for i in 0..rounds {
+                let mut t0 = Instant::now();
+                for i in 0..2 * rounds {
+                    if i == rounds {
+                        t0 = Instant::now();
+                    }
                     flag.0.store(2 * i + 1, Ordering::Release);
                     while flag.0.load(Ordering::Acquire) != 2 * i + 2 {
                         std::hint::spin_loop();
