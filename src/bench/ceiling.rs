@@ -91,10 +91,11 @@ fn row(kernel: &'static str, repeats: usize, work: impl Fn() -> f64 + Sync) -> C
 /// How long one cache line takes to go from one thread to another and back, in
 /// nanoseconds: two threads spinning on one line, each writing it in turn, `rounds` round
 /// trips after as many untimed ones (a new thread may share its parent's CPU until the
-/// scheduler moves it); the median of `repeats` runs (at least one). About 100 ns when the two cores
-/// share a cache, several hundred when they do not — on a virtual machine this changes
-/// with where the host runs its two virtual CPUs, and with it the 2-thread efficiency of
-/// code whose threads share data (`validation/PERFORMANCE.md`, thirteenth round).
+/// scheduler moves it); the median of `repeats` runs (at least one). About 100 ns when the
+/// two cores share a cache, several hundred when they do not — on a virtual machine this
+/// changes with where the host runs its two virtual CPUs, and with it, it seems, the
+/// 2-thread efficiency of code whose threads share data (`validation/PERFORMANCE.md`,
+/// thirteenth round).
 pub fn round_trip_ns(rounds: u64, repeats: usize) -> f64 {
     use std::sync::atomic::{AtomicU64, Ordering};
 
