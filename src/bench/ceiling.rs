@@ -222,7 +222,9 @@ mod tests {
 
     #[test]
     fn a_round_trip_takes_a_positive_finite_time() {
-        let t = round_trip_ns(1000, 3);
+        // few rounds: with the test threads taking both cores, the two spinning threads
+        // may share one, each round then a switch of the scheduler
+        let t = round_trip_ns(200, 1);
         assert!(t.is_finite() && t > 0.0, "{t} ns");
     }
 }
