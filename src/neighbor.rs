@@ -183,7 +183,7 @@ impl Ring {
             }
         }
         let len = span + longest;
-        let rings = seg[nch - 1] + 1;
+        let rings = segs.len();
         let most = if rings > 1 { m } else { m / 2 };
         if rings * len > most {
             return None;
