@@ -689,16 +689,19 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
             flags_in: if L::WET { &nl.bridge } else { &[] },
             offsets: rd.offsets,
             i0,
+            // the next chunk's first reads, to prefetch (chunks are CHUNK-aligned)
+            ahead: nl.first_reads(i0 / CHUNK + 1),
         };
         assert!(
             pass.is_vector() && pass.available(),
             "a vector pass this CPU runs"
         );
         // SAFETY: the CPU features checked; the callers checked that the list was built for
-        // `n = pos.len() <= MAX_VECTOR_PARTICLES` particles (so every `j < n`, every image
-        // code below 125) with flags beside its entries when wet, and cut the output slices
-        // at this chunk's first entry; the particles it reads, this chunk's and later ones,
-        // are not written before the pass is done (`sweep`).
+        // `n = pos.len() <= MAX_VECTOR_PARTICLES` particles (so every `j < n`, every first
+        // read the pass prefetches too, every image code below 125) with flags beside its
+        // entries when wet, and cut the output slices at this chunk's first entry; the
+        // particles it reads, this chunk's and later ones, are not written before the pass
+        // is done (`sweep`).
         let (max_disp2, finite) = unsafe {
             if pass == Pass::Avx512 {
                 crate::simd::pair_pass_avx512::<L, DAMP, SHEAR>(

@@ -16,6 +16,8 @@
 //!   A bridged pair has `s <= d_c`, hence lies inside the list cutoff `range + skin`: it is
 //!   never dropped while the bridge can exist.
 //! * At every rebuild particles are sorted by cell (counting sort) for memory locality.
+//!   The list records which particles each chunk's pass 1 reads first
+//!   ([`NeighborList::first_reads`]), for the pass before it to prefetch.
 //! * For the force loop's sweep, the list lays out on first use where each entry's pair
 //!   force is kept: rings of slots reused layer after layer ([`Ring`]).
 
@@ -55,6 +57,11 @@ pub struct NeighborList {
     /// Entries in which particle `j` is the second member: `rentry[rstart[j]..rstart[j+1]]`.
     rstart: Vec<u32>,
     rentry: Vec<u32>,
+    /// Per chunk, the particles of later chunks its pass 1 reads before any other chunk's
+    /// pass does: `first[first_start[c]..first_start[c + 1]]`, in the order of its entries
+    /// (each particle in at most one chunk's).
+    first_start: Vec<u32>,
+    first: Vec<u32>,
     /// Number of particles of the last build (0 before the first).
     n_built: usize,
     /// Committed bridge flag of each entry (wet laws only; empty when dry).
@@ -369,6 +376,8 @@ impl NeighborList {
             reads: Vec::new(),
             rstart: Vec::new(),
             rentry: Vec::new(),
+            first_start: Vec::new(),
+            first: Vec::new(),
             n_built: 0,
             bridge: Vec::new(),
             bridge_next: Vec::new(),
@@ -434,6 +443,17 @@ impl NeighborList {
     /// across into the last ones. For the one-sweep step of the force loop.
     pub fn chunk_reads(&self) -> (&[u32], &[u32]) {
         (&self.reads_start, &self.reads)
+    }
+
+    /// The particles of later chunks that chunk `c`'s pass 1 reads first, before any other
+    /// chunk's pass 1 (empty past the last chunk). In a sweep their positions and
+    /// velocities come from memory, not from a cache, at large N: the pass of chunk `c - 1`
+    /// prefetches them (`simd::Chunk::ahead`).
+    pub fn first_reads(&self, c: usize) -> &[u32] {
+        match (self.first_start.get(c), self.first_start.get(c + 1)) {
+            (Some(&a), Some(&b)) => &self.first[a as usize..b as usize],
+            _ => &[],
+        }
     }
 
     /// Transposed index: the entries in which particle `j` is second are
@@ -792,6 +812,31 @@ impl NeighborList {
         self.rstart = rstart;
         self.rentry = rentry;
 
+        // each chunk's first reads: the particles of later chunks whose first entry as
+        // second particle (the transposed index keeps entry order) is one of the chunk's
+        let (start, j, rstart, rentry) = (&self.start, &self.j, &self.rstart, &self.rentry);
+        let firsts: Vec<Vec<u32>> = (0..nchunks)
+            .into_par_iter()
+            .map(|c| {
+                let (i1, e0) = (((c + 1) * CHUNK).min(n), start[c * CHUNK] as usize);
+                let here = &j[e0..start[i1] as usize];
+                (e0..)
+                    .zip(here)
+                    .filter(|&(e, &jj)| {
+                        jj as usize >= i1 && rentry[rstart[jj as usize] as usize] as usize == e
+                    })
+                    .map(|(_, &jj)| jj)
+                    .collect()
+            })
+            .collect();
+        self.first_start.clear();
+        self.first_start.push(0);
+        self.first.clear();
+        for f in firsts {
+            self.first.extend_from_slice(&f);
+            self.first_start.push(self.first.len() as u32);
+        }
+
         self.bridge.clear();
         self.bridge_next.clear();
         // each new entry's flag, over the chunks in parallel
@@ -950,6 +995,49 @@ mod tests {
         let mut nl = NeighborList::new(0.1);
         nl.build(&mut st, 1.0, false);
         nl
+    }
+
+    #[test]
+    fn each_chunks_first_reads_are_the_later_particles_no_earlier_chunk_reads() {
+        for (n, gamma) in [(3000, 0.0), (10_000, 0.3)] {
+            let nl = list(n, 0.64, gamma, 5);
+            let nch = n.div_ceil(CHUNK);
+            // the first chunk whose pass 1 reads each particle as a second one
+            let mut reader = vec![usize::MAX; n];
+            for c in 0..nch {
+                for &j in &nl.j()[nl.chunk_entries(c)] {
+                    reader[j as usize] = reader[j as usize].min(c);
+                }
+            }
+            let mut listed = vec![0usize; n];
+            for c in 0..nch {
+                let first = nl.first_reads(c);
+                for &j in first {
+                    listed[j as usize] += 1;
+                    assert_eq!(reader[j as usize], c, "particle {j} listed for chunk {c}");
+                }
+                // in the order the chunk's entries first name them
+                let mut named = Vec::new();
+                for &j in &nl.j()[nl.chunk_entries(c)] {
+                    if first.contains(&j) && !named.contains(&j) {
+                        named.push(j);
+                    }
+                }
+                assert_eq!(first, &named[..], "chunk {c}");
+            }
+            for j in 0..n {
+                let later = reader[j] < j / CHUNK;
+                assert_eq!(
+                    listed[j], later as usize,
+                    "particle {j}, first read by {}",
+                    reader[j]
+                );
+            }
+            assert!(nl.first_reads(nch).is_empty());
+            // most particles are read first by an earlier chunk in a packing this size
+            let total: usize = listed.iter().sum();
+            assert!(total > n / 2, "{total} of {n} first reads");
+        }
     }
 
     #[test]

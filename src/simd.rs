@@ -212,6 +212,10 @@ pub(crate) struct Chunk<'a> {
     pub flags_in: &'a [bool],
     pub offsets: &'a [Vec3; 128],
     pub i0: usize,
+    /// Particles whose positions and velocities the pass prefetches as it goes, one per
+    /// four entries: those the next chunk's pass 1 reads first
+    /// ([`crate::neighbor::NeighborList::first_reads`]); indices below `pos.len()`.
+    pub ahead: &'a [u32],
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -226,6 +230,23 @@ mod x86 {
     use crate::par::Rows;
     use crate::space::Vec3;
     use std::arch::x86_64::*;
+
+    /// Prefetch the lines of `pos[j]` and `vel[j]` (`pos_p`, `vel_p` the arrays' first
+    /// `f64`) for `ahead[q]`, if there is one: the passes spread the next chunk's first
+    /// reads over their own entries, a few at a time, so that they arrive from memory while
+    /// the pass computes rather than queue up at once (N = 1e5 on one thread, 11–14 %
+    /// faster; `validation/PERFORMANCE.md`, fourteenth round).
+    ///
+    /// # Safety
+    /// Every index of `ahead` is below the arrays' length.
+    #[inline(always)]
+    unsafe fn prefetch_row(pos_p: *const f64, vel_p: *const f64, ahead: &[u32], q: usize) {
+        if let Some(&j) = ahead.get(q) {
+            let j3 = 3 * j as usize;
+            _mm_prefetch::<_MM_HINT_T0>(pos_p.add(j3) as *const i8);
+            _mm_prefetch::<_MM_HINT_T0>(vel_p.add(j3) as *const i8);
+        }
+    }
 
     /// The law's constants (SPEC §2) in every lane of a vector `V`, as both passes use them.
     struct Splat<V> {
@@ -282,7 +303,8 @@ mod x86 {
     ///
     /// # Safety
     /// The CPU must support AVX-512 F, VL, BW and DQ. `c.j` must hold indices below
-    /// `c.pos.len() = c.vel.len()` (at most [`super::MAX_VECTOR_PARTICLES`]), `c.img` image
+    /// `c.pos.len() = c.vel.len()` (at most [`super::MAX_VECTOR_PARTICLES`]), and so must
+    /// `c.ahead`, whose rows it prefetches ([`prefetch_row`]); `c.img` image
     /// codes, `c.owner` owners below `f_chunk.len()`, `c.start` entry offsets for these
     /// particles within `c.j`, `c.img`, `c.owner` and (wet) `c.flags_in`; `p_chunk` (and
     /// `b_chunk`, wet) start at entry `c.start[c.i0]` and hold the chunk's entries.
@@ -347,6 +369,9 @@ mod x86 {
 
         let mut e = 0;
         while e < m {
+            // two of the next chunk's first reads per eight entries
+            prefetch_row(pos_p, vel_p, c.ahead, e / 4);
+            prefetch_row(pos_p, vel_p, c.ahead, e / 4 + 1);
             let lanes = (m - e).min(8);
             let live: __mmask8 = (0xFFu16 >> (8 - lanes)) as u8;
             let q8 = _mm_maskz_loadu_epi8(live as u16, own_p.add(e));
@@ -849,6 +874,8 @@ mod x86 {
         }
         let mut e = 0;
         while e + 4 <= m {
+            // one of the next chunk's first reads per four entries
+            prefetch_row(pos_p, vel_p, c.ahead, e / 4);
             block!(e, 4);
             e += 4;
         }
