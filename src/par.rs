@@ -110,6 +110,21 @@ impl<'a, T: Copy> Parts<'a, T> {
     }
 }
 
+/// A value alone in its pair of cache lines (the L2 fetches 64-byte lines in aligned
+/// pairs), so that one worker's updates of it do not take from another core the line of a
+/// neighbouring value that core is updating: the segments' claims and the chunks' counts
+/// of [`Progress`], packed, shared lines between the workers (padded, 1.2–4.5 % faster on
+/// two threads at N = 1e4 and 1e5; `validation/PERFORMANCE.md`, fourteenth round).
+#[repr(align(128))]
+struct Padded<T>(T);
+
+impl<T> std::ops::Deref for Padded<T> {
+    type Target = T;
+    fn deref(&self) -> &T {
+        &self.0
+    }
+}
+
 /// The chunks' progress through one sweep of `T` workers.
 ///
 /// The chunks are cut into `T` segments of consecutive chunks, one per worker, so that a
@@ -129,16 +144,16 @@ impl<'a, T: Copy> Parts<'a, T> {
 /// (one with nothing left spins briefly for the others to finish: [`Progress::leave`]).
 pub(crate) struct Progress<'a> {
     /// Per segment, the passes 1 still to run: `front << 32 | back`, chunks `front..back`.
-    segments: Vec<AtomicU64>,
+    segments: Vec<Padded<AtomicU64>>,
     /// Per chunk `c`, the chunks it reads: `reads[reads_start[c]..reads_start[c + 1]]`.
     reads_start: &'a [u32],
     reads: &'a [u32],
     /// Per chunk, the passes 1 its completion still waits for.
-    waiting: Vec<AtomicU32>,
+    waiting: Vec<Padded<AtomicU32>>,
     /// May a worker take passes 1 from another's segment?
     steal: bool,
     /// Workers that have started and not yet left.
-    active: AtomicUsize,
+    active: Padded<AtomicUsize>,
 }
 
 /// Longest a worker spins in [`Progress::leave`] (about the time of a few chunks).
@@ -326,7 +341,7 @@ impl<'a> Progress<'a> {
         );
         let segments = segs
             .iter()
-            .map(|r| AtomicU64::new(pack(r.start, r.end)))
+            .map(|r| Padded(AtomicU64::new(pack(r.start, r.end))))
             .collect();
         let mut count = vec![0u32; n];
         for &s in &reads[..reads_start[n] as usize] {
@@ -336,9 +351,12 @@ impl<'a> Progress<'a> {
             segments,
             reads_start,
             reads,
-            waiting: count.into_iter().map(AtomicU32::new).collect(),
+            waiting: count
+                .into_iter()
+                .map(|c| Padded(AtomicU32::new(c)))
+                .collect(),
             steal,
-            active: AtomicUsize::new(0),
+            active: Padded(AtomicUsize::new(0)),
         }
     }
 
@@ -428,6 +446,32 @@ impl<'a> Progress<'a> {
 mod tests {
     use super::*;
     use rayon::prelude::*;
+
+    /// The segments' claims and the chunks' counts, each in an aligned pair of cache lines
+    /// of its own ([`Padded`]).
+    #[test]
+    fn no_two_claims_or_counts_share_a_pair_of_cache_lines() {
+        let (reads_start, reads) = (vec![0u32, 1, 3, 5, 6], vec![0u32, 1, 2, 2, 3, 3]);
+        let p = Progress::new(&reads_start, &reads, &[0..2, 2..4], false);
+        let pairs = |v: Vec<usize>| {
+            let mut lines: Vec<usize> = v.iter().map(|a| a / 128).collect();
+            lines.dedup();
+            assert_eq!(lines.len(), v.len(), "addresses {v:x?}");
+        };
+        pairs(
+            p.waiting
+                .iter()
+                .map(|w| &w.0 as *const _ as usize)
+                .collect(),
+        );
+        pairs(
+            p.segments
+                .iter()
+                .map(|w| &w.0 as *const _ as usize)
+                .collect(),
+        );
+        assert_eq!(std::mem::align_of::<Padded<AtomicU32>>(), 128);
+    }
 
     /// Many sweeps with more workers than threads and uneven passes 1, over chunks that
     /// read themselves, the next three and, for the first ones, the last two as across a
