@@ -34,7 +34,9 @@
 //!
 //! Where the CPU has AVX-512 (or AVX2), pass 1 of plain MD steps (and the gather) run eight
 //! (four) entries at a time in [`crate::simd`], with the same results bit for bit
-//! ([`Inputs::kernel`]).
+//! ([`Inputs::kernel`]). The vector passes also prefetch, a few per block of entries, the
+//! positions and velocities the next chunk's pass reads first
+//! ([`crate::neighbor::NeighborList::first_reads`]): at large N those come from memory.
 
 use rayon::prelude::*;
 
