@@ -115,8 +115,9 @@ impl<'a, T: Copy> Parts<'a, T> {
 /// neighbouring value that core is updating: the segments' claims and the chunks' counts
 /// of [`Progress`], packed, shared lines between the workers (padded, 1.2–4.5 % faster on
 /// two threads at N = 1e4 and 1e5; `validation/PERFORMANCE.md`, fourteenth round).
+/// (Also the flag [`crate::bench::ceiling::round_trip_ns`] passes between two threads.)
 #[repr(align(128))]
-struct Padded<T>(T);
+pub(crate) struct Padded<T>(pub(crate) T);
 
 impl<T> std::ops::Deref for Padded<T> {
     type Target = T;

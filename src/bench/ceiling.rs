@@ -99,13 +99,10 @@ fn row(kernel: &'static str, repeats: usize, work: impl Fn() -> f64 + Sync) -> C
 pub fn round_trip_ns(rounds: u64, repeats: usize) -> f64 {
     use std::sync::atomic::{AtomicU64, Ordering};
 
-    #[repr(align(128))]
-    struct Line(AtomicU64);
-
     let rounds = rounds.max(1);
     let times = (0..repeats.max(1))
         .map(|_| {
-            let flag = Line(AtomicU64::new(0));
+            let flag = crate::par::Padded(AtomicU64::new(0));
             let t = std::thread::scope(|s| {
                 s.spawn(|| {
                     for i in 0..2 * rounds {
