@@ -294,9 +294,10 @@ fn prepare_pass1<L: ContactLaw>(
 ///
 /// With a [`crate::neighbor::Ring`] for this number of workers, pass 1 writes the pair
 /// forces to the slots of its worker's ring, copies the far ones past the rings, and
-/// workers do not steal passes from one another (a ring's slots are reused in its
-/// worker's order); pass 2 reads them at the ring's slots. The same values are summed in
-/// the same order, so the results are the same bits.
+/// workers take passes from the tails of one another's segments only (a ring's slots are
+/// reused in its worker's order; a tail's have slots of their own); pass 2 reads them at
+/// the ring's slots. The same values are summed in the same order, so the results are the
+/// same bits.
 ///
 /// Each pass 1 sums its chunk's forces in a buffer of its worker. A chunk whose readers'
 /// passes 1 are all done but its own (on one thread every chunk, the readers of a chunk
@@ -330,12 +331,15 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     let pass = pass1(law, kernel, n, false);
     let gather = kernel.pass(n);
     let (reads_start, reads) = nl.chunk_reads();
-    // pair forces in rings (and no stealing) for lists long enough
+    // pair forces in rings (and passes taken only from the segments' tails) for lists
+    // long enough
     let threads = rayon::current_num_threads();
     let (ring, segments) = (nl.ring(threads), nl.segments(threads));
     debug_assert!(ring.as_ref().is_none_or(|r| r.segments() == &segments[..]));
     // one segment per worker, balanced for the work each will do (par::balanced_segments)
-    let progress = Progress::new(reads_start, reads, &segments, ring.is_none());
+    let starts: Vec<usize> = segments.iter().map(|r| r.start).collect();
+    let tails = ring.as_ref().map_or(&starts[..], |r| r.tails());
+    let progress = Progress::new(reads_start, reads, &segments, tails);
     let ring = ring.as_deref();
     let (slots, index) = match ring {
         Some(r) => (r.buffer_len() - 1, r.rslot()),
@@ -394,9 +398,10 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
             // SAFETY: this worker alone claimed chunk c's pass 1; until it is reported
             // done, no other worker touches the chunk's forces, flags or pair forces (its
             // completion waits for it; other chunks' ranges are disjoint from these; in a
-            // ring, its slots are its own worker's, holding no entry still to be read,
-            // [`crate::neighbor::Ring`]). The particles it reads are not updated before it
-            // is done ([`Progress`]).
+            // ring, its slots are its segment's, holding no entry still to be read, or for
+            // a chunk in a tail, which another worker may run, its own, read by no other
+            // chunk's completion: [`crate::neighbor::Ring`]). The particles it reads are
+            // not updated before it is done ([`Progress`]).
             let (f_chunk, b_chunk, p_chunk) = unsafe {
                 (
                     &mut buffer[..p.len()],

@@ -120,13 +120,15 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
 /// has in flight stays in cache.
 ///
 /// The sweep's workers (`force::sweep`) each run the passes 1 of their own segment of
-/// chunks ([`NeighborList::segments`]) in order, without stealing, each pass 1 followed by
-/// the completions (pass 2) it allows. An entry's force is written by its first particle's
-/// chunk `a` and read by its second's, `b >= a`, once every chunk that reads `b` has done
-/// its pass 1: right after `b`'s own pass 1, on the same worker, when those readers are
-/// all in `b`'s segment (*inner* chunks `b`; `a`, one of them, is then in it too). That
-/// is within about one layer of cells for most entries, two across the Lees–Edwards
-/// boundary in `y` (cells are in `x`-fastest order).
+/// chunks ([`NeighborList::segments`]) in order, each pass 1 followed by the completions
+/// (pass 2) it allows; a worker with none left takes passes from the back of another
+/// segment's *tail* (its last chunks, [`Ring::tails`]; none on one worker). An entry's
+/// force is written by its first particle's chunk `a` and read by its second's, `b >= a`,
+/// once every chunk that reads `b` has done its pass 1: right after `b`'s own pass 1, on
+/// the same worker, when those readers are all in `b`'s segment and `b` is not in a tail
+/// (*inner* chunks `b`; `a`, one of them, is then in it too). That is within about one
+/// layer of cells for most entries, two across the Lees–Edwards boundary in `y` (cells are
+/// in `x`-fastest order).
 ///
 /// Each segment has a ring of `ring_len()` slots; chunk `c`'s entries get the slots
 /// `base(c)..base(c) + len(c)` of its segment's ring, placed one after the other and from
@@ -134,9 +136,12 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
 /// entry is *near* when `b` is inner and no chunk after `a` up to `b` is given one of its
 /// slots. The others are *far*: those across the periodic boundary in `z`, read a box
 /// later, and those read by a chunk that another worker's pass 1 also reads, read whenever
-/// that worker gets there. They are copied after `a`'s pass 1 to slots past the rings, one
-/// per far entry in entry order. Pass 2 reads each entry of the transposed index at its
-/// slot ([`Ring::rslot`]); the buffer's last slot is the zero it pads its sums with.
+/// that worker gets there, or in a tail's chunk. They are copied after `a`'s pass 1 to
+/// slots past the rings, one per far entry in entry order. A tail chunk's entries, whose
+/// pass may run out of its segment's order on another worker, write no ring: they have
+/// slots of their own past the far copies (`base(c)` there). Pass 2 reads each entry of
+/// the transposed index at its slot ([`Ring::rslot`]); the buffer's last slot is the zero
+/// it pads its sums with.
 ///
 /// A ring is sized to the most entries from the start of a near entry's first chunk to the
 /// end of its second's (among those spanning at most half the list), plus the longest
@@ -153,6 +158,12 @@ pub struct Ring {
     /// they are copied from, the `k`-th to slot `far_base() + k`.
     far_start: Vec<u32>,
     far_slot: Vec<u32>,
+    /// Per segment, the first chunk of its tail, whose passes 1 another worker may take
+    /// ([`crate::par::steal_tails`]): a tail chunk's entries have slots of their own past
+    /// the far copies (so it writes no ring), and the entries it is second in are far.
+    tails: Vec<usize>,
+    /// Slots of the tails' entries.
+    direct: usize,
     /// The slot of each entry of the transposed index (`rentry`), position for position.
     rslot: Vec<u32>,
 }
@@ -164,7 +175,7 @@ impl Ring {
     /// rings). On several workers a ring as long as the worker's share of the entries still
     /// pays: it stays in the worker's core's cache, where that share of one slot per entry
     /// need not (N = 1e4 on two workers, a buffer of 0.59 slots per entry, 3–6 % faster;
-    /// `validation/PERFORMANCE.md`, thirteenth round).
+    /// `validation/PERFORMANCE.md`, thirteenth round; 0.80 with the tails' slots).
     fn layout(nl: &NeighborList, segs: &[std::ops::Range<usize>]) -> Option<Ring> {
         let (m, nch) = (nl.entries(), nl.n_built.div_ceil(CHUNK));
         if nch < 4 {
@@ -174,8 +185,8 @@ impl Ring {
             .map(|c| nl.chunk_entries(c).len())
             .max()
             .unwrap_or(0);
-        let seg = crate::par::segment_of(segs);
-        let inner = inner_chunks(&seg, &nl.reads_start, &nl.reads);
+        let tails = crate::par::steal_tails(segs);
+        let inner = inner_chunks(segs, &tails, &nl.reads_start, &nl.reads);
         // the most entries a near entry holds in flight: its first chunk's start to the end
         // of its second's, among those spanning at most half the list
         let mut span = 0;
@@ -195,19 +206,22 @@ impl Ring {
         if rings * len > most {
             return None;
         }
-        let ring = Ring::place(nl, segs, &inner, len);
+        let ring = Ring::place(nl, segs, &tails, &inner, len);
         (ring.buffer_len() <= most).then_some(ring)
     }
 
     /// The layout with rings of `len` slots (at least the longest chunk's entries) for the
-    /// segments `segs` and inner chunks `inner`.
+    /// segments `segs` with tails from `tails` (per segment; its end for none) and inner
+    /// chunks `inner` (none of a tail's).
     fn place(
         nl: &NeighborList,
         segs: &[std::ops::Range<usize>],
+        tails: &[usize],
         inner: &[bool],
         len: usize,
     ) -> Ring {
         let seg = crate::par::segment_of(segs);
+        let tail = |c: usize| c >= tails[seg[c]];
         let (nch, workers) = (seg.len(), segs.len());
         let chunk_len = |c: usize| nl.chunk_entries(c).len();
         // slots, chunk after chunk in each segment's ring, from its start again when the
@@ -233,9 +247,15 @@ impl Ring {
         let mut far_slot = Vec::new();
         far_start.push(0);
         for a in 0..nch {
+            if tail(a) {
+                // its own slots, below
+                far_start.push(far_slot.len() as u32);
+                continue;
+            }
+            // (a tail writes no ring slot)
             let kill = (a + 1..nch)
                 .take_while(|&c| seg[c] == seg[a])
-                .find(|&c| overlap(a, c))
+                .find(|&c| !tail(c) && overlap(a, c))
                 .unwrap_or(nch);
             let ea = nl.chunk_entries(a);
             let e0 = ea.start;
@@ -252,6 +272,16 @@ impl Ring {
             }
             far_start.push(far_slot.len() as u32);
         }
+        // the tails' entries, in entry order past the far copies
+        let mut direct = 0;
+        for a in (0..nch).filter(|&a| tail(a)) {
+            let ea = nl.chunk_entries(a);
+            base[a] = (far_base + far_slot.len() + direct) as u32;
+            for (k, e) in ea.clone().enumerate() {
+                slot_of[e] = base[a] + k as u32;
+            }
+            direct += ea.len();
+        }
         let rslot = nl.rentry.iter().map(|&e| slot_of[e as usize]).collect();
         Ring {
             segments: segs.to_vec(),
@@ -259,6 +289,8 @@ impl Ring {
             base,
             far_start,
             far_slot,
+            tails: tails.to_vec(),
+            direct,
             rslot,
         }
     }
@@ -288,9 +320,16 @@ impl Ring {
         self.far_slot.len()
     }
 
-    /// Length of the buffer: the rings, the far entries' copies and a zero.
+    /// Length of the buffer: the rings, the far entries' copies, the tails' entries and a
+    /// zero.
     pub fn buffer_len(&self) -> usize {
-        self.far_base() + self.far() + 1
+        self.far_base() + self.far() + self.direct + 1
+    }
+
+    /// Per segment, the first chunk of its tail (its end if it has none): the passes 1
+    /// another worker may take (the sweep's `par::Progress`).
+    pub fn tails(&self) -> &[usize] {
+        &self.tails
     }
 
     /// The slots of chunk `c`'s entries, `len_c` of them.
@@ -315,10 +354,19 @@ impl Ring {
     }
 }
 
-/// Per chunk, is it read only by chunks of its own segment (`seg`, per chunk)? The reads
-/// are [`NeighborList::chunk_reads`].
-fn inner_chunks(seg: &[usize], reads_start: &[u32], reads: &[u32]) -> Vec<bool> {
+/// Per chunk, is it read only by chunks of its own segment of `segs`, and not in its tail
+/// (from `tails[k]` for segment `k`)? The reads are [`NeighborList::chunk_reads`].
+fn inner_chunks(
+    segs: &[std::ops::Range<usize>],
+    tails: &[usize],
+    reads_start: &[u32],
+    reads: &[u32],
+) -> Vec<bool> {
+    let seg = crate::par::segment_of(segs);
     let mut inner = vec![true; seg.len()];
+    for (r, &t) in segs.iter().zip(tails) {
+        inner[t..r.end].fill(false);
+    }
     for c in 0..seg.len() {
         for &r in &reads[reads_start[c] as usize..reads_start[c + 1] as usize] {
             if seg[r as usize] != seg[c] {
@@ -910,13 +958,19 @@ mod tests {
     use super::*;
 
     /// Replays a sweep of `r.workers()` workers with entry numbers for forces: each worker
-    /// runs the passes 1 of its segment in order, the worker to go next picked by
-    /// `pick(step, workers with passes left)`. A pass 1 writes each entry's number to its
-    /// slot and copies the far ones past the rings, then completes the chunks whose readers
-    /// are all done ([`crate::par::Progress`]'s rule): their pass 2 reads each entry of the
-    /// transposed index at its slot. Every read must find the entry it is for, and the
-    /// padding slot must stay untouched. Returns the number of far entries.
-    fn replay(nl: &NeighborList, r: &Ring, pick: impl Fn(usize, &[usize]) -> usize) -> usize {
+    /// runs the passes 1 of its segment in order, then takes them from the back of other
+    /// segments' tails ([`Ring::tails`]; the first it finds, searching from its own), the
+    /// worker to go next picked by `pick(step, workers with passes left)`. A pass 1 writes
+    /// each entry's number to its slot and copies the far ones past the rings, then
+    /// completes the chunks whose readers are all done ([`crate::par::Progress`]'s rule):
+    /// their pass 2 reads each entry of the transposed index at its slot. Every read must
+    /// find the entry it is for, and the padding slot must stay untouched. Returns the
+    /// number of far entries and of passes run by another worker than their segment's.
+    fn replay(
+        nl: &NeighborList,
+        r: &Ring,
+        pick: impl Fn(usize, &[usize]) -> usize,
+    ) -> (usize, usize) {
         let n = nl.built_for();
         let nch = n.div_ceil(CHUNK);
         let pad = r.buffer_len() - 1;
@@ -927,18 +981,45 @@ mod tests {
             waiting[c as usize] += 1;
         }
         let mut next: Vec<_> = r.segments().to_vec();
-        assert_eq!(next.len(), r.workers());
+        let t = next.len();
+        assert_eq!(t, r.workers());
+        let tails = r.tails();
+        let seg = crate::par::segment_of(r.segments());
+        // the segment worker w takes its next pass from, and whether from the front
+        let source = |next: &[std::ops::Range<usize>], w: usize| {
+            if !next[w].is_empty() {
+                return Some((w, true));
+            }
+            (1..t)
+                .map(|k| (w + k) % t)
+                .find(|&k| !next[k].is_empty() && next[k].end > tails[k])
+                .map(|k| (k, false))
+        };
+        let mut stolen = 0;
         for step in 0.. {
-            let ready: Vec<usize> = (0..next.len()).filter(|&w| !next[w].is_empty()).collect();
+            let ready: Vec<usize> = (0..t).filter(|&w| source(&next, w).is_some()).collect();
             if ready.is_empty() {
                 break;
             }
-            let c = next[pick(step, &ready)].next().unwrap();
+            let w = pick(step, &ready);
+            let c = match source(&next, w) {
+                Some((k, true)) => next[k].next(),
+                Some((k, false)) => {
+                    stolen += 1;
+                    next[k].next_back()
+                }
+                None => None,
+            }
+            .unwrap();
             let e = nl.chunk_entries(c);
+            let in_tail = c >= tails[seg[c]];
             for (slot, e) in r.slots(c, e.len()).zip(e) {
+                // a tail's chunk writes its own slots past the far copies, the others their
+                // ring's
+                let own = r.far_base() + r.far() <= slot && slot < pad;
                 assert!(
-                    slot < r.far_base(),
-                    "chunk {c}: slot {slot} beyond the rings"
+                    if in_tail { own } else { slot < r.far_base() },
+                    "chunk {c}: slot {slot} (tail {in_tail})"
                 );
                 buf[slot] = e as u32;
             }
@@ -965,7 +1046,7 @@ mod tests {
         }
         assert!(waiting.iter().all(|&w| w == 0));
         assert_eq!(buf[pad], u32::MAX, "the padding slot was written");
-        r.far()
+        (r.far(), stolen)
     }
 
     /// Orders of the workers' passes: round robin, the last worker first, the first
@@ -1058,10 +1139,22 @@ mod tests {
                 };
                 shared += (workers > 1) as usize;
                 assert_eq!(r.workers(), workers);
+                // on several workers, tails others may take from, and some taken
+                let tails = r.tails();
+                let segs = r.segments();
+                assert!(tails.iter().zip(segs).all(|(&t, s)| s.contains(&t)) || workers == 1);
+                assert!(tails.iter().zip(segs).all(|(&t, s)| t == s.end) || workers > 1);
+                let mut stolen = 0;
                 for pick in schedules() {
-                    let far = replay(&nl, &r, pick);
+                    let (far, s) = replay(&nl, &r, pick);
                     assert!(far > 0, "N = {n}: no far entries");
+                    stolen += s;
                 }
+                assert_eq!(
+                    stolen > 0,
+                    workers > 1,
+                    "N = {n}, {workers}: {stolen} taken"
+                );
                 if workers == 1 {
                     assert!(
                         (r.ring_len() as f64) < most * nl.entries() as f64,
@@ -1091,7 +1184,8 @@ mod tests {
         for workers in [1, 2, 3] {
             let segs: Vec<_> = crate::par::segments(nch, workers).collect();
             let (reads_start, reads) = nl.chunk_reads();
-            let inner = inner_chunks(&crate::par::segment_of(&segs), reads_start, reads);
+            let tails = crate::par::steal_tails(&segs);
+            let inner = inner_chunks(&segs, &tails, reads_start, reads);
             for len in [
                 longest,
                 longest + 1,
@@ -1099,11 +1193,14 @@ mod tests {
                 3 * longest + 7,
                 5 * longest,
             ] {
-                let r = Ring::place(&nl, &segs, &inner, len);
+                let r = Ring::place(&nl, &segs, &tails, &inner, len);
+                let mut stolen = 0;
                 for pick in schedules() {
-                    let far = replay(&nl, &r, pick);
+                    let (far, s) = replay(&nl, &r, pick);
                     assert!(far > 0 && far < nl.entries(), "{far} far entries");
+                    stolen += s;
                 }
+                assert_eq!(stolen > 0, workers > 1, "{workers} workers: {stolen} taken");
             }
         }
     }

@@ -131,9 +131,11 @@ impl<T> std::ops::Deref for Padded<T> {
 /// The chunks are cut into `T` segments of consecutive chunks, one per worker, so that a
 /// worker's pass 1, pass 2 and updates mostly touch data of its own segment (in its own
 /// cache). A worker runs the passes 1 of its segment from the front; one whose segment
-/// has none left takes them from the back of another's, unless stealing is off (a sweep
-/// keeping pair forces in per-segment rings, [`crate::neighbor::Ring`], whose slots are
-/// reused in the order of the segment's own worker).
+/// has none left takes them from the back of another's — of its *tail* only, in a sweep
+/// keeping pair forces in per-segment rings ([`crate::neighbor::Ring`], whose slots are
+/// reused in the order of the segment's own worker; a tail's chunks write none). So a
+/// worker on a core running slower than the other's for a while (on a virtual machine,
+/// one whose host core is shared) does not hold up the sweep by the whole difference.
 ///
 /// A chunk's completion (pass 2 and the update) needs pass 1 to be done for every chunk
 /// that reads its particles (which are also those that write the pair forces its pass 2
@@ -151,8 +153,8 @@ pub(crate) struct Progress<'a> {
     reads: &'a [u32],
     /// Per chunk, the passes 1 its completion still waits for.
     waiting: Vec<Padded<AtomicU32>>,
-    /// May a worker take passes 1 from another's segment?
-    steal: bool,
+    /// Per segment, the first chunk another worker may take: its start, any; its end, none.
+    tails: Vec<usize>,
     /// Workers that have started and not yet left.
     active: Padded<AtomicUsize>,
 }
@@ -166,6 +168,30 @@ const LEAVE_SPIN: std::time::Duration = std::time::Duration::from_micros(100);
 pub(crate) fn segments(chunks: usize, workers: usize) -> impl Iterator<Item = Range<usize>> {
     let t = workers.clamp(1, chunks.max(1));
     (0..t).map(move |k| k * chunks / t..(k + 1) * chunks / t)
+}
+
+/// A segment's tail, which other workers may take passes 1 from in a sweep keeping pair
+/// forces in rings, is its last `1 / TAIL_SHARE` of chunks: on two workers, enough for
+/// one running at half the other's speed to take no longer than the other (the faster
+/// then runs a third of the slower's segment; speeds `1` and `s` call for `(1 - s) / (1 +
+/// s)`). The tails' entries do without the ring; measured on two threads against no tails
+/// in one process, 1.00–1.07 at N = 1e4 and 1e5, and 1.28–1.33 at 1e4 with one worker's
+/// passes made twice as long (`validation/PERFORMANCE.md`, fifteenth round).
+pub(crate) const TAIL_SHARE: usize = 3;
+
+/// Per segment of `segs`, the first chunk of its tail for a sweep with rings
+/// ([`TAIL_SHARE`]; none of a segment of fewer than that many chunks), none on one
+/// worker.
+pub(crate) fn steal_tails(segs: &[Range<usize>]) -> Vec<usize> {
+    segs.iter()
+        .map(|r| {
+            if segs.len() > 1 {
+                r.end - r.len() / TAIL_SHARE
+            } else {
+                r.end
+            }
+        })
+        .collect()
 }
 
 /// The segment of each chunk, for segments `segs` (consecutive ranges from chunk 0).
@@ -324,12 +350,14 @@ impl<'a> Progress<'a> {
     /// Progress over the chunks `c` that read `reads[reads_start[c]..reads_start[c + 1]]`
     /// ([`crate::neighbor::NeighborList::chunk_reads`]), for one worker per segment of
     /// `segs` (consecutive ranges covering the chunks: [`segments`],
-    /// [`balanced_segments`]), which `steal` passes from one another's segments or not.
+    /// [`balanced_segments`]), which take passes 1 from segment `k`'s back down to chunk
+    /// `tails[k]` when they have none left of their own (the segment's start for any, its
+    /// end for none; for rings [`steal_tails`], [`crate::neighbor::Ring::tails`]).
     pub fn new(
         reads_start: &'a [u32],
         reads: &'a [u32],
         segs: &[Range<usize>],
-        steal: bool,
+        tails: &[usize],
     ) -> Self {
         let n = reads_start.len() - 1;
         assert!(n < 1 << 31, "{n} chunks");
@@ -344,6 +372,14 @@ impl<'a> Progress<'a> {
             .iter()
             .map(|r| Padded(AtomicU64::new(pack(r.start, r.end))))
             .collect();
+        assert!(
+            tails.len() == segs.len()
+                && tails
+                    .iter()
+                    .zip(segs)
+                    .all(|(&t, r)| r.start <= t && t <= r.end),
+            "tails {tails:?} of segments {segs:?}"
+        );
         let mut count = vec![0u32; n];
         for &s in &reads[..reads_start[n] as usize] {
             count[s as usize] += 1;
@@ -356,7 +392,7 @@ impl<'a> Progress<'a> {
                 .into_iter()
                 .map(|c| Padded(AtomicU32::new(c)))
                 .collect(),
-            steal,
+            tails: tails.to_vec(),
             active: Padded(AtomicUsize::new(0)),
         }
     }
@@ -367,17 +403,16 @@ impl<'a> Progress<'a> {
     }
 
     /// The next pass 1 for worker `w` (`0..workers()`): the front of its segment, else the
-    /// back of another's when stealing; `None` when no pass 1 is left to claim.
+    /// back of another's tail; `None` when no pass 1 is left for it to claim.
     pub fn claim_pass1(&self, w: usize) -> Option<usize> {
         let t = self.segments.len();
-        let tries = if self.steal { t } else { 1 };
-        (0..tries).find_map(|k| {
-            let seg = &self.segments[(w + k) % t];
-            let own = k == 0;
+        (0..t).find_map(|k| {
+            let k = (w + k) % t;
+            let (seg, own) = (&self.segments[k], k == w);
             let mut v = seg.load(Relaxed);
             loop {
                 let (front, back) = unpack(v);
-                if front >= back {
+                if front >= back || (!own && back <= self.tails[k]) {
                     return None;
                 }
                 let (next, c) = if own {
@@ -453,7 +488,7 @@ mod tests {
     #[test]
     fn no_two_claims_or_counts_share_a_pair_of_cache_lines() {
         let (reads_start, reads) = (vec![0u32, 1, 3, 5, 6], vec![0u32, 1, 2, 2, 3, 3]);
-        let p = Progress::new(&reads_start, &reads, &[0..2, 2..4], false);
+        let p = Progress::new(&reads_start, &reads, &[0..2, 2..4], &[2, 4]);
         let pairs = |v: Vec<usize>| {
             let mut lines: Vec<usize> = v.iter().map(|a| a / 128).collect();
             lines.dedup();
@@ -477,13 +512,17 @@ mod tests {
     /// Many sweeps with more workers than threads and uneven passes 1, over chunks that
     /// read themselves, the next three and, for the first ones, the last two as across a
     /// periodic boundary: every chunk's pass 1 run once, every chunk completed once, and
-    /// only after pass 1 of each chunk that reads it has finished.
+    /// only after pass 1 of each chunk that reads it has finished; passes run by another
+    /// worker than their segment's only where allowed (anywhere, nowhere, in the tails),
+    /// and some taken from tails.
     #[test]
     fn every_chunk_is_completed_once_after_the_passes_it_needs() {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(4)
             .build()
             .unwrap();
+        // passes taken from tails, over all cases
+        let mut stolen_tails = 0;
         for n in [1usize, 2, 3, 7, 40] {
             let mut reads_start = vec![0u32];
             let mut reads = Vec::new();
@@ -514,7 +553,24 @@ mod tests {
                         .collect()
                 })
                 .collect();
-            let cases = [(1, true), (2, true), (2, false), (3, true), (6, false)];
+            // passes taken from anywhere in another segment (`Any`), from none, or from
+            // its tail only
+            #[derive(Debug, Clone, Copy, PartialEq)]
+            enum Steal {
+                Any,
+                No,
+                Tail,
+            }
+            let cases = [
+                (1, Steal::Any),
+                (2, Steal::Any),
+                (2, Steal::No),
+                (2, Steal::Tail),
+                (3, Steal::Any),
+                (3, Steal::Tail),
+                (6, Steal::No),
+                (6, Steal::Tail),
+            ];
             for ((workers, steal), balanced) in
                 cases.into_iter().flat_map(|c| [(c, false), (c, true)])
             {
@@ -523,8 +579,13 @@ mod tests {
                 } else {
                     segments(n, workers).collect()
                 };
+                let tails: Vec<usize> = match steal {
+                    Steal::Any => segs.iter().map(|r| r.start).collect(),
+                    Steal::No => segs.iter().map(|r| r.end).collect(),
+                    Steal::Tail => steal_tails(&segs),
+                };
                 for round in 0..50u64 {
-                    let p = Progress::new(&reads_start, &reads, &segs, steal);
+                    let p = Progress::new(&reads_start, &reads, &segs, &tails);
                     let pass1: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     let completed: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(0)).collect();
                     let early = AtomicUsize::new(0);
@@ -563,7 +624,7 @@ mod tests {
                             p.leave();
                         })
                     });
-                    let what = format!("{n} chunks, {segs:?}, steal {steal}");
+                    let what = format!("{n} chunks, {segs:?}, steal {steal:?}");
                     assert_eq!(early.load(SeqCst), 0, "{what}: completed before a reader");
                     assert_eq!(missed.load(SeqCst), 0, "{what}: last reader not completing");
                     if workers == 1 && forward {
@@ -573,14 +634,28 @@ mod tests {
                     assert!(p.all_completed(), "{what}");
                     assert!(pass1.iter().all(|c| c.load(SeqCst) == 1), "{what}");
                     assert!(completed.iter().all(|c| c.load(SeqCst) == 1), "{what}");
-                    if !steal {
-                        for (w, seg) in segs.iter().cloned().enumerate() {
-                            assert!(seg.clone().all(|c| by[c].load(SeqCst) == w), "{what}");
+                    // a pass run by another worker than its segment's only in a tail
+                    for (w, seg) in segs.iter().cloned().enumerate() {
+                        for c in seg {
+                            let ok = by[c].load(SeqCst) == w || c >= tails[w];
+                            assert!(
+                                ok,
+                                "{what}: chunk {c} taken from outside the tails {tails:?}"
+                            );
                         }
+                    }
+                    if steal == Steal::Tail && workers > 1 {
+                        stolen_tails += segs
+                            .iter()
+                            .enumerate()
+                            .flat_map(|(w, r)| r.clone().map(move |c| (w, c)))
+                            .filter(|&(w, c)| by[c].load(SeqCst) != w)
+                            .count();
                     }
                 }
             }
         }
+        assert!(stolen_tails > 0, "no pass taken from a tail");
     }
 
     /// Chunks that read themselves and the next three, the first two also the last two
