@@ -225,10 +225,14 @@ impl Ring {
         let (nch, workers) = (seg.len(), segs.len());
         let chunk_len = |c: usize| nl.chunk_entries(c).len();
         // slots, chunk after chunk in each segment's ring, from its start again when the
-        // next chunk does not fit
+        // next chunk does not fit; a tail's chunks get theirs past the far copies, below
         let mut base = Vec::with_capacity(nch);
         let mut at = 0;
         for c in 0..nch {
+            if tail(c) {
+                base.push(0);
+                continue;
+            }
             assert!(chunk_len(c) <= len, "a ring shorter than a chunk's entries");
             if c == 0 || seg[c] != seg[c - 1] || at + chunk_len(c) > len {
                 at = 0;
