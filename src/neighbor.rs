@@ -137,7 +137,8 @@ pub(crate) fn displacement(x: &[Vec3], x_build: &[Vec3]) -> (f64, bool) {
 /// slots. The others are *far*: those across the periodic boundary in `z`, read a box
 /// later, and those read by a chunk that another worker's pass 1 also reads, read whenever
 /// that worker gets there, or in a tail's chunk. They are copied after `a`'s pass 1 to
-/// slots past the rings, one per far entry in entry order. A tail chunk's entries, whose
+/// slots past the rings, one per far entry, chunk after chunk, each chunk's in the order
+/// pass 2 reads them (by second particle, then entry). A tail chunk's entries, whose
 /// pass may run out of its segment's order on another worker, write no ring: they have
 /// slots of their own past the far copies (`base(c)` there). Pass 2 reads each entry of
 /// the transposed index at its slot ([`Ring::rslot`]); the buffer's last slot is the zero
@@ -246,47 +247,69 @@ impl Ring {
             chunk_len(a) > 0 && chunk_len(c) > 0 && bc < ba + chunk_len(a) && ba < bc + chunk_len(c)
         };
         let far_base = workers * len;
+        // the near entries' slots; the far ones marked, counted per chunk
+        const FAR: u32 = u32::MAX;
         let mut slot_of = vec![0u32; nl.entries()];
-        let mut far_start = Vec::with_capacity(nch + 1);
-        let mut far_slot = Vec::new();
-        far_start.push(0);
+        let mut far_start = vec![0u32; nch + 1];
         for a in 0..nch {
             if tail(a) {
-                // its own slots, below
-                far_start.push(far_slot.len() as u32);
+                // its own slots, below (a tail writes no ring slot)
                 continue;
             }
-            // (a tail writes no ring slot)
             let kill = (a + 1..nch)
                 .take_while(|&c| seg[c] == seg[a])
                 .find(|&c| !tail(c) && overlap(a, c))
                 .unwrap_or(nch);
             let ea = nl.chunk_entries(a);
             let e0 = ea.start;
+            let mut far = 0;
             for e in ea {
                 let b = nl.j[e] as usize / CHUNK;
-                let slot = base[a] + (e - e0) as u32;
                 // b inner: a, one of its readers, is in its segment
                 if inner[b] && b < kill {
-                    slot_of[e] = slot;
+                    slot_of[e] = base[a] + (e - e0) as u32;
                 } else {
-                    slot_of[e] = (far_base + far_slot.len()) as u32;
-                    far_slot.push(slot);
+                    slot_of[e] = FAR;
+                    far += 1;
                 }
             }
-            far_start.push(far_slot.len() as u32);
+            far_start[a + 1] = far;
+        }
+        for a in 0..nch {
+            far_start[a + 1] += far_start[a];
         }
         // the tails' entries, in entry order past the far copies
         let mut direct = 0;
         for a in (0..nch).filter(|&a| tail(a)) {
             let ea = nl.chunk_entries(a);
-            base[a] = (far_base + far_slot.len() + direct) as u32;
+            base[a] = (far_base + far_start[nch] as usize + direct) as u32;
             for (k, e) in ea.clone().enumerate() {
                 slot_of[e] = base[a] + k as u32;
             }
             direct += ea.len();
         }
-        let rslot = nl.rentry.iter().map(|&e| slot_of[e as usize]).collect();
+        // each chunk's far copies in the order pass 2 reads them: by second particle, then
+        // entry (the transposed index's order), so that a completion reads the copies of
+        // another chunk's entries in runs rather than one line per entry (on two threads
+        // at N = 1e4, 1–3 % faster; `validation/PERFORMANCE.md`, sixteenth round)
+        let firsts: Vec<usize> = (0..=nch).map(|c| nl.chunk_entries(c).start).collect();
+        let mut next = far_start.clone();
+        let mut far_slot = vec![0u32; far_start[nch] as usize];
+        let rslot = nl
+            .rentry
+            .iter()
+            .map(|&e| {
+                let e = e as usize;
+                if slot_of[e] != FAR {
+                    return slot_of[e];
+                }
+                let a = firsts.partition_point(|&f| f <= e) - 1;
+                let k = next[a] as usize;
+                next[a] += 1;
+                far_slot[k] = base[a] + (e - firsts[a]) as u32;
+                (far_base + k) as u32
+            })
+            .collect();
         Ring {
             segments: segs.to_vec(),
             len,
@@ -1176,6 +1199,43 @@ mod tests {
             }
         }
         assert!(shared >= 3, "rings for several workers in {shared} cases");
+    }
+
+    #[test]
+    fn each_chunks_far_copies_are_in_the_order_pass_2_reads_them() {
+        let nl = list(10000, 0.66, 0.37, 7);
+        let nch = nl.built_for().div_ceil(CHUNK);
+        for workers in [1, 2, 3] {
+            let Some(r) = nl.ring(workers) else {
+                continue;
+            };
+            let mut copies = 0;
+            for c in 0..nch {
+                let (to, from) = r.far_of(c);
+                assert_eq!(to.len(), from.len());
+                let e0 = nl.chunk_entries(c).start;
+                // each copy's entry, from its ring slot
+                let es: Vec<usize> = from
+                    .iter()
+                    .map(|&s| e0 + (s - r.base[c]) as usize)
+                    .collect();
+                assert!(
+                    es.windows(2)
+                        .all(|w| (nl.j[w[0]], w[0]) < (nl.j[w[1]], w[1])),
+                    "{workers} workers, chunk {c}: far copies out of the readers' order"
+                );
+                // and the transposed index finds each at its copy
+                for (k, &e) in es.iter().enumerate() {
+                    let j = nl.j[e] as usize;
+                    let q = (nl.rstart[j]..nl.rstart[j + 1])
+                        .find(|&q| nl.rentry[q as usize] as usize == e)
+                        .expect("the entry in its second particle's index");
+                    assert_eq!(r.rslot()[q as usize] as usize, to.start + k);
+                }
+                copies += es.len();
+            }
+            assert!(copies > 0, "{workers} workers: no far copies");
+        }
     }
 
     #[test]
