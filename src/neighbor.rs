@@ -251,6 +251,8 @@ impl Ring {
         const FAR: u32 = u32::MAX;
         let mut slot_of = vec![0u32; nl.entries()];
         let mut far_start = vec![0u32; nch + 1];
+        // each chunk's first entry (and the entries' end)
+        let firsts: Vec<usize> = (0..=nch).map(|c| nl.chunk_entries(c).start).collect();
         for a in 0..nch {
             if tail(a) {
                 // its own slots, below (a tail writes no ring slot)
@@ -260,16 +262,15 @@ impl Ring {
                 .take_while(|&c| seg[c] == seg[a])
                 .find(|&c| !tail(c) && overlap(a, c))
                 .unwrap_or(nch);
-            let ea = nl.chunk_entries(a);
-            let e0 = ea.start;
             let mut far = 0;
-            for e in ea {
-                let b = nl.j[e] as usize / CHUNK;
+            let ea = firsts[a]..firsts[a + 1];
+            for (k, (slot, &j)) in slot_of[ea.clone()].iter_mut().zip(&nl.j[ea]).enumerate() {
+                let b = j as usize / CHUNK;
                 // b inner: a, one of its readers, is in its segment
                 if inner[b] && b < kill {
-                    slot_of[e] = base[a] + (e - e0) as u32;
+                    *slot = base[a] + k as u32;
                 } else {
-                    slot_of[e] = FAR;
+                    *slot = FAR;
                     far += 1;
                 }
             }
@@ -292,7 +293,6 @@ impl Ring {
         // entry (the transposed index's order), so that a completion reads the copies of
         // another chunk's entries in runs rather than one line per entry (on two threads
         // at N = 1e4, 1–3 % faster; `validation/PERFORMANCE.md`, sixteenth round)
-        let firsts: Vec<usize> = (0..=nch).map(|c| nl.chunk_entries(c).start).collect();
         let mut next = far_start.clone();
         let mut far_slot = vec![0u32; far_start[nch] as usize];
         let rslot = nl
