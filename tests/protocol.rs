@@ -11,6 +11,11 @@ use wetjam::protocol::run::{run, RunOptions};
 use wetjam::scene::Scene;
 use wetjam::{Drive, Integrator};
 
+/// A scene small enough for a test. Its states are relaxed only to `T < 1e-7` and sheared
+/// for one cycle, so `G` is the fit of a stress signal `G gamma_0` against that of the
+/// residual motion: at `gamma_0 = 1e-5` the signal is lost in it, at `1e-3` it is not (this
+/// scene with `seeds = [1, 2, 3, 4, 5, 6, 7, 8]`, by `wetjam run`: at phi = 0.70, `G` from
+/// -1.3 to 1.1 for the 16 runs at `1e-5`, from 0.058 to 0.19 at `1e-3`).
 const TINY: &str = r#"
 name = "tiny"
 [system]
@@ -27,7 +32,7 @@ t_th = 1e-7
 dt = 0.01
 phi = [0.60, 0.62, 0.64, 0.66, 0.68, 0.70]
 [shear]
-gamma_0 = 1e-5
+gamma_0 = 1e-3
 omega = 0.2
 n_cyc = 1
 [observe]
