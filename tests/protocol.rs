@@ -74,43 +74,42 @@ fn tiny() -> Scene {
 
 #[test]
 fn scene_errors_name_the_key() {
-    let bad_key = TINY.replace("n_cyc = 1", "n_cyc = 1\nncyc = 2");
-    let e = Scene::from_toml(&bad_key, "s.toml")
-        .unwrap_err()
-        .to_string();
+    // the scene's error for TINY with one text replaced
+    let error_of = |from: &str, to: &str| {
+        assert!(TINY.contains(from), "{from:?} in the tiny scene");
+        Scene::from_toml(&TINY.replace(from, to), "s.toml")
+            .unwrap_err()
+            .to_string()
+    };
+    let e = error_of("n_cyc = 1", "n_cyc = 1\nncyc = 2");
     assert!(e.starts_with("scene s.toml: unknown field `ncyc`"), "{e}");
-    let bad_value = TINY.replace("omega = 0.2", "omega = -0.2");
-    let e = Scene::from_toml(&bad_value, "s.toml")
-        .unwrap_err()
-        .to_string();
-    assert_eq!(
-        e,
-        "scene s.toml: invalid parameter `shear.omega` = -0.2: allowed range is omega > 0"
-    );
-    let bad_gamma = TINY.replace("gamma_s = [0.0, 3e-3]", "gamma_s = [0.0, -1e-3]");
-    let e = Scene::from_toml(&bad_gamma, "s.toml")
-        .unwrap_err()
-        .to_string();
-    assert_eq!(
-        e,
-        "scene s.toml: invalid parameter `gamma_s` = -0.001: allowed range is gamma_s >= 0"
-    );
-    let bad_phi = TINY.replace("0.70]", "1.2]");
-    let e = Scene::from_toml(&bad_phi, "s.toml")
-        .unwrap_err()
-        .to_string();
-    assert_eq!(
-        e,
-        "scene s.toml: invalid parameter `protocol.phi` = 1.2: allowed range is phi_ini < phi < 1"
-    );
-    let bad_relax = TINY.replace("t_th = 1e-7", "t_th = 1e-7\nrelaxation = \"slow\"");
-    let e = Scene::from_toml(&bad_relax, "s.toml")
-        .unwrap_err()
-        .to_string();
-    assert_eq!(
-        e,
-        "scene s.toml: invalid parameter `protocol.relaxation` = slow: allowed range is one of \"md\", \"fire\""
-    );
+    for (from, to, expected) in [
+        (
+            "omega = 0.2",
+            "omega = -0.2",
+            "`shear.omega` = -0.2: allowed range is omega > 0",
+        ),
+        (
+            "gamma_s = [0.0, 3e-3]",
+            "gamma_s = [0.0, -1e-3]",
+            "`gamma_s` = -0.001: allowed range is gamma_s >= 0",
+        ),
+        (
+            "0.70]",
+            "1.2]",
+            "`protocol.phi` = 1.2: allowed range is phi_ini < phi < 1",
+        ),
+        (
+            "t_th = 1e-7",
+            "t_th = 1e-7\nrelaxation = \"slow\"",
+            "`protocol.relaxation` = slow: allowed range is one of \"md\", \"fire\"",
+        ),
+    ] {
+        assert_eq!(
+            error_of(from, to),
+            format!("scene s.toml: invalid parameter {expected}")
+        );
+    }
     let e = Scene::from_toml("[system]\nn = 3", "s.toml")
         .unwrap_err()
         .to_string();
