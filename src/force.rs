@@ -338,14 +338,8 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     debug_assert!(ring.as_ref().is_none_or(|r| r.segments() == &segments[..]));
     // one segment per worker, balanced for the work each will do (par::balanced_segments)
     // without rings, passes may be taken from anywhere in another segment
-    let starts: Vec<usize>;
-    let tails = match ring.as_ref() {
-        Some(r) => r.tails(),
-        None => {
-            starts = segments.iter().map(|r| r.start).collect();
-            &starts
-        }
-    };
+    let starts: Vec<usize> = segments.iter().map(|r| r.start).collect();
+    let tails = ring.as_ref().map_or(&starts[..], |r| r.tails());
     let progress = Progress::new(reads_start, reads, &segments, tails);
     let ring = ring.as_deref();
     let (slots, index) = match ring {
