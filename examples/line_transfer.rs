@@ -1,11 +1,16 @@
 //! What a cache line costs when another core touched it last: a thread times its pass over
-//! `LINES` lines (one `f64` read or written per line, in order) after a second thread,
+//! `LINES` lines (one `f64` per line read or written, or whole lines written, in order) after a second thread,
 //! spinning on the other core, wrote them or read them. On a virtual machine whose two
 //! virtual CPUs may run on cores that share a cache or on cores that do not (the round
 //! trip `wetjam bench --round-trip` reports, about 60 or 400–500 ns), this separates the
 //! costs the 2-thread sweep pays at its segments' boundaries (`validation/PERFORMANCE.md`,
-//! seventeenth round):
+//! seventeenth and eighteenth rounds):
 //!
+//! * `write whole lines, read there`: all eight `f64` of each line, which this core wrote,
+//!   the other then read — what pass 1 costs on the far copies and forces it hands on;
+//! * `stream whole lines, ...`: the same with non-temporal stores (`MOVNTPD`, then
+//!   `SFENCE`), over lines the other core read, and over lines no other core touched;
+//! * `read, streamed there`: lines the other core wrote so (from memory, not its cache);
 //! * `read, written there`: lines the other core wrote since this one last had them;
 //! * `... prefetched`: the same, with `PREFETCHT0` of each line spread over some work
 //!   first (timed: the pass after the work only);
@@ -39,6 +44,8 @@ enum Before {
     ReadFlushed,
     /// Nobody but the timed thread touches them.
     Own,
+    /// The other core wrote whole lines with non-temporal stores.
+    WroteStreamed,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -48,63 +55,113 @@ enum Ahead {
     PrefetchW,
 }
 
+#[derive(Clone, Copy, PartialEq)]
+enum Pass {
+    Read,
+    /// One element per line.
+    Write,
+    /// Whole lines, ordinary stores.
+    WriteLines,
+    /// Whole lines, non-temporal stores, then `SFENCE`.
+    StreamLines,
+}
+
 struct Pattern {
     name: &'static str,
     before: Before,
     ahead: Ahead,
-    write: bool,
+    pass: Pass,
 }
 
-const PATTERNS: [Pattern; 8] = [
+const PATTERNS: [Pattern; 12] = [
+    Pattern {
+        name: "write whole lines, read there",
+        before: Before::Read,
+        ahead: Ahead::Nothing,
+        pass: Pass::WriteLines,
+    },
+    Pattern {
+        name: "stream whole lines, read there",
+        before: Before::Read,
+        ahead: Ahead::Nothing,
+        pass: Pass::StreamLines,
+    },
+    Pattern {
+        name: "stream whole lines, own lines",
+        before: Before::Own,
+        ahead: Ahead::Nothing,
+        pass: Pass::StreamLines,
+    },
+    Pattern {
+        name: "read, streamed there",
+        before: Before::WroteStreamed,
+        ahead: Ahead::Nothing,
+        pass: Pass::Read,
+    },
     Pattern {
         name: "read, written there",
         before: Before::Wrote,
         ahead: Ahead::Nothing,
-        write: false,
+        pass: Pass::Read,
     },
     Pattern {
         name: "read, written there, prefetched",
         before: Before::Wrote,
         ahead: Ahead::Prefetch,
-        write: false,
+        pass: Pass::Read,
     },
     Pattern {
         name: "write, written there",
         before: Before::Wrote,
         ahead: Ahead::Nothing,
-        write: true,
+        pass: Pass::Write,
     },
     Pattern {
         name: "write, read there",
         before: Before::Read,
         ahead: Ahead::Nothing,
-        write: true,
+        pass: Pass::Write,
     },
     Pattern {
         name: "write, read there, prefetchw",
         before: Before::Read,
         ahead: Ahead::PrefetchW,
-        write: true,
+        pass: Pass::Write,
     },
     Pattern {
         name: "write, read and flushed there, prefetchw",
         before: Before::ReadFlushed,
         ahead: Ahead::PrefetchW,
-        write: true,
+        pass: Pass::Write,
     },
     Pattern {
         name: "write, own lines",
         before: Before::Own,
         ahead: Ahead::Nothing,
-        write: true,
+        pass: Pass::Write,
     },
     Pattern {
         name: "write, own lines, prefetchw",
         before: Before::Own,
         ahead: Ahead::PrefetchW,
-        write: true,
+        pass: Pass::Write,
     },
 ];
+
+/// Writes the line `p` with non-temporal stores (AVX; every x86-64 CPU with AVX2 this
+/// crate's kernels target has it).
+///
+/// # Safety
+/// `p` valid for writes; the CPU has AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn stream_line(p: *mut Line, v: f64) {
+    use std::arch::x86_64::{_mm256_set1_pd, _mm256_stream_pd};
+    let x = _mm256_set1_pd(v);
+    let q = p as *mut f64;
+    _mm256_stream_pd(q, x);
+    _mm256_stream_pd(q.add(4), x);
+}
 
 /// Some floating-point work that touches no memory.
 fn work(iters: u64) -> f64 {
@@ -196,6 +253,10 @@ fn main() {
                             }
                         }
                         Before::Own => {}
+                        Before::WroteStreamed => {
+                            (0..lines).for_each(|i| stream_line(p.add(i), r as f64));
+                            std::arch::x86_64::_mm_sfence();
+                        }
                     }
                 }
                 theirs.store(3 * r + 2, Ordering::Release);
@@ -228,10 +289,14 @@ fn main() {
                     }
                 }
                 let t = Instant::now();
-                if pat.write {
-                    (0..lines).for_each(|i| (*p.add(i)).0[2] = r as f64);
-                } else {
-                    (0..lines).for_each(|i| sink += (*p.add(i)).0[0]);
+                match pat.pass {
+                    Pass::Write => (0..lines).for_each(|i| (*p.add(i)).0[2] = r as f64),
+                    Pass::WriteLines => (0..lines).for_each(|i| (*p.add(i)).0 = [r as f64; 8]),
+                    Pass::StreamLines => {
+                        (0..lines).for_each(|i| stream_line(p.add(i), r as f64));
+                        std::arch::x86_64::_mm_sfence();
+                    }
+                    Pass::Read => (0..lines).for_each(|i| sink += (*p.add(i)).0[0]),
                 }
                 times[(r % np) as usize].push(t.elapsed().as_nanos() as f64 / lines as f64);
             }

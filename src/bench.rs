@@ -54,6 +54,9 @@ pub struct BenchRow {
     /// same round — the `t`-thread efficiency of runs that share nothing, this machine's
     /// ceiling for this very workload at that moment.
     pub copies_efficiency: Option<f64>,
+    /// On several threads: the share of the timed sweeps whose hand-offs were streamed
+    /// ([`crate::handoff`]; under `auto`, as the tuner chose).
+    pub streamed_share: Option<f64>,
 }
 
 /// The two benchmark cases: the dry law, and the paper's wet law (`Gamma_s = 3e-3`);
@@ -114,6 +117,8 @@ pub struct BenchConfig {
     pub skin: f64,
     /// Implementation of the force loop's pass 1.
     pub kernel: crate::simd::Kernel,
+    /// How the sweep's workers store what another reads next ([`crate::handoff`]).
+    pub handoff: crate::handoff::Handoff,
     /// Time the thread counts in turn on one system, blocks of this many steps each
     /// (their order reversed every other block), instead of one after the other: each
     /// block's rates are then measured within a fraction of a second of one another, and
@@ -148,6 +153,7 @@ impl Default for BenchConfig {
             state: None,
             skin: crate::system::DEFAULT_SKIN,
             kernel: crate::simd::Kernel::Auto,
+            handoff: crate::handoff::Handoff::Auto,
             interleave: None,
             reference: None,
             copies: false,
@@ -238,6 +244,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
             sys.nlist = crate::neighbor::NeighborList::new(cfg.skin);
         }
         sys.kernel = cfg.kernel;
+        sys.handoff = cfg.handoff;
         sys
     };
     let load = |p: &PathBuf| -> Result<System, Box<dyn std::error::Error>> {
@@ -277,13 +284,16 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
             let mut rates = Vec::new();
             let mut shares = Vec::new();
             let mut builds = 0;
+            let mut handoffs = Handoffs::default();
             for rep in 0..cfg.repeats {
                 let last = ti + 1 == cfg.threads.len() && rep + 1 == cfg.repeats;
                 let mut sys = take_or_clone(&mut start, last);
                 let (b0, tb0) = (sys.nlist.builds, sys.nlist.build_seconds);
+                let h0 = sys.tuner.sweeps(threads);
                 let t = Instant::now();
                 pool.install(|| sys.run(cfg.integrator, cfg.dt, &Drive::Fixed, cfg.steps))?;
                 let s = t.elapsed().as_secs_f64();
+                handoffs.add(h0, sys.tuner.sweeps(threads));
                 rates.push(n as f64 * cfg.steps as f64 / s);
                 shares.push((sys.nlist.build_seconds - tb0) / s);
                 builds = sys.nlist.builds - b0;
@@ -300,6 +310,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
                 cost_vs_reference: None,
                 reference_n: None,
                 copies_efficiency: None,
+                streamed_share: handoffs.share(cfg.handoff, threads),
             });
         }
     }
@@ -332,6 +343,7 @@ fn interleaved(
     let mut speedups = vec![Vec::new(); t];
     let mut costs = vec![Vec::new(); t];
     let mut builds = vec![0; t];
+    let mut handoffs = vec![Handoffs::default(); t];
     let n_ref = reference.as_ref().map(|r| r.n());
     // the copies for the ceiling: as many as the most threads, each with a pool of one
     let most = cfg.threads.iter().copied().max().unwrap_or(1);
@@ -364,9 +376,11 @@ fn interleaved(
                     ref_rate = Some(reference_turn(r, m)?);
                 }
                 let (nb, tb) = (sys.nlist.builds, sys.nlist.build_seconds);
+                let h0 = sys.tuner.sweeps(cfg.threads[k]);
                 let clock = Instant::now();
                 pools[k].install(|| sys.run(cfg.integrator, cfg.dt, &Drive::Fixed, block))?;
                 let s = clock.elapsed().as_secs_f64();
+                handoffs[k].add(h0, sys.tuner.sweeps(cfg.threads[k]));
                 secs[k] += s;
                 build_secs[k] += sys.nlist.build_seconds - tb;
                 b_rep[k] += sys.nlist.builds - nb;
@@ -407,8 +421,32 @@ fn interleaved(
             cost_vs_reference: n_ref.map(|_| median(costs[k].clone())),
             reference_n: n_ref,
             copies_efficiency: (!copies_eff[k].is_empty()).then(|| median(copies_eff[k].clone())),
+            streamed_share: handoffs[k].share(cfg.handoff, cfg.threads[k]),
         })
         .collect())
+}
+
+/// The timed sweeps' hand-offs under [`crate::handoff::Handoff::Auto`]: streamed, all.
+#[derive(Debug, Clone, Copy, Default)]
+struct Handoffs(u64, u64);
+
+impl Handoffs {
+    /// Adds the sweeps between the tuner's counts `before` and `after`.
+    fn add(&mut self, before: (u64, u64), after: (u64, u64)) {
+        self.0 += after.0 - before.0;
+        self.1 += after.1 - before.1;
+    }
+
+    /// [`BenchRow::streamed_share`] on `threads` threads under `handoff`.
+    fn share(self, handoff: crate::handoff::Handoff, threads: usize) -> Option<f64> {
+        use crate::handoff::Handoff;
+        match handoff {
+            _ if threads < 2 => None,
+            Handoff::Cached => Some(0.0),
+            Handoff::Streamed => Some(1.0),
+            Handoff::Auto => (self.1 > 0).then(|| self.0 as f64 / self.1 as f64),
+        }
+    }
 }
 
 /// `copies` each run `block` steps at once, each on its pool of `solo` (one thread), all

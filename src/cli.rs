@@ -211,6 +211,12 @@ pub struct BenchArgs {
     /// by side.
     #[arg(long, default_value = "auto")]
     kernel: String,
+    /// How the workers of a step on several threads store what another reads next: auto
+    /// (timed while running, the faster kept), cached (ordinary stores) or streamed
+    /// (non-temporal stores); results are bitwise identical (column streamed_share: the
+    /// share of the timed sweeps streamed).
+    #[arg(long, default_value = "auto")]
+    handoff: String,
     /// Time MD from this saved state instead of preparing one (--n, --phi ignored).
     #[arg(long)]
     state: Option<PathBuf>,
@@ -531,6 +537,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 state: a.state,
                 skin: a.skin,
                 kernel: a.kernel.parse()?,
+                handoff: a.handoff.parse()?,
                 interleave: a.interleave,
                 reference: a.reference_state,
                 copies: a.copies,
@@ -553,6 +560,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "cost_vs_reference",
                 "reference_n",
                 "copies_efficiency",
+                "streamed_share",
             ])?;
             for r in &rows {
                 let runs: Vec<String> = r.runs.iter().map(|x| format!("{x:.4e}")).collect();
@@ -572,6 +580,8 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                         .map_or(String::new(), |x| format!("{x:.4}")),
                     r.reference_n.map_or(String::new(), |m| m.to_string()),
                     r.copies_efficiency
+                        .map_or(String::new(), |x| format!("{x:.4}")),
+                    r.streamed_share
                         .map_or(String::new(), |x| format!("{x:.4}")),
                 ])?;
             }

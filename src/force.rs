@@ -40,6 +40,7 @@
 
 use rayon::prelude::*;
 
+use crate::handoff::Stores;
 use crate::law::ContactLaw;
 use crate::neighbor::{displacement, NeighborList, CHUNK};
 use crate::par::{Parts, Progress, Rows};
@@ -306,6 +307,10 @@ fn prepare_pass1<L: ContactLaw>(
 /// `force`; the others' are copied to `force` for their completion. So `force` does not
 /// hold the forces after a sweep (the update gets them all).
 ///
+/// `stores` says how the far entries' copies and the forces copied to `force` (what
+/// another worker mostly reads next) are written: ordinary or non-temporal stores
+/// ([`crate::handoff`]), the same values either way.
+///
 /// `aux` is a per-particle array only the update touches (the integrator's history). The
 /// caller must have brought the list up to date (no rebuild can happen mid-sweep): the
 /// motion returned is for checking only. No measurements.
@@ -318,6 +323,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     bx: LeBox,
     nl: &NeighborList,
     kernel: Kernel,
+    stores: Stores,
     force: &mut [Vec3],
     flags_out: &mut [bool],
     pair_f: &mut Vec<Vec3>,
@@ -431,7 +437,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 let to = unsafe { pair_f.part(to) };
                 for (t, &s) in to.iter_mut().zip(from) {
                     // SAFETY: a slot of this pass 1's output, just written
-                    *t = unsafe { pair_f.rows().at(s as usize) };
+                    stores.put(t, unsafe { pair_f.rows().at(s as usize) });
                 }
             }
             // chunk c waits for no other pass 1: it is completed below, from the buffer;
@@ -440,8 +446,13 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
             if !kept {
                 // SAFETY: chunk c's forces, which nothing reads before its pass 1 is
                 // reported done
-                unsafe { force.part(p.clone()) }.copy_from_slice(&buffer[..p.len()]);
+                let to = unsafe { force.part(p.clone()) };
+                for (t, &f) in to.iter_mut().zip(&buffer[..p.len()]) {
+                    stores.put(t, f);
+                }
             }
+            // what was streamed, ordered before the counts' release hands it on
+            stores.fence();
             let mut completed = false;
             for s in progress.finish_pass1(c) {
                 let own = kept && s == c;

@@ -11,7 +11,8 @@
 //! * [`neighbor`] — cell + Verlet lists carrying bridge flags; [`force`] — the force loop;
 //!   [`simd`] — its pass 1 eight (AVX-512) or four (AVX2) entries at a time, bitwise equal to
 //!   the scalar one;
-//!   `par` — what the threads of one sweep over the chunks share;
+//!   `par` — what the threads of one sweep over the chunks share; [`handoff`] — how they
+//!   store what the other reads next (cached or streamed, tuned while running);
 //! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
 //!   [`fire`] — FIRE 2.0 minimisation;
 //! * [`scene`] — scene files; [`stability`] — the preflight check of the time step;
@@ -27,6 +28,7 @@ pub mod figures;
 pub mod fire;
 pub mod force;
 pub mod guard;
+pub mod handoff;
 pub mod integrate;
 pub mod io;
 pub mod law;

@@ -139,6 +139,11 @@ pub struct System {
     pub(crate) pair_f: Vec<Vec3>,
     /// Implementation of the force loop's pass 1 (results are bitwise the same).
     pub kernel: crate::simd::Kernel,
+    /// How the sweep's workers store what another reads next (results are bitwise the
+    /// same; [`crate::handoff`]).
+    pub handoff: crate::handoff::Handoff,
+    /// The choice of [`crate::handoff::Handoff::Auto`], from the sweeps' times.
+    pub tuner: crate::handoff::Tuner,
 }
 
 impl System {
@@ -167,6 +172,8 @@ impl System {
             guard: Guard::default(),
             pair_f: Vec::new(),
             kernel: crate::simd::Kernel::Auto,
+            handoff: crate::handoff::Handoff::Auto,
+            tuner: crate::handoff::Tuner::default(),
         })
     }
 
@@ -330,20 +337,28 @@ impl System {
         };
         let (pos, vel, force, hist) = (&mut st.pos, &mut st.vel, &mut st.force, &mut st.history);
         let (bx, nl, kernel, pf) = (st.bx, &self.nlist, self.kernel, &mut self.pair_f);
+        // the stores of what one worker hands on to another: timed for the tuner
+        let threads = rayon::current_num_threads();
+        let stores = self.tuner.choose(self.handoff, threads);
+        let clock = std::time::Instant::now();
         macro_rules! go {
             ($l:expr) => {
                 match (damp, shear) {
                     (false, false) => sweep::<_, _, false, false>(
-                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, hist, upd,
+                        $l, pos, vel, species, bx, nl, kernel, stores, force, &mut flags, pf, hist,
+                        upd,
                     ),
                     (false, true) => sweep::<_, _, false, true>(
-                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, hist, upd,
+                        $l, pos, vel, species, bx, nl, kernel, stores, force, &mut flags, pf, hist,
+                        upd,
                     ),
                     (true, false) => sweep::<_, _, true, false>(
-                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, hist, upd,
+                        $l, pos, vel, species, bx, nl, kernel, stores, force, &mut flags, pf, hist,
+                        upd,
                     ),
                     (true, true) => sweep::<_, _, true, true>(
-                        $l, pos, vel, species, bx, nl, kernel, force, &mut flags, pf, hist, upd,
+                        $l, pos, vel, species, bx, nl, kernel, stores, force, &mut flags, pf, hist,
+                        upd,
                     ),
                 }
             };
@@ -352,6 +367,8 @@ impl System {
             Law::Dry(l) => go!(l),
             Law::Wet(l) => go!(l),
         };
+        self.tuner
+            .record(self.handoff, threads, stores, clock.elapsed());
         self.nlist.bridge_next = flags;
         // pass 1 measured the displacements it read: beyond the skin only if the particles
         // were moved since the last step without `System::touch` (the hint was stale)

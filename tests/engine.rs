@@ -5,6 +5,7 @@ mod common;
 
 use common::{le_image, oracle, sheared_wet_system};
 use wetjam::fire::{minimize, FireParams};
+use wetjam::handoff::Handoff;
 use wetjam::prepare::random_state;
 use wetjam::{BridgeSet, ContactParams, Drive, EvalOpts, Integrator, System, Vec3};
 
@@ -222,13 +223,16 @@ fn bridge_set_round_trips_from_outside() {
     assert_eq!(other.bridges(), bridges);
 }
 
-#[test]
-fn results_are_bitwise_identical_for_one_and_two_threads() {
+/// On one thread and on two, with each way of handing on what the other worker reads
+/// (`wetjam::handoff`; `auto` switching between the two every few sweeps): a wet system of
+/// `n` spheres minimised from random placement (at most `fire_iters` FIRE iterations),
+/// sheared for `steps` steps; with `far`, some pair forces copied past the rings.
+fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, far: bool) {
     let base = {
-        let st = random_state(3000, 0.64, 21).unwrap();
+        let st = random_state(n, 0.64, 21).unwrap();
         let mut sys = System::new(st, ContactParams::default(), 0.15).unwrap();
         let mut fp = FireParams::new(0.05, 1e-6);
-        fp.max_iter = 3000;
+        fp.max_iter = fire_iters;
         minimize(&mut sys, &fp).unwrap();
         sys.set_params(ContactParams {
             gamma_s: 3e-3,
@@ -242,15 +246,16 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
         omega: 0.05,
         t0: 0.0,
     };
-    let run = |threads: usize| {
+    let run = |threads: usize, handoff: Handoff| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         let mut sys = base.clone();
+        sys.handoff = handoff;
         let mut last = None;
         pool.install(|| {
-            for k in 0..150 {
+            for k in 0..steps {
                 last = sys
                     .step(Integrator::Adams, 0.005, &drive, k % 50 == 0)
                     .unwrap()
@@ -259,14 +264,43 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
         });
         (sys, last.unwrap())
     };
-    let (a, ma) = run(1);
-    let (b, mb) = run(2);
-    assert_eq!(a.state.id, b.state.id);
-    assert!(a.state.pos == b.state.pos, "positions differ");
-    assert!(a.state.vel == b.state.vel, "velocities differ");
-    assert_eq!(ma, mb);
-    assert_eq!(a.bridges(), b.bridges());
+    let (a, ma) = run(1, Handoff::Cached);
     assert!(ma.n_bridges > 0);
+    for h in [Handoff::Cached, Handoff::Streamed, Handoff::Auto] {
+        let (b, mb) = run(2, h);
+        assert_eq!(a.state.id, b.state.id);
+        assert!(a.state.pos == b.state.pos, "{h}: positions differ");
+        assert!(a.state.vel == b.state.vel, "{h}: velocities differ");
+        assert_eq!(ma, mb, "{h}");
+        assert_eq!(a.bridges(), b.bridges(), "{h}");
+        let copied = b.nlist.ring(2).map_or(0, |r| r.far());
+        assert_eq!(
+            copied > 0,
+            far,
+            "N = {n}: {copied} entries copied past the rings"
+        );
+        // the tuner tried both ways
+        let (streamed, all) = b.tuner.sweeps(2);
+        if h == Handoff::Auto {
+            assert!(
+                0 < streamed && streamed < all,
+                "{streamed} of {all} sweeps streamed"
+            );
+        } else {
+            assert_eq!(all, 0);
+        }
+    }
+}
+
+#[test]
+fn results_are_bitwise_identical_for_one_and_two_threads() {
+    bitwise_across_threads_and_handoffs(3000, 3000, 150, false);
+}
+
+/// As above, large enough for rings on two workers and entries copied past them.
+#[test]
+fn results_are_bitwise_identical_for_one_and_two_threads_with_rings() {
+    bitwise_across_threads_and_handoffs(10000, 300, 60, true);
 }
 
 #[test]
