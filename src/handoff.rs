@@ -1,16 +1,16 @@
-//! How a worker of a parallel sweep ([`crate::force::sweep`]) hands on what another
+//! How a worker of a parallel sweep (`force::sweep`) hands on what another
 //! worker reads next, and which way is chosen.
 //!
 //! On several workers, pass 1 of a chunk near a segment's end writes pair forces that a
 //! completion on the other side of the boundary reads: the copies of its *far* entries
 //! ([`crate::neighbor::Ring`]), and, for a chunk completed by another pass's worker, its
-//! forces. Ordinary stores ([`Stores::Cached`]) leave those lines in the writer's cache,
+//! forces. Ordinary stores ([`Handoff::Cached`]) leave those lines in the writer's cache,
 //! from where the reader's core fetches them. That is cheap where the two cores share a
 //! cache. Where they do not (two sockets, or two virtual CPUs the host places on cores of
 //! different last-level caches, which on the machine of `validation/PERFORMANCE.md` comes
 //! and goes for minutes at a time), the writer must first take back each line the reader
 //! read a step before: 13–14 ns a line there against 3.4–3.6 with non-temporal stores
-//! ([`Stores::Streamed`]), which write the line to memory and drop every cached copy (and
+//! ([`Handoff::Streamed`]), which write the line to memory and drop every cached copy (and
 //! the reader's later read, from memory, costs 4.8–5.0 ns a line against 5.8–6.1 from the
 //! other core; `cargo run --release --example line_transfer`, eighteenth round). Where
 //! the cores share a cache, streaming costs both sides instead (the reader's read then
