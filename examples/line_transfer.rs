@@ -1,8 +1,9 @@
 //! What a cache line costs when another core touched it last: a thread times its pass over
 //! `LINES` lines (one `f64` per line read or written, or whole lines written, in order)
-//! after a second thread, spinning on the other core, wrote them or read them. On a virtual machine whose two
-//! virtual CPUs may run on cores that share a cache or on cores that do not (the round
-//! trip `wetjam bench --round-trip` reports, about 60 or 400–500 ns), this separates the
+//! after a second thread, spinning on the other core, wrote them or read them. On a
+//! virtual machine whose two virtual CPUs may run on cores that share a cache or on cores
+//! that do not (the round trip `wetjam bench --round-trip` reports, about 60 or 400–500
+//! ns), this separates the
 //! costs the 2-thread sweep pays at its segments' boundaries (`validation/PERFORMANCE.md`,
 //! seventeenth and eighteenth rounds):
 //!
