@@ -3,9 +3,8 @@
 //! after a second thread, spinning on the other core, wrote them or read them. On a
 //! virtual machine whose two virtual CPUs may run on cores that share a cache or on cores
 //! that do not (the round trip `wetjam bench --round-trip` reports, about 60 or 400–500
-//! ns), this separates the
-//! costs the 2-thread sweep pays at its segments' boundaries (`validation/PERFORMANCE.md`,
-//! seventeenth and eighteenth rounds):
+//! ns), this separates the costs the 2-thread sweep pays at its segments' boundaries
+//! (`validation/PERFORMANCE.md`, seventeenth and eighteenth rounds):
 //!
 //! * `write whole lines, read there`: all eight `f64` of each line, which this core wrote,
 //!   the other then read — what pass 1 costs on the far copies and forces it hands on;
