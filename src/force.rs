@@ -436,8 +436,9 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 // other worker touches them before chunk c's pass 1 is reported done
                 let to = unsafe { pair_f.part(to) };
                 for (t, &s) in to.iter_mut().zip(from) {
-                    // SAFETY: a slot of this pass 1's output, just written
-                    stores.put(t, unsafe { pair_f.rows().at(s as usize) });
+                    // SAFETY: a slot of this pass 1's output, just written; fenced below,
+                    // before anything reads the copy or the count hands it on
+                    unsafe { stores.put(t, pair_f.rows().at(s as usize)) };
                 }
             }
             // chunk c waits for no other pass 1: it is completed below, from the buffer;
@@ -448,7 +449,8 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 // reported done
                 let to = unsafe { force.part(p.clone()) };
                 for (t, &f) in to.iter_mut().zip(&buffer[..p.len()]) {
-                    stores.put(t, f);
+                    // SAFETY: fenced below, as the copies
+                    unsafe { stores.put(t, f) };
                 }
             }
             // what was streamed, ordered before the counts' release hands it on

@@ -13,8 +13,9 @@
 //! ([`Handoff::Streamed`]), which write the line to memory and drop every cached copy (and
 //! the reader's later read, from memory, costs 4.8–5.0 ns a line against 5.8–6.1 from the
 //! other core; `cargo run --release --example line_transfer`, eighteenth round). Where
-//! the cores share a cache, streaming costs both sides instead (the reader's read then
-//! comes from memory, not from the shared cache).
+//! the cores share a cache, the writer's stores cost about the same either way (3.6
+//! against 2.9 ns a line there), but the reader's read of a streamed line comes from
+//! memory: 4.4 ns a line against 1.1 from the shared cache.
 //!
 //! Which is faster depends on where the threads run, which may change during a run, so
 //! [`Handoff::Auto`] has a [`Tuner`] time the sweeps with each and keep the faster,
@@ -85,14 +86,19 @@ impl Stores {
     }
 
     /// Writes `v` to `*dst`.
+    ///
+    /// # Safety
+    /// The caller calls [`Stores::fence`] after its last `put` and before any access to
+    /// `*dst`, by this thread or another, and before the release that hands it on: a
+    /// non-temporal store is ordered by nothing else.
     #[inline(always)]
-    pub fn put(self, dst: &mut Vec3, v: Vec3) {
+    pub unsafe fn put(self, dst: &mut Vec3, v: Vec3) {
         #[cfg(target_arch = "x86_64")]
         if self == Stores::Streamed {
             let q = (dst as *mut Vec3).cast::<i64>();
             // SAFETY: `dst` is a valid, exclusive `Vec3`, three `f64` in a row (nalgebra's
-            // column storage); MOVNTI is SSE2, which every x86-64 CPU has. The stores are
-            // ordered before the sweep's next release by `fence`.
+            // column storage); MOVNTI is SSE2, which every x86-64 CPU has. The caller
+            // fences before the stores are accessed or handed on.
             unsafe {
                 use std::arch::x86_64::_mm_stream_si64;
                 _mm_stream_si64(q, v.x.to_bits() as i64);
@@ -311,6 +317,26 @@ mod tests {
         }
     }
 
+    /// Streaming 5 % faster, but its first block (the second) slow, as if the threads had
+    /// run elsewhere meanwhile: that median is replaced at the variant's next trial, not
+    /// averaged with it, so the tuner takes it from that trial on (averaged, three trials
+    /// later).
+    #[test]
+    fn a_slow_first_measurement_does_not_hold_the_faster_variant_back() {
+        let mut t = Tuner::default();
+        let explore = EXPLORE_EVERY as usize * BLOCK;
+        // from the first trial after the first two blocks to four periods later
+        let share = streamed_share(&mut t, 5 * explore, explore + BLOCK, |k, s| {
+            let slow = if (BLOCK..2 * BLOCK).contains(&k) {
+                1.5
+            } else {
+                1.0
+            };
+            slow * noisy(k, s == Stores::Streamed)
+        });
+        assert!(share > 0.9, "share {share}");
+    }
+
     #[test]
     fn follows_a_change_of_the_faster_variant() {
         let mut t = Tuner::default();
@@ -355,7 +381,8 @@ mod tests {
         let v = Vec3::new(1.5, -2.25, f64::MIN_POSITIVE);
         for s in [Stores::Cached, Stores::Streamed] {
             let mut d = [Vec3::zeros(); 3];
-            s.put(&mut d[1], v);
+            // SAFETY: fenced before the array is read
+            unsafe { s.put(&mut d[1], v) };
             s.fence();
             assert_eq!(d, [Vec3::zeros(), v, Vec3::zeros()]);
         }

@@ -224,9 +224,12 @@ fn bridge_set_round_trips_from_outside() {
 }
 
 /// On one thread and on two, with each way of handing on what the other worker reads
-/// (`wetjam::handoff`; `auto` switching between the two every few sweeps): a wet system of
+/// (`wetjam::handoff`; `auto` trying both, 8 sweeps each, then keeping one): a wet system of
 /// `n` spheres minimised from random placement (at most `fire_iters` FIRE iterations),
-/// sheared for `steps` steps; with `far`, some pair forces copied past the rings.
+/// sheared for `steps` steps; with `far`, some pair forces copied past the rings. (The
+/// same values are stored either way; that the streamed stores are fenced before they are
+/// handed on is argued in `force::sweep`, not shown here: x86's locked counts drain them
+/// anyway.)
 fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, far: bool) {
     let base = {
         let st = random_state(n, 0.64, 21).unwrap();
