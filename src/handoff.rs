@@ -128,19 +128,21 @@ pub const BLOCK: usize = 8;
 /// Every this many blocks, the [`Tuner`] tries the variant it does not hold faster.
 pub const EXPLORE_EVERY: u64 = 16;
 
-/// Weight of a block's median in the running mean of the variant held faster.
-const WEIGHT: f64 = 0.5;
+/// Block medians kept of the variant held faster; its time is their median.
+const RECENT: usize = 3;
 
 /// Chooses the stores of the sweeps on one number of threads: blocks of [`BLOCK`] sweeps
 /// with one variant each, the median sweep time of a block (which passes over a sweep or
 /// two slowed by something else) standing for its variant. Each block runs the variant
 /// held faster, but every [`EXPLORE_EVERY`]-th, which tries the other (the first two
-/// blocks try one each). The faster variant's medians are folded into a running mean;
-/// the other's latest median replaces the one before (it was measured up to
-/// `EXPLORE_EVERY` blocks earlier, perhaps while the threads ran elsewhere, or on a list
-/// just built, whose first sweeps are slow). So the tuner follows a change of the
-/// threads' placement within about `EXPLORE_EVERY * BLOCK` sweeps and spends one block
-/// in `EXPLORE_EVERY` on the slower variant.
+/// blocks try one each). The faster variant's time is the median of its last [`RECENT`]
+/// blocks, so that one block slowed by something else (a block started on cold caches,
+/// after other work) does not make the tuner change; the other's latest median replaces
+/// the ones before (they were measured up to `EXPLORE_EVERY` blocks earlier, perhaps
+/// while the threads ran elsewhere, or on a list just built, whose first sweeps are
+/// slow). So the tuner follows a change of the threads' placement within about
+/// `EXPLORE_EVERY * BLOCK` sweeps and spends one block in `EXPLORE_EVERY` on the slower
+/// variant.
 #[derive(Debug, Clone, Default)]
 pub struct Tuner {
     /// Per thread count: its state.
@@ -154,8 +156,8 @@ struct Arm {
     /// The variant held faster when the current block started.
     held: Stores,
     times: Vec<f64>,
-    /// Running mean of each variant's block medians, seconds per sweep.
-    mean: [Option<f64>; 2],
+    /// Each variant's last block medians (at most [`RECENT`]), seconds per sweep.
+    recent: [Vec<f64>; 2],
     /// Blocks done.
     blocks: u64,
     /// Sweeps run with each variant.
@@ -168,7 +170,7 @@ impl Arm {
             current: Stores::Cached,
             held: Stores::Cached,
             times: Vec::with_capacity(BLOCK),
-            mean: [None; 2],
+            recent: [Vec::new(), Vec::new()],
             blocks: 0,
             sweeps: [0; 2],
         }
@@ -178,13 +180,15 @@ impl Arm {
         let mut t = std::mem::take(&mut self.times);
         t.sort_by(f64::total_cmp);
         let m = t[t.len() / 2];
-        let i = self.current.index();
-        self.mean[i] = match self.mean[i] {
-            Some(old) if self.current == self.held => Some(old + WEIGHT * (m - old)),
-            _ => Some(m),
-        };
+        let r = &mut self.recent[self.current.index()];
+        if self.current != self.held {
+            r.clear();
+        } else if r.len() == RECENT {
+            r.remove(0);
+        }
+        r.push(m);
         self.blocks += 1;
-        let faster = match self.mean {
+        let faster = match self.recent.each_ref().map(|r| median_of(r)) {
             [Some(c), Some(s)] => {
                 if s < c {
                     Stores::Streamed
@@ -201,6 +205,19 @@ impl Arm {
         self.current = if explore { faster.other() } else { faster };
         t.clear();
         self.times = t;
+    }
+}
+
+/// The median of a few values (the mean of the middle two of an even number), `None` of
+/// none.
+fn median_of(v: &[f64]) -> Option<f64> {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let k = s.len();
+    match k {
+        0 => None,
+        _ if k % 2 == 1 => Some(s[k / 2]),
+        _ => Some(0.5 * (s[k / 2 - 1] + s[k / 2])),
     }
 }
 
@@ -335,6 +352,19 @@ mod tests {
             slow * noisy(k, s == Stores::Streamed)
         });
         assert!(share > 0.9, "share {share}");
+    }
+
+    /// Streaming 5 % faster, and every 12th block, whichever its variant, a third slower
+    /// (as a block of steps started on caches other work left): the tuner keeps streaming.
+    #[test]
+    fn a_slow_block_now_and_then_does_not_make_it_change() {
+        let mut t = Tuner::default();
+        let share = streamed_share(&mut t, 400 * BLOCK, 2 * BLOCK, |k, s| {
+            let cold = if (k / BLOCK) % 12 == 5 { 1.3 } else { 1.0 };
+            cold * noisy(k, s == Stores::Streamed)
+        });
+        let most = 1.0 - 1.0 / EXPLORE_EVERY as f64;
+        assert!(share > most - 0.02, "share {share}");
     }
 
     #[test]
