@@ -135,7 +135,7 @@ const RECENT: usize = 3;
 /// with one variant each, the median sweep time of a block (which passes over a sweep or
 /// two slowed by something else) standing for its variant. Each block runs the variant
 /// held faster, but every [`EXPLORE_EVERY`]-th, which tries the other (the first two
-/// blocks try one each). The faster variant's time is the median of its last [`RECENT`]
+/// blocks try one each). The faster variant's time is the median of its last three
 /// blocks, so that one block slowed by something else (a block started on cold caches,
 /// after other work) does not make the tuner change; the other's latest median replaces
 /// the ones before (they were measured up to `EXPLORE_EVERY` blocks earlier, perhaps
