@@ -174,7 +174,8 @@ pub fn bench_state(n: usize, phi: f64, seed: u64) -> Result<System, SimError> {
     jammed_state(n, phi, seed, BENCH_F_TOL, BENCH_MAX_ITER)
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// The median of `v` (the mean of the middle two of an even count); `v` not empty.
+pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     let k = v.len();
     if k % 2 == 1 {

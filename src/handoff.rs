@@ -188,7 +188,8 @@ impl Arm {
         }
         r.push(m);
         self.blocks += 1;
-        let faster = match self.recent.each_ref().map(|r| median_of(r)) {
+        let time = |r: &Vec<f64>| (!r.is_empty()).then(|| crate::bench::median(r.clone()));
+        let faster = match self.recent.each_ref().map(time) {
             [Some(c), Some(s)] => {
                 if s < c {
                     Stores::Streamed
@@ -205,19 +206,6 @@ impl Arm {
         self.current = if explore { faster.other() } else { faster };
         t.clear();
         self.times = t;
-    }
-}
-
-/// The median of a few values (the mean of the middle two of an even number), `None` of
-/// none.
-fn median_of(v: &[f64]) -> Option<f64> {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    let k = s.len();
-    match k {
-        0 => None,
-        _ if k % 2 == 1 => Some(s[k / 2]),
-        _ => Some(0.5 * (s[k / 2 - 1] + s[k / 2])),
     }
 }
 
