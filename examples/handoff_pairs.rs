@@ -1,10 +1,12 @@
 //! The 2-thread sweep with each way of handing on what the other worker reads
-//! (`wetjam::handoff`: ordinary stores, the tuner's choice, non-temporal stores), paired in
-//! one process: per round, a one-thread block and a block of each setting on two threads
-//! (in reverse order every other round), each on a system of its own from the same state,
-//! blocks of about 1e6 atom-steps. Prints the medians over the rounds of each setting's
-//! speedup over one thread and of its rate over `cached`'s in the same round, and the
-//! share of sweeps the tuner streamed (`validation/PERFORMANCE.md`, eighteenth round).
+//! (`wetjam::handoff`: ordinary stores, the tuner's choice, non-temporal stores; on both
+//! workers), and with the default settings (the tuner's choice of those and of running on
+//! one worker, `wetjam::tune`), paired in one process: per round, a one-thread block and a
+//! block of each setting on two threads (in reverse order every other round), each on a
+//! system of its own from the same state, blocks of about 1e6 atom-steps. Prints the
+//! medians over the rounds of each setting's speedup over one thread and of its rate over
+//! `cached`'s in the same round, and the shares of sweeps the tuner streamed and ran on one
+//! worker (`validation/PERFORMANCE.md`, eighteenth and nineteenth rounds).
 //!
 //!   cargo run --release --example handoff_pairs -- STATE [dry|wet] [ROUNDS]
 //!
@@ -14,6 +16,7 @@ use std::time::Instant;
 use wetjam::bench::{BenchConfig, Case};
 use wetjam::handoff::Handoff;
 use wetjam::integrate::Drive;
+use wetjam::tune::Workers;
 use wetjam::System;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -59,14 +62,20 @@ fn main() {
             .unwrap_or_else(|e| fail(format!("thread pool: {e}")))
     };
     let (p1, p2) = (pool(1), pool(2));
-    let settings = [Handoff::Cached, Handoff::Auto, Handoff::Streamed];
+    let settings = [
+        (Handoff::Cached, Workers::All),
+        (Handoff::Auto, Workers::All),
+        (Handoff::Streamed, Workers::All),
+        (Handoff::Auto, Workers::Auto),
+    ];
     // a system per setting, each with a list of its own (rebuilt when it needs)
     let mut two: Vec<System> = settings
         .iter()
-        .map(|&h| {
+        .map(|&(h, w)| {
             let mut s = sys.clone();
             s.nlist = wetjam::neighbor::NeighborList::new(skin);
             s.handoff = h;
+            s.workers = w;
             s
         })
         .collect();
@@ -93,19 +102,24 @@ fn main() {
         }
     }
     let after = wetjam::bench::ceiling::round_trip_ns(100_000, 1);
-    let (streamed, all) = two[1].tuner.sweeps(2);
     println!(
         "{path}, {}, {rounds} rounds of {block} steps; round trip {round_trip:.0} ns before, \
          {after:.0} ns after",
         case.name()
     );
-    println!("handoff,speedup,vs_cached");
-    for (i, h) in settings.iter().enumerate() {
+    println!("handoff,workers,speedup,vs_cached,streamed_share,single_share");
+    for (i, (h, w)) in settings.iter().enumerate() {
+        let s = two[i].tuner.sweeps(2);
+        let share = |k: u64| match s.all {
+            0 => String::new(),
+            all => format!("{:.2}", k as f64 / all as f64),
+        };
         println!(
-            "{h},{:.3},{:.3}",
+            "{h},{w},{:.3},{:.3},{},{}",
             median(speedup[i].clone()),
-            median(vs_cached[i].clone())
+            median(vs_cached[i].clone()),
+            share(s.streamed),
+            share(s.single)
         );
     }
-    println!("auto streamed {streamed} of {all} sweeps");
 }

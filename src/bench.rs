@@ -57,6 +57,9 @@ pub struct BenchRow {
     /// On several threads: the share of the timed sweeps whose hand-offs were streamed
     /// ([`crate::handoff`]; under `auto`, as the tuner chose).
     pub streamed_share: Option<f64>,
+    /// On several threads: the share of the timed sweeps run on one worker of the pool
+    /// ([`crate::tune::Workers`]; under `auto`, as the tuner chose).
+    pub single_share: Option<f64>,
 }
 
 /// The two benchmark cases: the dry law, and the paper's wet law (`Gamma_s = 3e-3`);
@@ -119,6 +122,8 @@ pub struct BenchConfig {
     pub kernel: crate::simd::Kernel,
     /// How the sweep's workers store what another reads next ([`crate::handoff`]).
     pub handoff: crate::handoff::Handoff,
+    /// How many of the pool's threads a sweep may run on ([`crate::tune::Workers`]).
+    pub workers: crate::tune::Workers,
     /// Time the thread counts in turn on one system, blocks of this many steps each
     /// (their order reversed every other block), instead of one after the other: each
     /// block's rates are then measured within a fraction of a second of one another, and
@@ -154,6 +159,7 @@ impl Default for BenchConfig {
             skin: crate::system::DEFAULT_SKIN,
             kernel: crate::simd::Kernel::Auto,
             handoff: crate::handoff::Handoff::Auto,
+            workers: crate::tune::Workers::Auto,
             interleave: None,
             reference: None,
             copies: false,
@@ -246,6 +252,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
         }
         sys.kernel = cfg.kernel;
         sys.handoff = cfg.handoff;
+        sys.workers = cfg.workers;
         sys
     };
     let load = |p: &PathBuf| -> Result<System, Box<dyn std::error::Error>> {
@@ -285,7 +292,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
             let mut rates = Vec::new();
             let mut shares = Vec::new();
             let mut builds = 0;
-            let mut handoffs = Handoffs::default();
+            let mut tally = Tally::default();
             for rep in 0..cfg.repeats {
                 let last = ti + 1 == cfg.threads.len() && rep + 1 == cfg.repeats;
                 let mut sys = take_or_clone(&mut start, last);
@@ -294,7 +301,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
                 let t = Instant::now();
                 pool.install(|| sys.run(cfg.integrator, cfg.dt, &Drive::Fixed, cfg.steps))?;
                 let s = t.elapsed().as_secs_f64();
-                handoffs.add(h0, sys.tuner.sweeps(threads));
+                tally.0 += sys.tuner.sweeps(threads) - h0;
                 rates.push(n as f64 * cfg.steps as f64 / s);
                 shares.push((sys.nlist.build_seconds - tb0) / s);
                 builds = sys.nlist.builds - b0;
@@ -311,7 +318,8 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
                 cost_vs_reference: None,
                 reference_n: None,
                 copies_efficiency: None,
-                streamed_share: handoffs.share(cfg.handoff, threads),
+                streamed_share: tally.streamed(cfg.handoff, threads),
+                single_share: tally.single(threads),
             });
         }
     }
@@ -344,7 +352,7 @@ fn interleaved(
     let mut speedups = vec![Vec::new(); t];
     let mut costs = vec![Vec::new(); t];
     let mut builds = vec![0; t];
-    let mut handoffs = vec![Handoffs::default(); t];
+    let mut tally = vec![Tally::default(); t];
     let n_ref = reference.as_ref().map(|r| r.n());
     // the copies for the ceiling: as many as the most threads, each with a pool of one
     let most = cfg.threads.iter().copied().max().unwrap_or(1);
@@ -381,7 +389,7 @@ fn interleaved(
                 let clock = Instant::now();
                 pools[k].install(|| sys.run(cfg.integrator, cfg.dt, &Drive::Fixed, block))?;
                 let s = clock.elapsed().as_secs_f64();
-                handoffs[k].add(h0, sys.tuner.sweeps(cfg.threads[k]));
+                tally[k].0 += sys.tuner.sweeps(cfg.threads[k]) - h0;
                 secs[k] += s;
                 build_secs[k] += sys.nlist.build_seconds - tb;
                 b_rep[k] += sys.nlist.builds - nb;
@@ -422,30 +430,37 @@ fn interleaved(
             cost_vs_reference: n_ref.map(|_| median(costs[k].clone())),
             reference_n: n_ref,
             copies_efficiency: (!copies_eff[k].is_empty()).then(|| median(copies_eff[k].clone())),
-            streamed_share: handoffs[k].share(cfg.handoff, cfg.threads[k]),
+            streamed_share: tally[k].streamed(cfg.handoff, cfg.threads[k]),
+            single_share: tally[k].single(cfg.threads[k]),
         })
         .collect())
 }
 
-/// The timed sweeps' hand-offs under [`crate::handoff::Handoff::Auto`]: streamed, all.
+/// The timed sweeps' plans where the tuner chose them ([`crate::tune::Tuner::sweeps`]).
 #[derive(Debug, Clone, Copy, Default)]
-struct Handoffs(u64, u64);
+struct Tally(crate::tune::Sweeps);
 
-impl Handoffs {
-    /// Adds the sweeps between the tuner's counts `before` and `after`.
-    fn add(&mut self, before: (u64, u64), after: (u64, u64)) {
-        self.0 += after.0 - before.0;
-        self.1 += after.1 - before.1;
-    }
-
+impl Tally {
     /// [`BenchRow::streamed_share`] on `threads` threads under `handoff`.
-    fn share(self, handoff: crate::handoff::Handoff, threads: usize) -> Option<f64> {
+    fn streamed(self, handoff: crate::handoff::Handoff, threads: usize) -> Option<f64> {
         use crate::handoff::Handoff;
+        let s = self.0;
         match handoff {
             _ if threads < 2 => None,
+            _ if s.all > 0 => Some(s.streamed as f64 / s.all as f64),
             Handoff::Cached => Some(0.0),
             Handoff::Streamed => Some(1.0),
-            Handoff::Auto => (self.1 > 0).then(|| self.0 as f64 / self.1 as f64),
+            Handoff::Auto => None,
+        }
+    }
+
+    /// [`BenchRow::single_share`] on `threads` threads.
+    fn single(self, threads: usize) -> Option<f64> {
+        let s = self.0;
+        match threads {
+            1 => None,
+            _ if s.all > 0 => Some(s.single as f64 / s.all as f64),
+            _ => Some(0.0),
         }
     }
 }

@@ -217,6 +217,11 @@ pub struct BenchArgs {
     /// share of the timed sweeps streamed).
     #[arg(long, default_value = "auto")]
     handoff: String,
+    /// How many of a pool's threads a step may run on: auto (all, or one where that is
+    /// timed faster, as for small systems whose threads share no cache) or all; results
+    /// are bitwise identical (column single_share: the share of the timed sweeps on one).
+    #[arg(long, default_value = "auto")]
+    workers: String,
     /// Time MD from this saved state instead of preparing one (--n, --phi ignored).
     #[arg(long)]
     state: Option<PathBuf>,
@@ -538,6 +543,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 skin: a.skin,
                 kernel: a.kernel.parse()?,
                 handoff: a.handoff.parse()?,
+                workers: a.workers.parse()?,
                 interleave: a.interleave,
                 reference: a.reference_state,
                 copies: a.copies,
@@ -561,6 +567,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "reference_n",
                 "copies_efficiency",
                 "streamed_share",
+                "single_share",
             ])?;
             for r in &rows {
                 let runs: Vec<String> = r.runs.iter().map(|x| format!("{x:.4e}")).collect();
@@ -583,6 +590,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                         .map_or(String::new(), |x| format!("{x:.4}")),
                     r.streamed_share
                         .map_or(String::new(), |x| format!("{x:.4}")),
+                    r.single_share.map_or(String::new(), |x| format!("{x:.4}")),
                 ])?;
             }
             w.flush()?;

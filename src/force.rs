@@ -307,6 +307,11 @@ fn prepare_pass1<L: ContactLaw>(
 /// `force`; the others' are copied to `force` for their completion. So `force` does not
 /// hold the forces after a sweep (the update gets them all).
 ///
+/// The sweep runs on `workers` workers (one segment of chunks each, `par::Progress`), at
+/// most the current pool's threads, since they wait for one another's passes: on one,
+/// the calling thread does it all (what [`crate::tune::Tuner`] may choose on a pool of
+/// several, for the same bits).
+///
 /// `stores` says how the far entries' copies and the forces copied to `force` (what
 /// another worker mostly reads next) are written: ordinary or non-temporal stores
 /// ([`crate::handoff`]), the same values either way.
@@ -323,6 +328,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     bx: LeBox,
     nl: &NeighborList,
     kernel: Kernel,
+    workers: usize,
     stores: Stores,
     force: &mut [Vec3],
     flags_out: &mut [bool],
@@ -339,8 +345,12 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     let (reads_start, reads) = nl.chunk_reads();
     // pair forces in rings (and passes taken only from the segments' tails) for lists
     // long enough
-    let threads = rayon::current_num_threads();
-    let (ring, segments) = (nl.ring(threads), nl.segments(threads));
+    assert!(
+        (1..=rayon::current_num_threads()).contains(&workers),
+        "{workers} workers on a pool of {} threads",
+        rayon::current_num_threads()
+    );
+    let (ring, segments) = (nl.ring(workers), nl.segments(workers));
     debug_assert!(ring.as_ref().is_none_or(|r| r.segments() == &segments[..]));
     // one segment per worker, balanced for the work each will do (par::balanced_segments)
     // without rings, passes may be taken from anywhere in another segment

@@ -12,7 +12,8 @@
 //!   [`simd`] — its pass 1 eight (AVX-512) or four (AVX2) entries at a time, bitwise equal to
 //!   the scalar one;
 //!   `par` — what the threads of one sweep over the chunks share; [`handoff`] — how they
-//!   store what the other reads next (cached or streamed, tuned while running);
+//!   store what the other reads next (cached or streamed); [`tune`] — that and on how many
+//!   of the pool's threads a sweep runs, chosen while running;
 //! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
 //!   [`fire`] — FIRE 2.0 minimisation;
 //! * [`scene`] — scene files; [`stability`] — the preflight check of the time step;
@@ -46,6 +47,7 @@ pub mod stability;
 pub mod stability_suite;
 pub mod state;
 pub mod system;
+pub mod tune;
 
 pub use force::Measure;
 pub use integrate::{Drive, Integrator};

@@ -142,8 +142,12 @@ pub struct System {
     /// How the sweep's workers store what another reads next (results are bitwise the
     /// same; [`crate::handoff`]).
     pub handoff: crate::handoff::Handoff,
-    /// The choice of [`crate::handoff::Handoff::Auto`], from the sweeps' times.
-    pub tuner: crate::handoff::Tuner,
+    /// How many of the pool's threads a sweep may run on (results are bitwise the same;
+    /// [`crate::tune`]).
+    pub workers: crate::tune::Workers,
+    /// The choices of [`crate::handoff::Handoff::Auto`] and [`crate::tune::Workers::Auto`],
+    /// from the sweeps' times.
+    pub tuner: crate::tune::Tuner,
 }
 
 impl System {
@@ -173,7 +177,8 @@ impl System {
             pair_f: Vec::new(),
             kernel: crate::simd::Kernel::Auto,
             handoff: crate::handoff::Handoff::Auto,
-            tuner: crate::handoff::Tuner::default(),
+            workers: crate::tune::Workers::Auto,
+            tuner: crate::tune::Tuner::default(),
         })
     }
 
@@ -337,28 +342,30 @@ impl System {
         };
         let (pos, vel, force, hist) = (&mut st.pos, &mut st.vel, &mut st.force, &mut st.history);
         let (bx, nl, kernel, pf) = (st.bx, &self.nlist, self.kernel, &mut self.pair_f);
-        // the stores of what one worker hands on to another: timed for the tuner
+        // on how many workers, and the stores of what one hands on to another: timed for
+        // the tuner
         let threads = rayon::current_num_threads();
-        let stores = self.tuner.choose(self.handoff, threads);
+        let plan = self.tuner.choose(self.handoff, self.workers, threads);
+        let (workers, stores) = (plan.workers, plan.stores);
         let clock = std::time::Instant::now();
         macro_rules! go {
             ($l:expr) => {
                 match (damp, shear) {
                     (false, false) => sweep::<_, _, false, false>(
-                        $l, pos, vel, species, bx, nl, kernel, stores, force, &mut flags, pf, hist,
-                        upd,
+                        $l, pos, vel, species, bx, nl, kernel, workers, stores, force, &mut flags,
+                        pf, hist, upd,
                     ),
                     (false, true) => sweep::<_, _, false, true>(
-                        $l, pos, vel, species, bx, nl, kernel, stores, force, &mut flags, pf, hist,
-                        upd,
+                        $l, pos, vel, species, bx, nl, kernel, workers, stores, force, &mut flags,
+                        pf, hist, upd,
                     ),
                     (true, false) => sweep::<_, _, true, false>(
-                        $l, pos, vel, species, bx, nl, kernel, stores, force, &mut flags, pf, hist,
-                        upd,
+                        $l, pos, vel, species, bx, nl, kernel, workers, stores, force, &mut flags,
+                        pf, hist, upd,
                     ),
                     (true, true) => sweep::<_, _, true, true>(
-                        $l, pos, vel, species, bx, nl, kernel, stores, force, &mut flags, pf, hist,
-                        upd,
+                        $l, pos, vel, species, bx, nl, kernel, workers, stores, force, &mut flags,
+                        pf, hist, upd,
                     ),
                 }
             };
@@ -367,8 +374,9 @@ impl System {
             Law::Dry(l) => go!(l),
             Law::Wet(l) => go!(l),
         };
+        let time = clock.elapsed();
         self.tuner
-            .record(self.handoff, threads, stores, clock.elapsed());
+            .record(self.handoff, self.workers, threads, plan, time);
         self.nlist.bridge_next = flags;
         // pass 1 measured the displacements it read: beyond the skin only if the particles
         // were moved since the last step without `System::touch` (the hint was stale)

@@ -7,6 +7,7 @@ use common::{le_image, oracle, sheared_wet_system};
 use wetjam::fire::{minimize, FireParams};
 use wetjam::handoff::Handoff;
 use wetjam::prepare::random_state;
+use wetjam::tune::Workers;
 use wetjam::{BridgeSet, ContactParams, Drive, EvalOpts, Integrator, System, Vec3};
 
 fn max_rel_force_error(sys: &System, expect_by_id: &[Vec3]) -> f64 {
@@ -224,7 +225,8 @@ fn bridge_set_round_trips_from_outside() {
 }
 
 /// On one thread and on two, with each way of handing on what the other worker reads
-/// (`wetjam::handoff`; `auto` trying both, 8 sweeps each, then keeping one): a wet system of
+/// (`wetjam::handoff`; `auto` trying both, 8 sweeps each, then keeping one), and with the
+/// tuner free to run a sweep on one worker of the two (`wetjam::tune`): a wet system of
 /// `n` spheres minimised from random placement (at most `fire_iters` FIRE iterations),
 /// sheared for `steps` steps; with `far`, some pair forces copied past the rings. (The
 /// same values are stored either way; that the streamed stores are fenced before they are
@@ -249,13 +251,14 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
         omega: 0.05,
         t0: 0.0,
     };
-    let run = |threads: usize, handoff: Handoff| {
+    let run = |threads: usize, handoff: Handoff, workers: Workers| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
         let mut sys = base.clone();
         sys.handoff = handoff;
+        sys.workers = workers;
         let mut last = None;
         pool.install(|| {
             for k in 0..steps {
@@ -267,10 +270,17 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
         });
         (sys, last.unwrap())
     };
-    let (a, ma) = run(1, Handoff::Cached);
+    let (a, ma) = run(1, Handoff::Cached, Workers::All);
     assert!(ma.n_bridges > 0);
-    for h in [Handoff::Cached, Handoff::Streamed, Handoff::Auto] {
-        let (b, mb) = run(2, h);
+    let settings = [
+        (Handoff::Cached, Workers::All),
+        (Handoff::Streamed, Workers::All),
+        (Handoff::Auto, Workers::All),
+        (Handoff::Auto, Workers::Auto),
+    ];
+    for (h, w) in settings {
+        let (b, mb) = run(2, h, w);
+        let h = format!("{h}, {w}");
         assert_eq!(a.state.id, b.state.id);
         assert!(a.state.pos == b.state.pos, "{h}: positions differ");
         assert!(a.state.vel == b.state.vel, "{h}: velocities differ");
@@ -282,15 +292,19 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
             far,
             "N = {n}: {copied} entries copied past the rings"
         );
-        // the tuner tried both ways
-        let (streamed, all) = b.tuner.sweeps(2);
-        if h == Handoff::Auto {
-            assert!(
-                0 < streamed && streamed < all,
-                "{streamed} of {all} sweeps streamed"
-            );
-        } else {
-            assert_eq!(all, 0);
+        // the tuner tried each plan the settings allow
+        let s = b.tuner.sweeps(2);
+        let cached_on_two = s.all - s.streamed - s.single;
+        match w {
+            Workers::Auto => assert!(
+                s.streamed > 0 && s.single > 0 && cached_on_two > 0,
+                "{h}: {s:?}"
+            ),
+            Workers::All if h.starts_with("auto") => assert!(
+                s.streamed > 0 && cached_on_two > 0 && s.single == 0,
+                "{h}: {s:?}"
+            ),
+            Workers::All => assert_eq!(s.all, 0, "{h}"),
         }
     }
 }
