@@ -17,6 +17,8 @@
 //! * `write, written there`: the same lines written, not read;
 //! * `write, read there`: lines this core wrote, the other then read (so both hold a copy),
 //!   written again — what an update costs on rows the other worker's pass read;
+//! * `... after prefetchnta`: the same, the other core having read each line after a
+//!   `PREFETCHNTA` (a hint to keep it out of its caches' outer levels);
 //! * `... prefetchw`: the same, with `PREFETCHW` of each line spread over the work first;
 //! * `... flushed there`: the other core flushed them (`CLFLUSHOPT`) after reading, and
 //!   `PREFETCHW` spread over the work (the other core's flush timed apart, per line);
@@ -46,6 +48,8 @@ enum Before {
     Own,
     /// The other core wrote whole lines with non-temporal stores.
     WroteStreamed,
+    /// As `Read`, the other core reading each line after `PREFETCHNTA`.
+    ReadNta,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -73,7 +77,7 @@ struct Pattern {
     pass: Pass,
 }
 
-const PATTERNS: [Pattern; 12] = [
+const PATTERNS: [Pattern; 13] = [
     Pattern {
         name: "write whole lines, read there",
         before: Before::Read,
@@ -119,6 +123,12 @@ const PATTERNS: [Pattern; 12] = [
     Pattern {
         name: "write, read there",
         before: Before::Read,
+        ahead: Ahead::Nothing,
+        pass: Pass::Write,
+    },
+    Pattern {
+        name: "write, read there after prefetchnta",
+        before: Before::ReadNta,
         ahead: Ahead::Nothing,
         pass: Pass::Write,
     },
@@ -253,6 +263,13 @@ fn main() {
                             }
                         }
                         Before::Own => {}
+                        Before::ReadNta => {
+                            for i in 0..lines {
+                                std::arch::asm!("prefetchnta [{0}]", in(reg) p.add(i),
+                                    options(nostack, preserves_flags));
+                            }
+                            (0..lines).for_each(|i| sink += (*p.add(i)).0[0]);
+                        }
                         Before::WroteStreamed => {
                             (0..lines).for_each(|i| stream_line(p.add(i), r as f64));
                             std::arch::x86_64::_mm_sfence();
@@ -271,7 +288,11 @@ fn main() {
             let pat = &PATTERNS[(r % np) as usize];
             // SAFETY: as above
             unsafe {
-                if matches!(pat.before, Before::Read | Before::ReadFlushed | Before::Own) {
+                let own_write = matches!(
+                    pat.before,
+                    Before::Read | Before::ReadFlushed | Before::Own | Before::ReadNta
+                );
+                if own_write {
                     (0..lines).for_each(|i| (*p.add(i)).0[1] += 1.0);
                 }
                 mine.store(3 * r + 1, Ordering::Release);
