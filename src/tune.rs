@@ -89,14 +89,15 @@ pub const BLOCK: usize = 8;
 /// Every this many blocks, the [`Tuner`] tries a plan it does not hold fastest.
 pub const EXPLORE_EVERY: u64 = 16;
 
-/// A plan on another number of workers than the fastest, and more than this times as slow,
-/// is tried only at some trials: first at the [`RARELY`]-th, and, while it stays that
+/// A plan on another number of workers than the fastest, timed more than once, and more
+/// than this times as slow, is tried only at some trials: first at the [`RARELY`]-th, and, while it stays that
 /// slow, at ever fewer (the interval doubled after each such trial, to at most
 /// [`RARELY_MAX`] trials). So one worker at `N = 1e4`, 1.6 times as slow, costs one block
 /// in `EXPLORE_EVERY * RARELY` at first and one in `EXPLORE_EVERY * RARELY_MAX` later, not
 /// one in `EXPLORE_EVERY`. (The stores change a sweep's cost by a few per cent, so a plan
 /// on the same workers is always tried in turn: one slow block, on cold caches, must not
-/// bury it.)
+/// bury it; nor must a plan's first block, which on a system just made or loaded may be
+/// twice as slow as the next.)
 pub const FAR: f64 = 1.25;
 
 /// See [`FAR`].
@@ -112,8 +113,8 @@ const RECENT: usize = 3;
 /// with one plan each, the median sweep time of a block (which passes over a sweep or two
 /// slowed by something else) standing for its plan. The first blocks try each plan once;
 /// then each block runs the plan held fastest, but every [`EXPLORE_EVERY`]-th, which tries
-/// another: in turn those on the same number of workers or within [`FAR`] of the
-/// fastest, and, at fewer trials (from every [`RARELY`]-th to every [`RARELY_MAX`]-th), in
+/// another: in turn those on the same number of workers, timed once or within [`FAR`] of
+/// the fastest, and, at fewer trials (from every [`RARELY`]-th to every [`RARELY_MAX`]-th), in
 /// turn those beyond it on another number. The fastest plan's
 /// time is the median of its last three blocks, so that one block slowed by something
 /// else (a block started on cold caches, after other work) does not make the tuner change;
@@ -152,8 +153,9 @@ struct Arm {
     far_wait: u64,
     /// Is the current block the trial of a plan beyond [`FAR`]?
     far_trial: bool,
-    /// Sweeps run with each plan.
+    /// Sweeps run with each plan, and blocks timed.
     sweeps: Vec<u64>,
+    timed: Vec<u64>,
 }
 
 impl Arm {
@@ -174,6 +176,7 @@ impl Arm {
             far_wait: RARELY,
             far_trial: false,
             sweeps: vec![0; k],
+            timed: vec![0; k],
         }
     }
 
@@ -189,6 +192,7 @@ impl Arm {
             r.remove(0);
         }
         r.push(m);
+        self.timed[ran] += 1;
         self.blocks += 1;
         let time: Vec<Option<f64>> = self
             .recent
@@ -224,16 +228,18 @@ impl Arm {
         self.times = t;
     }
 
-    /// The plan of a trial block: the next on the same workers as the fastest or within
-    /// [`FAR`] of it, or, when its turn has come, the next beyond (whichever there are;
-    /// the fastest if none).
+    /// The plan of a trial block: the next on the same workers as the fastest, timed once
+    /// or within [`FAR`] of it, or, when its turn has come, the next beyond (whichever
+    /// there are; the fastest if none).
     fn trial(&mut self, time: &[Option<f64>]) -> usize {
         let best = time[self.held].expect("every plan timed");
         let workers = self.plans[self.held].workers;
         let (near, far): (Vec<usize>, Vec<usize>) = (0..self.plans.len())
             .filter(|&k| k != self.held)
             .partition(|&k| {
-                self.plans[k].workers == workers || time[k].expect("every plan timed") <= FAR * best
+                self.plans[k].workers == workers
+                    || self.timed[k] < 2
+                    || time[k].expect("every plan timed") <= FAR * best
             });
         let pick = |set: &[usize], turn: &mut u64| {
             *turn += 1;
@@ -500,17 +506,19 @@ mod tests {
         assert!(s.streamed * 3 > trials && s.streamed * 3 < 2 * trials);
     }
 
-    /// One worker twice as slow (a large system): tried at the `RARELY`-th trial, then
-    /// ever more rarely (its interval doubling to `RARELY_MAX` trials); the trials in
-    /// between go to the other plan on two workers.
+    /// One worker twice as slow (a large system): timed a second time at the first trial
+    /// (as any plan timed once), then tried at the `RARELY`-th trial after, then ever more
+    /// rarely (its interval doubling to `RARELY_MAX` trials); the trials in between go to
+    /// the other plan on two workers.
     #[test]
     fn a_far_slower_plan_is_tried_rarely() {
         let blocks = |trials: u64| (trials * EXPLORE_EVERY) as usize;
-        // at trials RARELY, 3 RARELY, 7 RARELY, 15 RARELY, 31 RARELY (RARELY_MAX = 16
+        // timed again at trial 2 (trial 1 tries the other stores), then at trials 2 +
+        // RARELY, 2 + 3 RARELY, 2 + 7 RARELY, 2 + 15 RARELY, 2 + 31 RARELY (RARELY_MAX = 16
         // RARELY), then every RARELY_MAX
         assert_eq!(RARELY_MAX, 16 * RARELY);
         let after = |k: u64| k * RARELY + RARELY / 2;
-        for (trials, tried) in [(after(15), 4), (after(31), 5)] {
+        for (trials, tried) in [(after(15), 1 + 4), (after(31), 1 + 5)] {
             let mut t = Tuner::default();
             let settings = (Handoff::Auto, Workers::Auto);
             let s = run(
@@ -541,6 +549,22 @@ mod tests {
             tried >= 1 && tried <= most,
             "{tried} trials, at most {most}"
         );
+    }
+
+    /// A system just made: the first block on two workers (each stores) 2.5 times as slow as
+    /// later ones, one worker 1.6 times as slow as two. One worker is then held fastest
+    /// after the first three blocks, but the plans on two, timed once, are tried in turn,
+    /// not rarely: the tuner is back on two workers at the first trial.
+    #[test]
+    fn a_slow_first_block_on_two_workers_does_not_keep_it_on_one() {
+        let mut t = Tuner::default();
+        let settings = (Handoff::Auto, Workers::Auto);
+        let first = EXPLORE_EVERY as usize * BLOCK;
+        let s = run(&mut t, settings, 50 * first, first + BLOCK, |k, p| {
+            let cold = if k < 2 * BLOCK { 2.5 } else { 1.0 };
+            cold * with_one(k, p, 1.6)
+        });
+        assert!(s.single * 20 < s.all, "{s:?}");
     }
 
     /// Two workers faster at first, then one (the threads moved to cores that share no
