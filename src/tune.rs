@@ -89,15 +89,18 @@ pub const BLOCK: usize = 8;
 /// Every this many blocks, the [`Tuner`] tries a plan it does not hold fastest.
 pub const EXPLORE_EVERY: u64 = 16;
 
-/// A plan on another number of workers than the fastest, timed more than once, and more
-/// than this times as slow, is tried only at some trials: first at the [`RARELY`]-th, and, while it stays that
-/// slow, at ever fewer (the interval doubled after each such trial, to at most
+/// A plan on fewer workers than the fastest, timed more than once, and more than this
+/// times as slow, is tried only at some trials: first at the [`RARELY`]-th, and, while it
+/// stays that slow, at ever fewer (the interval doubled after each such trial, to at most
 /// [`RARELY_MAX`] trials). So one worker at `N = 1e4`, 1.6 times as slow, costs one block
 /// in `EXPLORE_EVERY * RARELY` at first and one in `EXPLORE_EVERY * RARELY_MAX` later, not
-/// one in `EXPLORE_EVERY`. (The stores change a sweep's cost by a few per cent, so a plan
-/// on the same workers is always tried in turn: one slow block, on cold caches, must not
-/// bury it; nor must a plan's first block, which on a system just made or loaded may be
-/// twice as slow as the next.)
+/// one in `EXPLORE_EVERY`. Every other plan is tried in turn: a plan on more workers, so
+/// that a tuner gone to one worker (while the host took the other's CPU, say, which makes
+/// a sweep on two wait) comes back as soon as two are faster again, running on fewer
+/// workers than it could being the costly mistake to make for long; a plan on the same
+/// workers, since the stores change a sweep's cost by a few per cent and one slow block,
+/// on cold caches, must not bury it; and a plan timed once, since a system's first blocks
+/// may be twice as slow as the next.
 pub const FAR: f64 = 1.25;
 
 /// See [`FAR`].
@@ -113,10 +116,10 @@ const RECENT: usize = 3;
 /// with one plan each, the median sweep time of a block (which passes over a sweep or two
 /// slowed by something else) standing for its plan. The first blocks try each plan once;
 /// then each block runs the plan held fastest, but every [`EXPLORE_EVERY`]-th, which tries
-/// another: in turn those on the same number of workers, timed once or within [`FAR`] of
-/// the fastest, and, at fewer trials (from every [`RARELY`]-th to every [`RARELY_MAX`]-th), in
-/// turn those beyond it on another number. The fastest plan's
-/// time is the median of its last three blocks, so that one block slowed by something
+/// another: in turn those on as many workers or more, timed once or within [`FAR`] of the
+/// fastest, and, at fewer trials (from every [`RARELY`]-th to every [`RARELY_MAX`]-th), in
+/// turn those beyond it on fewer. The fastest plan's time is the median of its last three
+/// blocks, so that one block slowed by something
 /// else (a block started on cold caches, after other work) does not make the tuner change;
 /// another plan's latest median replaces the ones before (they were measured up to many
 /// blocks earlier, perhaps while the threads ran elsewhere, or on a list just built, whose
@@ -228,16 +231,16 @@ impl Arm {
         self.times = t;
     }
 
-    /// The plan of a trial block: the next on the same workers as the fastest, timed once
-    /// or within [`FAR`] of it, or, when its turn has come, the next beyond (whichever
-    /// there are; the fastest if none).
+    /// The plan of a trial block: the next on as many workers as the fastest or more,
+    /// timed once or within [`FAR`] of it, or, when its turn has come, the next beyond on
+    /// fewer (whichever there are; the fastest if none).
     fn trial(&mut self, time: &[Option<f64>]) -> usize {
         let best = time[self.held].expect("every plan timed");
         let workers = self.plans[self.held].workers;
         let (near, far): (Vec<usize>, Vec<usize>) = (0..self.plans.len())
             .filter(|&k| k != self.held)
             .partition(|&k| {
-                self.plans[k].workers == workers
+                self.plans[k].workers >= workers
                     || self.timed[k] < 2
                     || time[k].expect("every plan timed") <= FAR * best
             });
@@ -565,6 +568,37 @@ mod tests {
             cold * with_one(k, p, 1.6)
         });
         assert!(s.single * 20 < s.all, "{s:?}");
+    }
+
+    /// Two workers 1.3 times as fast as one (N = 3e3 where the cores share no cache), but
+    /// for 40 blocks three times as slow (the host took one of the CPUs, and a sweep on two
+    /// waits for it): the tuner moves to one worker then, and comes back to two within two
+    /// trials after, though the two's last times are far slower than one's.
+    #[test]
+    fn comes_back_to_two_workers_after_a_stretch_on_one() {
+        let mut t = Tuner::default();
+        let settings = (Handoff::Auto, Workers::Auto);
+        let start = 4 * EXPLORE_EVERY as usize * BLOCK;
+        let stretch = start..start + 40 * BLOCK;
+        let slow = |k: usize| if stretch.contains(&k) { 3.0 } else { 1.0 };
+        let cost = |k: usize, p: Plan| {
+            let two = if p.workers == 2 { slow(k) } else { 1.0 };
+            two * with_one(k, p, 1.3)
+        };
+        let during = run(
+            &mut t,
+            settings,
+            stretch.end,
+            stretch.start + 8 * BLOCK,
+            cost,
+        );
+        assert!(during.single * 2 > during.all, "{during:?}");
+        let back = 2 * EXPLORE_EVERY as usize * BLOCK;
+        let total = back + 20 * EXPLORE_EVERY as usize * BLOCK;
+        let s = run(&mut t, settings, total, back, |k, p| {
+            cost(k + stretch.end, p)
+        });
+        assert!(s.single * 10 < s.all, "{s:?}");
     }
 
     /// Two workers faster at first, then one (the threads moved to cores that share no
