@@ -119,14 +119,14 @@ const RECENT: usize = 3;
 /// another: in turn those on as many workers or more, timed once or within [`FAR`] of the
 /// fastest, and, at fewer trials (from every [`RARELY`]-th to every [`RARELY_MAX`]-th), in
 /// turn those beyond it on fewer. The fastest plan's time is the median of its last three
-/// blocks, so that one block slowed by something
-/// else (a block started on cold caches, after other work) does not make the tuner change;
-/// another plan's latest median replaces the ones before (they were measured up to many
-/// blocks earlier, perhaps while the threads ran elsewhere, or on a list just built, whose
-/// first sweeps are slow). So the tuner follows a change of the threads' placement within
-/// about `EXPLORE_EVERY * BLOCK` sweeps among plans of similar cost (within `EXPLORE_EVERY
-/// * RARELY_MAX * BLOCK` for one far slower before) and spends one block in
-/// `EXPLORE_EVERY` on a slower plan.
+/// blocks, so that one block slowed by something else (a block started on cold caches,
+/// after other work) does not make the tuner change; another plan's latest median replaces
+/// the ones before (they were measured up to many blocks earlier, perhaps while the
+/// threads ran elsewhere, or on a list just built, whose first sweeps are slow). So the
+/// tuner follows a change of the threads' placement within about `EXPLORE_EVERY * BLOCK`
+/// sweeps among plans of similar cost (within `EXPLORE_EVERY * RARELY_MAX * BLOCK` for one
+/// on fewer workers and far slower before) and spends one block in `EXPLORE_EVERY` on a
+/// slower plan.
 #[derive(Debug, Clone, Default)]
 pub struct Tuner {
     /// Per thread count: its state.
@@ -202,7 +202,7 @@ impl Arm {
             .iter()
             .map(|r| (!r.is_empty()).then(|| crate::bench::median(r.clone())))
             .collect();
-        // the fastest timed (the earliest of equals), and the first not yet timed
+        // the fastest timed (the earliest of equals)
         let mut fastest = 0;
         for (k, t) in time.iter().enumerate() {
             if let (Some(t), Some(best)) = (t, time[fastest]) {
@@ -212,7 +212,8 @@ impl Arm {
             }
         }
         self.held = fastest;
-        // a plan beyond FAR tried again: still that slow, tried half as often from now on
+        // a plan beyond FAR tried again: still that slow, tried half as often from now on;
+        // else as often as at first
         if std::mem::take(&mut self.far_trial) {
             let best = time[fastest].expect("the fastest timed");
             self.far_every = if m > FAR * best {
