@@ -60,6 +60,9 @@ pub struct BenchRow {
     /// On several threads: the share of the timed sweeps run on one worker of the pool
     /// ([`crate::tune::Workers`]; under `auto`, as the tuner chose).
     pub single_share: Option<f64>,
+    /// On several threads: the share of the timed sweeps run with a halo
+    /// ([`crate::halo`]; under `auto`, as the tuner chose).
+    pub halo_share: Option<f64>,
 }
 
 /// The two benchmark cases: the dry law, and the paper's wet law (`Gamma_s = 3e-3`);
@@ -124,6 +127,8 @@ pub struct BenchConfig {
     pub handoff: crate::handoff::Handoff,
     /// How many of the pool's threads a sweep may run on ([`crate::tune::Workers`]).
     pub workers: crate::tune::Workers,
+    /// Whether a sweep on several workers may use a halo ([`crate::halo`]).
+    pub halo: crate::halo::HaloSetting,
     /// Time the thread counts in turn on one system, blocks of this many steps each
     /// (their order reversed every other block), instead of one after the other: each
     /// block's rates are then measured within a fraction of a second of one another, and
@@ -160,6 +165,7 @@ impl Default for BenchConfig {
             kernel: crate::simd::Kernel::Auto,
             handoff: crate::handoff::Handoff::Auto,
             workers: crate::tune::Workers::Auto,
+            halo: crate::halo::HaloSetting::Auto,
             interleave: None,
             reference: None,
             copies: false,
@@ -253,6 +259,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
         sys.kernel = cfg.kernel;
         sys.handoff = cfg.handoff;
         sys.workers = cfg.workers;
+        sys.halo = cfg.halo;
         sys
     };
     let load = |p: &PathBuf| -> Result<System, Box<dyn std::error::Error>> {
@@ -320,6 +327,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
                 copies_efficiency: None,
                 streamed_share: tally.streamed(cfg.handoff, threads),
                 single_share: tally.single(threads),
+                halo_share: tally.halo(threads),
             });
         }
     }
@@ -432,6 +440,7 @@ fn interleaved(
             copies_efficiency: (!copies_eff[k].is_empty()).then(|| median(copies_eff[k].clone())),
             streamed_share: tally[k].streamed(cfg.handoff, cfg.threads[k]),
             single_share: tally[k].single(cfg.threads[k]),
+            halo_share: tally[k].halo(cfg.threads[k]),
         })
         .collect())
 }
@@ -461,6 +470,17 @@ impl Tally {
             1 => None,
             _ if s.all > 0 => Some(s.single as f64 / s.all as f64),
             _ => Some(0.0),
+        }
+    }
+
+    /// [`BenchRow::halo_share`] on `threads` threads (unknown where the tuner had no
+    /// choice: a fixed setting has a halo wherever one can be laid out).
+    fn halo(self, threads: usize) -> Option<f64> {
+        let s = self.0;
+        match threads {
+            1 => None,
+            _ if s.all > 0 => Some(s.halo as f64 / s.all as f64),
+            _ => None,
         }
     }
 }

@@ -13,6 +13,8 @@ use wetjam::protocol::run::{finalize, observe_state, run as run_scene, RunOption
 use wetjam::scene::{Scene, DEFAULT_SCENE};
 use wetjam::{ContactParams, Convention, Integrator, Law};
 
+// parsed once per process: the size of its largest variant costs nothing
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 pub enum Command {
     /// Run a scene (the embedded default when no file is given): compression, oscillatory
@@ -222,6 +224,12 @@ pub struct BenchArgs {
     /// are bitwise identical (column single_share: the share of the timed sweeps on one).
     #[arg(long, default_value = "auto")]
     workers: String,
+    /// Whether a step on several threads may copy the particles its segments read of one
+    /// another (a halo) and compute the pairs between them on both sides: auto (timed
+    /// while running, the faster kept), off or on (where it applies: the AVX2 pass, N
+    /// large enough for rings); results are bitwise identical (column halo_share).
+    #[arg(long, default_value = "auto")]
+    halo: String,
     /// Time MD from this saved state instead of preparing one (--n, --phi ignored).
     #[arg(long)]
     state: Option<PathBuf>,
@@ -544,6 +552,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 kernel: a.kernel.parse()?,
                 handoff: a.handoff.parse()?,
                 workers: a.workers.parse()?,
+                halo: a.halo.parse()?,
                 interleave: a.interleave,
                 reference: a.reference_state,
                 copies: a.copies,
@@ -568,6 +577,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "copies_efficiency",
                 "streamed_share",
                 "single_share",
+                "halo_share",
             ])?;
             for r in &rows {
                 let runs: Vec<String> = r.runs.iter().map(|x| format!("{x:.4e}")).collect();
@@ -591,6 +601,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                     r.streamed_share
                         .map_or(String::new(), |x| format!("{x:.4}")),
                     r.single_share.map_or(String::new(), |x| format!("{x:.4}")),
+                    r.halo_share.map_or(String::new(), |x| format!("{x:.4}")),
                 ])?;
             }
             w.flush()?;

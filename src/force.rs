@@ -40,12 +40,17 @@
 
 use rayon::prelude::*;
 
+use std::sync::atomic::Ordering::{AcqRel, Acquire, Release};
+use std::sync::atomic::{AtomicBool, AtomicUsize};
+
+use crate::halo::Halo;
 use crate::handoff::Stores;
 use crate::law::ContactLaw;
 use crate::neighbor::{displacement, NeighborList, CHUNK};
-use crate::par::{Parts, Progress, Rows};
+use crate::par::{Padded, Parts, Progress, Rows, Spare};
 use crate::simd::{Kernel, Pass};
 use crate::space::{LeBox, Vec3};
+use crate::tune::Plan;
 
 /// What one evaluation measured (contact part only, sums over pairs `i < j`).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -135,12 +140,27 @@ impl Motion {
 /// order, so pass 1 of particle `i` reads particles `i` and beyond only).
 #[derive(Clone, Copy)]
 struct Reads<'a> {
+    /// The particles' rows (and a halo's ghosts past them).
     pos: Rows<'a, Vec3>,
     vel: Rows<'a, Vec3>,
     species: &'a [u8],
     bx: LeBox,
     nl: &'a NeighborList,
+    /// The entries' second particles' rows: the list's, or a halo's ([`Halo::j`]).
+    j: &'a [u32],
+    /// With a halo, the particles each chunk's pass prefetches come from it.
+    halo: Option<&'a Halo>,
     offsets: &'a [Vec3; 128],
+}
+
+impl Reads<'_> {
+    /// The particles chunk `c`'s vector pass prefetches: the next chunk's first reads.
+    fn ahead(&self, c: usize) -> &[u32] {
+        match self.halo {
+            Some(h) => h.ahead(c),
+            None => self.nl.first_reads(c + 1),
+        }
+    }
 }
 
 /// Compute `force[i]` for every particle; wet laws write the pairs' new bridge flags into
@@ -188,6 +208,8 @@ pub fn pair_forces<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEA
         species: inp.species,
         bx: inp.bx,
         nl,
+        j: nl.j(),
+        halo: None,
         offsets: &offsets,
     };
 
@@ -307,14 +329,23 @@ fn prepare_pass1<L: ContactLaw>(
 /// `force`; the others' are copied to `force` for their completion. So `force` does not
 /// hold the forces after a sweep (the update gets them all).
 ///
-/// The sweep runs on `workers` workers (one segment of chunks each, `par::Progress`), at
+/// The sweep runs on the plan's `workers` workers (one segment of chunks each, `par::Progress`), at
 /// most the current pool's threads, since they wait for one another's passes: on one,
 /// the calling thread does it all (what [`crate::tune::Tuner`] may choose on a pool of
 /// several, for the same bits).
 ///
-/// `stores` says how the far entries' copies and the forces copied to `force` (what
-/// another worker mostly reads next) are written: ordinary or non-temporal stores
+/// The plan's `stores` say how the far entries' copies and the forces copied to `force`
+/// (what another worker mostly reads next) are written: ordinary or non-temporal stores
 /// ([`crate::handoff`]), the same values either way.
+///
+/// With the plan's `halo` (on several workers, with the AVX2 pass, where rings are laid
+/// out: [`halo_applies`], [`NeighborList::halo`]), the segments are the halo's, each worker
+/// first copies its segment's ghosts (with the plan's stores) and waits for the others',
+/// its passes 1 read ghosts for the entries between segments, and after each pass 1 it
+/// computes again the entries between segments whose second particle is in that chunk
+/// (their slots past the tails', [`crate::neighbor::Ring::again_base`]); no pass is taken
+/// from another segment, and every chunk is completed by its own worker. `pos` and `vel`
+/// keep their lengths: the ghosts' rows are in their spare capacity.
 ///
 /// `aux` is a per-particle array only the update touches (the integrator's history). The
 /// caller must have brought the list up to date (no rebuild can happen mid-sweep): the
@@ -322,14 +353,13 @@ fn prepare_pass1<L: ContactLaw>(
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, const SHEAR: bool>(
     law: &L,
-    pos: &mut [Vec3],
-    vel: &mut [Vec3],
+    pos: &mut Vec<Vec3>,
+    vel: &mut Vec<Vec3>,
     species: &[u8],
     bx: LeBox,
     nl: &NeighborList,
     kernel: Kernel,
-    workers: usize,
-    stores: Stores,
+    plan: Plan,
     force: &mut [Vec3],
     flags_out: &mut [bool],
     pair_f: &mut Vec<Vec3>,
@@ -342,44 +372,127 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     assert_eq!(aux.len(), n, "one auxiliary value per particle");
     let pass = pass1(law, kernel, n, false);
     let gather = kernel.pass(n);
-    let (reads_start, reads) = nl.chunk_reads();
-    // pair forces in rings (and passes taken only from the segments' tails) for lists
-    // long enough
+    let workers = plan.workers;
     assert!(
         (1..=rayon::current_num_threads()).contains(&workers),
         "{workers} workers on a pool of {} threads",
         rayon::current_num_threads()
     );
-    let (ring, segments) = (nl.ring(workers), nl.segments(workers));
-    debug_assert!(ring.as_ref().is_none_or(|r| r.segments() == &segments[..]));
+    // a halo where the plan has one and it can be laid out (its entries computed again by
+    // the AVX2 pass's arithmetic, which the other passes' bits equal only where they are
+    // AVX2's); else pair forces in rings (and passes taken only from the segments' tails)
+    // for lists long enough
+    let halo = (plan.halo && halo_applies(pass, workers))
+        .then(|| nl.halo(workers))
+        .flatten();
+    let halo = halo.as_deref();
+    let shared_ring = if halo.is_none() {
+        nl.ring(workers)
+    } else {
+        None
+    };
+    let ring = halo.map(Halo::ring).or(shared_ring.as_deref());
+    let segments: std::sync::Arc<[std::ops::Range<usize>]> = match halo {
+        Some(h) => h.segments().into(),
+        None => nl.segments(workers),
+    };
+    debug_assert!(ring.is_none_or(|r| r.segments() == &segments[..]));
+    let (reads_start, reads) = halo.map_or(nl.chunk_reads(), Halo::chunk_reads);
     // one segment per worker, balanced for the work each will do (par::balanced_segments)
-    // without rings, passes may be taken from anywhere in another segment
+    // without rings, passes may be taken from anywhere in another segment; with a halo,
+    // from none
     let starts: Vec<usize> = segments.iter().map(|r| r.start).collect();
-    let tails = ring.as_ref().map_or(&starts[..], |r| r.tails());
+    let ends: Vec<usize> = segments.iter().map(|r| r.end).collect();
+    let tails = match (halo, ring) {
+        (Some(_), _) => &ends[..],
+        (None, Some(r)) => r.tails(),
+        (None, None) => &starts[..],
+    };
     let progress = Progress::new(reads_start, reads, &segments, tails);
-    let ring = ring.as_deref();
     let (slots, index) = match ring {
         Some(r) => (r.buffer_len() - 1, r.rslot()),
         None => (nl.entries(), nl.rentry()),
     };
     pad_pair_forces(pair_f, slots);
-    let (pos, vel, force) = (Parts::of(pos), Parts::of(vel), Parts::of(force));
-    let (flags, pair_f, aux) = (Parts::of(flags_out), Parts::of(pair_f), Parts::of(aux));
+    // what one worker hands on to another: streamed or not as the plan says; with a halo,
+    // its ghosts (the forces and far copies stay with their worker)
+    let handoff = if halo.is_some() {
+        Stores::Cached
+    } else {
+        plan.stores
+    };
+    // the ghosts' rows past the particles', in the vectors' spare capacity
+    let ghosts = halo.map_or(0, Halo::ghosts);
+    assert!(
+        !pass.is_vector() || n + ghosts <= crate::simd::MAX_VECTOR_PARTICLES,
+        "{n} particles and {ghosts} ghosts for the vector pass"
+    );
+    let (pos_p, ghost_pos) = Spare::of(pos, ghosts);
+    let (vel_p, ghost_vel) = Spare::of(vel, ghosts);
+    // SAFETY: from the vectors' own pointers, `n` initialised elements each, which only
+    // these views access until the sweep returns (`pos` and `vel` are not used again); the
+    // ghosts' rows are written (`copy_ghosts`) before any read (the count of segments
+    // copied, acquired before a worker's first pass).
+    let (pos, vel, pos_rows, vel_rows) = unsafe {
+        (
+            Parts::from_raw(pos_p, n),
+            Parts::from_raw(vel_p, n),
+            Rows::from_raw(pos_p, n + ghosts),
+            Rows::from_raw(vel_p, n + ghosts),
+        )
+    };
+    let (force, flags, aux) = (Parts::of(force), Parts::of(flags_out), Parts::of(aux));
+    let pair_f = Parts::of(pair_f);
     let rd = Reads {
-        pos: pos.rows(),
-        vel: vel.rows(),
+        pos: pos_rows,
+        vel: vel_rows,
         species,
         bx,
         nl,
+        j: halo.map_or(nl.j(), Halo::j),
+        halo,
         offsets: &offsets,
     };
+    let consts = vector_consts(law, &bx);
     let particles = |c: usize| c * CHUNK..((c + 1) * CHUNK).min(n);
+    // a halo's ghosts: each segment's copied once, by its own worker if it gets there
+    // first (a worker may start late, or not until another returns, so none waits for
+    // another to start)
+    let claimed: Vec<Padded<AtomicBool>> = (0..segments.len())
+        .map(|_| Padded(AtomicBool::new(false)))
+        .collect();
+    let copied = Padded(AtomicUsize::new(0));
+    let copy_ghosts = |h: &Halo, k: usize| {
+        let (first, of) = h.ghosts_of(k);
+        for (q, &p) in of.iter().enumerate() {
+            // SAFETY: particle `p` of segment `k`, not yet updated (no pass 1 has run:
+            // every worker copies, or waits for the copies, before its first); ghost row
+            // `first + q` is this copy's alone (the segment was claimed once), and nothing
+            // reads it before the count below
+            unsafe {
+                stores_put_row(
+                    plan.stores,
+                    ghost_pos.row(first + q),
+                    pos.rows().at(p as usize),
+                );
+                stores_put_row(
+                    plan.stores,
+                    ghost_vel.row(first + q),
+                    vel.rows().at(p as usize),
+                );
+            }
+        }
+        plan.stores.fence();
+        copied.fetch_add(1, Release);
+    };
     // pass 2 and the update of chunk s, once no pass 1 reads it
     // with `own`, the forces of chunk s summed by its pass 1 in its worker's buffer
     let complete = |s: usize, own: Option<&mut [Vec3]>, after: &mut Motion, most: &mut f64| {
         let p = particles(s);
         // SAFETY: pass 1 is done for every chunk that reads chunk s's positions or
-        // velocities or writes pair forces its pass 2 sums ([`Progress`]), so none of them
+        // velocities or writes pair forces its pass 2 sums ([`Progress`]; with a halo, the
+        // other segments read its ghosts instead, and its own worker computed its entries
+        // between segments again before reporting its pass 1 done), so none of them
         // touches it again, and only this worker saw its count reach zero. The pair forces
         // read were all written by those passes and none is written again (pass 1 of each
         // chunk runs once; a ring's slots are reused only after this read).
@@ -402,10 +515,24 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     };
     let worker = |w: usize| {
         progress.enter();
+        if let Some(h) = halo {
+            let t = segments.len();
+            for k in (0..t).map(|k| (w + k) % t) {
+                if !claimed[k].swap(true, AcqRel) {
+                    copy_ghosts(h, k);
+                }
+            }
+            // the others' copies, claimed by workers that have started: short waits
+            while copied.load(Acquire) < t {
+                std::hint::spin_loop();
+            }
+        }
         let (mut motion, mut after, mut most) = (Motion::NONE, Motion::NONE, 0.0f64);
         // each pass 1 sums its chunk's forces here, not in `force`, so that for the chunks
         // completed right after it (all but a few) they are no stream to and from memory
         let mut buffer = [Vec3::zeros(); CHUNK];
+        // the new flags of the entries computed again (those of pass 1 are kept)
+        let mut again_flags = vec![false; halo.filter(|_| L::WET).map_or(0, Halo::longest_again)];
         while let Some(c) = progress.claim_pass1(w) {
             let (p, e) = (particles(c), nl.chunk_entries(c));
             let slots = match ring {
@@ -418,7 +545,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
             // ring, its slots are its segment's, holding no entry still to be read, or for
             // a chunk in a tail, which another worker may run, its own, read by no other
             // chunk's completion: [`crate::neighbor::Ring`]). The particles it reads are
-            // not updated before it is done ([`Progress`]).
+            // not updated before it is done ([`Progress`]), nor are ghosts.
             let (f_chunk, b_chunk, p_chunk) = unsafe {
                 (
                     &mut buffer[..p.len()],
@@ -438,6 +565,18 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 pair_pass::<L, DAMP, SHEAR, false>(law, &rd, p.start, f_chunk, b_chunk, p_chunk).1
             };
             motion.merge(d);
+            if let (Some(h), Some(r)) = (halo, ring) {
+                let (rank, [i, j], img, entry) = h.again(c);
+                if !i.is_empty() {
+                    let at = r.again_base() + rank;
+                    // SAFETY: the slots of chunk c's entries computed again, which only its
+                    // completion reads, after this pass is reported done; the rows read are
+                    // this chunk's (not updated before that either) and ghosts
+                    let out = unsafe { pair_f.part(at..at + i.len()) };
+                    let fl = &mut again_flags[..if L::WET { i.len() } else { 0 }];
+                    again_pass::<L, DAMP, SHEAR>(&consts, &rd, [i, j], img, entry, out, fl);
+                }
+            }
             if let Some(r) = ring {
                 // the entries read after their ring comes round again, or by another
                 // worker, wait past the rings
@@ -448,7 +587,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 for (t, &s) in to.iter_mut().zip(from) {
                     // SAFETY: a slot of this pass 1's output, just written; fenced below,
                     // before anything reads the copy or the count hands it on
-                    unsafe { stores.put(t, pair_f.rows().at(s as usize)) };
+                    unsafe { handoff.put(t, pair_f.rows().at(s as usize)) };
                 }
             }
             // chunk c waits for no other pass 1: it is completed below, from the buffer;
@@ -460,11 +599,11 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 let to = unsafe { force.part(p.clone()) };
                 for (t, &f) in to.iter_mut().zip(&buffer[..p.len()]) {
                     // SAFETY: fenced below, as the copies
-                    unsafe { stores.put(t, f) };
+                    unsafe { handoff.put(t, f) };
                 }
             }
             // what was streamed, ordered before the counts' release hands it on
-            stores.fence();
+            handoff.fence();
             let mut completed = false;
             for s in progress.finish_pass1(c) {
                 let own = kept && s == c;
@@ -500,6 +639,76 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         before,
         after,
         most,
+    }
+}
+
+/// Can a sweep with `pass` on `workers` workers have a halo ([`Halo`])? On several, with
+/// the AVX2 pass: the entries computed again take its arithmetic, and its reads, unlike
+/// the AVX-512 pass's loads of eight particles, stay within a chunk's particles.
+pub(crate) fn halo_applies(pass: Pass, workers: usize) -> bool {
+    workers > 1 && pass == Pass::Avx2 && pass.available()
+}
+
+/// `stores.put_raw(dst, v)` ([`Stores::put_raw`]).
+///
+/// # Safety
+/// As [`Stores::put_raw`].
+#[inline(always)]
+unsafe fn stores_put_row(stores: Stores, dst: *mut Vec3, v: Vec3) {
+    // SAFETY: the caller's guarantee
+    unsafe { stores.put_raw(dst, v) }
+}
+
+/// The entries a halo's worker computes again (`[i, j]`, `img`, `entry` from
+/// [`Halo::again`]), their forces into `out`, their new flags (wet) into `fl_out`: the
+/// AVX2 pass's arithmetic ([`crate::simd::pair_pass_listed_avx2`]), so the same bits as
+/// pass 1 gave them on the other side.
+fn again_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
+    consts: &crate::simd::Consts,
+    rd: &Reads,
+    [i, j]: [&[u32]; 2],
+    img: &[u8],
+    entry: &[u32],
+    out: &mut [Vec3],
+    fl_out: &mut [bool],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        assert!(Pass::Avx2.available(), "AVX2 for a halo");
+        let (ghosts, particles) = (rd.pos.len(), rd.nl.built_for());
+        assert!(
+            i.iter().all(|&g| (g as usize) < ghosts)
+                && j.iter().all(|&q| (q as usize) < particles)
+                && img.len() == i.len()
+                && j.len() == i.len()
+                && out.len() == i.len()
+                && (!L::WET || (entry.len() == i.len() && fl_out.len() == i.len())),
+            "a halo's entries for this list"
+        );
+        // SAFETY: AVX2 checked; the rows indexed are within the views (asserted), this
+        // chunk's particles and ghosts, none written during the pass (the caller's
+        // guarantee); image codes and entries come from the list's build (below 125, below
+        // its entries).
+        unsafe {
+            crate::simd::pair_pass_listed_avx2::<L, DAMP, SHEAR>(
+                consts,
+                rd.pos,
+                rd.vel,
+                rd.offsets,
+                i,
+                j,
+                img,
+                entry,
+                if L::WET { &rd.nl.bridge } else { &[] },
+                out,
+                fl_out,
+            )
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = (consts, rd, i, j, img, entry, out, fl_out);
+        unreachable!("a halo is only laid out for the AVX2 pass")
     }
 }
 
@@ -568,7 +777,7 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
         max_overlap: f64::NEG_INFINITY,
         ..Default::default()
     };
-    let (start, j_all, img_all) = (nl.start(), nl.j(), nl.img());
+    let (start, j_all, img_all) = (nl.start(), rd.j, nl.img());
     let x_build = &nl.x_build()[i0..i0 + f_chunk.len()];
     let (mut max_d2, mut finite) = (0.0f64, true);
     let e_base = start[i0] as usize;
@@ -683,6 +892,22 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
     )
 }
 
+/// The constants of the vector passes (the first species' coefficients: they serve a
+/// single species).
+fn vector_consts<L: ContactLaw>(law: &L, bx: &LeBox) -> crate::simd::Consts {
+    let c = law.coeffs(0, 0);
+    crate::simd::Consts {
+        sigma: c.sigma,
+        range2_guard: c.range2_guard,
+        k_n: law.k_n(),
+        neg_xi_n: -law.xi_n(),
+        f0: c.f0,
+        sh_scale: c.sh_scale,
+        d_c: c.d_c,
+        gammadot: bx.gammadot,
+    }
+}
+
 /// Pass 1 over one chunk by a vector pass ([`crate::simd`]): outputs as [`pair_pass`]
 /// without measurements. The caller chose `pass` by [`Kernel::pass`] (so the CPU runs it
 /// and `n` fits its offsets) and checked that the law has one species.
@@ -698,30 +923,20 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
     #[cfg(target_arch = "x86_64")]
     {
         let nl = rd.nl;
-        let c = law.coeffs(0, 0);
-        let consts = crate::simd::Consts {
-            sigma: c.sigma,
-            range2_guard: c.range2_guard,
-            k_n: law.k_n(),
-            neg_xi_n: -law.xi_n(),
-            f0: c.f0,
-            sh_scale: c.sh_scale,
-            d_c: c.d_c,
-            gammadot: rd.bx.gammadot,
-        };
+        let consts = vector_consts(law, &rd.bx);
         let chunk = crate::simd::Chunk {
             pos: rd.pos,
             vel: rd.vel,
             x_build: &nl.x_build()[i0..i0 + f_chunk.len()],
             start: nl.start(),
-            j: nl.j(),
+            j: rd.j,
             img: nl.img(),
             owner: nl.owner(),
             flags_in: if L::WET { &nl.bridge } else { &[] },
             offsets: rd.offsets,
             i0,
             // the next chunk's first reads, to prefetch (chunks are CHUNK-aligned)
-            ahead: nl.first_reads(i0 / CHUNK + 1),
+            ahead: rd.ahead(i0 / CHUNK),
         };
         assert!(
             pass.is_vector() && pass.available(),

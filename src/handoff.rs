@@ -81,12 +81,23 @@ impl Stores {
     /// non-temporal store is ordered by nothing else.
     #[inline(always)]
     pub unsafe fn put(self, dst: &mut Vec3, v: Vec3) {
+        // SAFETY: a valid, exclusive `Vec3`; the fence is the caller's
+        unsafe { self.put_raw(dst, v) }
+    }
+
+    /// [`Stores::put`] through a pointer, to memory that may be uninitialised.
+    ///
+    /// # Safety
+    /// `dst` is valid for writes of a `Vec3`, which no other thread accesses meanwhile;
+    /// fenced as [`Stores::put`].
+    #[inline(always)]
+    pub unsafe fn put_raw(self, dst: *mut Vec3, v: Vec3) {
         #[cfg(target_arch = "x86_64")]
         if self == Stores::Streamed {
-            let q = (dst as *mut Vec3).cast::<i64>();
-            // SAFETY: `dst` is a valid, exclusive `Vec3`, three `f64` in a row (nalgebra's
-            // column storage); MOVNTI is SSE2, which every x86-64 CPU has. The caller
-            // fences before the stores are accessed or handed on.
+            let q = dst.cast::<i64>();
+            // SAFETY: `dst` is valid for an exclusive `Vec3`, three `f64` in a row
+            // (nalgebra's column storage); MOVNTI is SSE2, which every x86-64 CPU has. The
+            // caller fences before the stores are accessed or handed on.
             unsafe {
                 use std::arch::x86_64::_mm_stream_si64;
                 _mm_stream_si64(q, v.x.to_bits() as i64);
@@ -95,7 +106,8 @@ impl Stores {
             }
             return;
         }
-        *dst = v;
+        // SAFETY: valid for writes, exclusive (the caller's guarantee)
+        unsafe { dst.write(v) };
     }
 
     /// Orders the non-temporal stores before the stores after it (x86's ordinary store

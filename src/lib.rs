@@ -12,8 +12,9 @@
 //!   [`simd`] — its pass 1 eight (AVX-512) or four (AVX2) entries at a time, bitwise equal to
 //!   the scalar one;
 //!   `par` — what the threads of one sweep over the chunks share; [`handoff`] — how they
-//!   store what the other reads next (cached or streamed); [`tune`] — that and on how many
-//!   of the pool's threads a sweep runs, chosen while running;
+//!   store what the other reads next (cached or streamed); [`halo`] — or how they share
+//!   nothing but copies of the particles at their segments' boundaries; [`tune`] — those,
+//!   and on how many of the pool's threads a sweep runs, chosen while running;
 //! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
 //!   [`fire`] — FIRE 2.0 minimisation;
 //! * [`scene`] — scene files; [`stability`] — the preflight check of the time step;
@@ -29,6 +30,7 @@ pub mod figures;
 pub mod fire;
 pub mod force;
 pub mod guard;
+pub mod halo;
 pub mod handoff;
 pub mod integrate;
 pub mod io;

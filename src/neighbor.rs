@@ -21,10 +21,11 @@
 //! * For the force loop's sweep, the list lays out on first use where each entry's pair
 //!   force is kept: rings of slots reused layer after layer ([`Ring`]).
 
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use rayon::prelude::*;
 
+use crate::halo::Halo;
 use crate::space::{Image, LeBox, Vec3};
 use crate::state::{BridgeIndex, BridgeSet, State};
 
@@ -165,6 +166,9 @@ pub struct Ring {
     tails: Vec<usize>,
     /// Slots of the tails' entries.
     direct: usize,
+    /// Slots of the entries a halo's workers compute again ([`crate::halo::Halo`]), past
+    /// the tails' (none without a halo).
+    again: usize,
     /// The slot of each entry of the transposed index (`rentry`), position for position.
     rslot: Vec<u32>,
 }
@@ -178,6 +182,35 @@ impl Ring {
     /// need not (N = 1e4 on two workers, a buffer of 0.59 slots per entry, 3–6 % faster;
     /// `validation/PERFORMANCE.md`, thirteenth round; 0.80 with the tails' slots).
     fn layout(nl: &NeighborList, segs: &[std::ops::Range<usize>]) -> Option<Ring> {
+        let tails = crate::par::steal_tails(segs);
+        Ring::layout_with(nl, segs, &tails, (&nl.reads_start, &nl.reads), None)
+    }
+
+    /// The layout of a sweep with a halo ([`crate::halo::Halo`]): no tails, the chunks
+    /// reading only their own segment's (`reads`, as [`NeighborList::chunk_reads`]), and
+    /// the entries between segments (`again[e]`, their rank among those computed again,
+    /// else `u32::MAX`) written by pass 1 to a slot of its ring that nothing reads, their
+    /// forces read at the slots of the copies computed again (from [`Ring::again_base`],
+    /// by rank).
+    pub(crate) fn for_halo(
+        nl: &NeighborList,
+        segs: &[std::ops::Range<usize>],
+        reads: (&[u32], &[u32]),
+        again: &[u32],
+    ) -> Option<Ring> {
+        let ends: Vec<usize> = segs.iter().map(|r| r.end).collect();
+        Ring::layout_with(nl, segs, &ends, reads, Some(again))
+    }
+
+    /// [`Ring::layout`] with tails from `tails` (per segment; its end for none), the
+    /// chunks' reads `reads` and the entries computed again `again` (with a halo).
+    fn layout_with(
+        nl: &NeighborList,
+        segs: &[std::ops::Range<usize>],
+        tails: &[usize],
+        reads: (&[u32], &[u32]),
+        again: Option<&[u32]>,
+    ) -> Option<Ring> {
         let (m, nch) = (nl.entries(), nl.n_built.div_ceil(CHUNK));
         if nch < 4 {
             return None;
@@ -186,17 +219,17 @@ impl Ring {
             .map(|c| nl.chunk_entries(c).len())
             .max()
             .unwrap_or(0);
-        let tails = crate::par::steal_tails(segs);
-        let inner = inner_chunks(segs, &tails, &nl.reads_start, &nl.reads);
+        let inner = inner_chunks(segs, tails, reads.0, reads.1);
+        let between = |e: usize| again.is_some_and(|a| a[e] != u32::MAX);
         // the most entries a near entry holds in flight: its first chunk's start to the end
         // of its second's, among those spanning at most half the list
         let mut span = 0;
         for a in 0..nch {
             let ea = nl.chunk_entries(a);
-            for &jj in &nl.j[ea.clone()] {
+            for (e, &jj) in ea.clone().zip(&nl.j[ea.clone()]) {
                 let b = jj as usize / CHUNK;
                 let need = nl.chunk_entries(b).end - ea.start;
-                if inner[b] && need <= m / 2 {
+                if inner[b] && need <= m / 2 && !between(e) {
                     span = span.max(need);
                 }
             }
@@ -207,20 +240,23 @@ impl Ring {
         if rings * len > most {
             return None;
         }
-        let ring = Ring::place(nl, segs, &tails, &inner, len);
-        (ring.buffer_len() <= most).then_some(ring)
+        let ring = Ring::place(nl, segs, tails, &inner, len, again);
+        (ring.buffer_len() <= most + ring.again).then_some(ring)
     }
 
     /// The layout with rings of `len` slots (at least the longest chunk's entries) for the
-    /// segments `segs` with tails from `tails` (per segment; its end for none) and inner
-    /// chunks `inner` (none of a tail's).
+    /// segments `segs` with tails from `tails` (per segment; its end for none), inner
+    /// chunks `inner` (none of a tail's) and the entries computed again `again` (ranks, as
+    /// [`Ring::for_halo`]).
     fn place(
         nl: &NeighborList,
         segs: &[std::ops::Range<usize>],
         tails: &[usize],
         inner: &[bool],
         len: usize,
+        again: Option<&[u32]>,
     ) -> Ring {
+        let between = |e: usize| again.is_some_and(|a| a[e] != u32::MAX);
         let seg = crate::par::segment_of(segs);
         let tail = |c: usize| c >= tails[seg[c]];
         let (nch, workers) = (seg.len(), segs.len());
@@ -264,10 +300,12 @@ impl Ring {
                 .unwrap_or(nch);
             let mut far = 0;
             let ea = firsts[a]..firsts[a + 1];
+            let e0 = ea.start;
             for (k, (slot, &j)) in slot_of[ea.clone()].iter_mut().zip(&nl.j[ea]).enumerate() {
                 let b = j as usize / CHUNK;
-                // b inner: a, one of its readers, is in its segment
-                if inner[b] && b < kill {
+                // b inner: a, one of its readers, is in its segment; an entry between
+                // segments with a halo is written here and read nowhere
+                if (inner[b] && b < kill) || between(e0 + k) {
                     *slot = base[a] + k as u32;
                 } else {
                     *slot = FAR;
@@ -295,11 +333,16 @@ impl Ring {
         // at N = 1e4, 1–3 % faster; `validation/PERFORMANCE.md`, sixteenth round)
         let mut next = far_start.clone();
         let mut far_slot = vec![0u32; far_start[nch] as usize];
+        let again_base = far_base + far_start[nch] as usize + direct;
         let rslot = nl
             .rentry
             .iter()
             .map(|&e| {
                 let e = e as usize;
+                if between(e) {
+                    let rank = again.expect("a halo's entries")[e];
+                    return (again_base + rank as usize) as u32;
+                }
                 if slot_of[e] != FAR {
                     return slot_of[e];
                 }
@@ -318,6 +361,7 @@ impl Ring {
             far_slot,
             tails: tails.to_vec(),
             direct,
+            again: again.map_or(0, |a| a.iter().filter(|&&r| r != u32::MAX).count()),
             rslot,
         }
     }
@@ -347,10 +391,15 @@ impl Ring {
         self.far_slot.len()
     }
 
-    /// Length of the buffer: the rings, the far entries' copies, the tails' entries and a
-    /// zero.
+    /// Length of the buffer: the rings, the far entries' copies, the tails' entries, the
+    /// entries a halo's workers compute again and a zero.
     pub fn buffer_len(&self) -> usize {
-        self.far_base() + self.far() + self.direct + 1
+        self.again_base() + self.again + 1
+    }
+
+    /// The slot of the first entry a halo's worker computes again (past the tails').
+    pub fn again_base(&self) -> usize {
+        self.far_base() + self.far() + self.direct
     }
 
     /// Per segment, the first chunk of its tail (its end if it has none): the passes 1
@@ -409,8 +458,12 @@ fn inner_chunks(
 const RING_LAYOUTS: usize = 2;
 
 /// A sweep's layout for one number of workers: its segments of chunks
-/// ([`crate::par::balanced_segments`]) and rings.
-type Layout = (Arc<[std::ops::Range<usize>]>, Option<Arc<Ring>>);
+/// ([`crate::par::balanced_segments`]), rings, and halo, laid out on first use.
+type Layout = (
+    Arc<[std::ops::Range<usize>]>,
+    Option<Arc<Ring>>,
+    Arc<OnceLock<Option<Arc<Halo>>>>,
+);
 
 /// The layouts of the last numbers of workers [`NeighborList::ring`] or
 /// [`NeighborList::segments`] laid out for, the first laid out first.
@@ -570,6 +623,18 @@ impl NeighborList {
         self.layout(workers).0
     }
 
+    /// The halo of a sweep of `workers` workers ([`Halo`]), over segments balanced for it
+    /// (`halo::balanced_segments`), laid out on the first call for that number
+    /// after a build; `None` on one worker or where there would be no rings.
+    pub fn halo(&self, workers: usize) -> Option<Arc<Halo>> {
+        let (_, _, halo) = self.layout(workers);
+        halo.get_or_init(|| {
+            let segs = crate::halo::balanced_segments(self, workers);
+            Halo::layout(self, &segs).map(Arc::new)
+        })
+        .clone()
+    }
+
     fn layout(&self, workers: usize) -> Layout {
         let mut cache = self.ring.0.lock().expect("ring cache");
         if let Some((_, l)) = cache.iter().find(|(w, _)| *w == workers) {
@@ -594,7 +659,11 @@ impl NeighborList {
             workers,
         )
         .into();
-        let l = (segs.clone(), Ring::layout(self, &segs).map(Arc::new));
+        let l = (
+            segs.clone(),
+            Ring::layout(self, &segs).map(Arc::new),
+            Arc::default(),
+        );
         if cache.len() == RING_LAYOUTS {
             cache.remove(0);
         }
@@ -993,16 +1062,19 @@ mod tests {
     /// their pass 2 reads each entry of the transposed index at its slot. Every read must
     /// find the entry it is for, and the padding slot must stay untouched. Returns the
     /// number of far entries and of passes run by another worker than their segment's.
+    /// With a halo (whose ring `r` is), the chunks' reads are its own and each pass 1 also
+    /// writes the numbers of the entries its worker computes again to their slots.
     fn replay(
         nl: &NeighborList,
         r: &Ring,
+        halo: Option<&Halo>,
         pick: impl Fn(usize, &[usize]) -> usize,
     ) -> (usize, usize) {
         let n = nl.built_for();
         let nch = n.div_ceil(CHUNK);
         let pad = r.buffer_len() - 1;
         let mut buf = vec![u32::MAX; r.buffer_len()];
-        let (reads_start, reads) = nl.chunk_reads();
+        let (reads_start, reads) = halo.map_or(nl.chunk_reads(), Halo::chunk_reads);
         let mut waiting = vec![0usize; nch];
         for &c in reads {
             waiting[c as usize] += 1;
@@ -1043,12 +1115,18 @@ mod tests {
             for (slot, e) in r.slots(c, e.len()).zip(e) {
                 // a tail's chunk writes its own slots past the far copies, the others their
                 // ring's
-                let own = r.far_base() + r.far() <= slot && slot < pad;
+                let own = r.far_base() + r.far() <= slot && slot < r.again_base();
                 assert!(
                     if in_tail { own } else { slot < r.far_base() },
                     "chunk {c}: slot {slot} (tail {in_tail})"
                 );
                 buf[slot] = e as u32;
+            }
+            if let Some(h) = halo {
+                let (rank, _, _, entry) = h.again(c);
+                for (k, &e) in entry.iter().enumerate() {
+                    buf[r.again_base() + rank + k] = e;
+                }
             }
             let (to, from) = r.far_of(c);
             for (t, &s) in to.zip(from) {
@@ -1173,7 +1251,7 @@ mod tests {
                 assert!(tails.iter().zip(segs).all(|(&t, s)| t == s.end) || workers > 1);
                 let mut stolen = 0;
                 for pick in schedules() {
-                    let (far, s) = replay(&nl, &r, pick);
+                    let (far, s) = replay(&nl, &r, None, pick);
                     assert!(far > 0, "N = {n}: no far entries");
                     stolen += s;
                 }
@@ -1257,14 +1335,98 @@ mod tests {
                 3 * longest + 7,
                 5 * longest,
             ] {
-                let r = Ring::place(&nl, &segs, &tails, &inner, len);
+                let r = Ring::place(&nl, &segs, &tails, &inner, len, None);
                 let mut stolen = 0;
                 for pick in schedules() {
-                    let (far, s) = replay(&nl, &r, pick);
+                    let (far, s) = replay(&nl, &r, None, pick);
                     assert!(far > 0 && far < nl.entries(), "{far} far entries");
                     stolen += s;
                 }
                 assert_eq!(stolen > 0, workers > 1, "{workers} workers: {stolen} taken");
+            }
+        }
+    }
+
+    /// A halo on two and three workers: each entry between segments reads its second
+    /// particle's ghost in pass 1 and is computed again once, after the pass 1 of its
+    /// second particle's chunk, from its first particle's ghost; each ghost is a particle
+    /// of the segment that copies it; the chunks read and prefetch only their own
+    /// segment's particles; and a sweep with it finds every pair force where pass 2 reads
+    /// it, whatever the order of the workers' passes.
+    #[test]
+    fn a_halo_reads_ghosts_across_segments_and_computes_each_entry_between_them_again() {
+        for (n, phi, gamma) in [(10000, 0.66, 0.37), (20000, 0.5, -0.2)] {
+            let nl = list(n, phi, gamma, 7);
+            let nch = n.div_ceil(CHUNK);
+            assert!(nl.halo(1).is_none());
+            for workers in [2, 3] {
+                let h = nl.halo(workers).expect("a halo");
+                assert_eq!(h.workers(), workers);
+                let segs = h.segments();
+                assert_eq!(h.ring().segments(), segs);
+                assert_eq!(segs, &crate::halo::balanced_segments(&nl, workers)[..]);
+                let seg = crate::par::segment_of(segs);
+                let seg_of = |p: usize| seg[p / CHUNK];
+                // the ghosts' rows, each segment's copied by its worker
+                let mut particle = vec![u32::MAX; h.ghosts()];
+                for k in 0..workers {
+                    let (first, of) = h.ghosts_of(k);
+                    for (q, &p) in of.iter().enumerate() {
+                        assert_eq!(seg_of(p as usize), k, "ghost of particle {p}");
+                        particle[first + q] = p;
+                    }
+                }
+                assert!(particle.iter().all(|&p| p != u32::MAX));
+                let ghost = |row: u32| {
+                    assert!(row as usize >= n, "row {row} is no ghost's");
+                    particle[row as usize - n] as usize
+                };
+                // the entries computed again, by chunk of their second particle
+                let mut again = vec![0u32; nl.entries()];
+                let mut ranks = 0;
+                for c in 0..nch {
+                    let (rank, [i, j], img, entry) = h.again(c);
+                    assert_eq!(rank, ranks, "chunk {c}'s entries in rank order");
+                    ranks += entry.len();
+                    for k in 0..entry.len() {
+                        let e = entry[k] as usize;
+                        assert_eq!(j[k] as usize / CHUNK, c);
+                        assert_eq!(j[k], nl.j()[e]);
+                        assert_eq!(img[k], nl.img()[e]);
+                        let first = nl.start().partition_point(|&s| s as usize <= e) - 1;
+                        assert_eq!(ghost(i[k]), first, "entry {e}'s first particle");
+                        again[e] += 1;
+                    }
+                }
+                assert_eq!(ranks, h.again_entries());
+                let mut between = 0;
+                for i in 0..n {
+                    let es = nl.start()[i] as usize..nl.start()[i + 1] as usize;
+                    for (e, &times) in es.clone().zip(&again[es]) {
+                        let jj = nl.j()[e] as usize;
+                        if seg_of(i) != seg_of(jj) {
+                            between += 1;
+                            assert_eq!(times, 1, "entry {e} between segments");
+                            assert_eq!(ghost(h.j()[e]), jj, "entry {e}'s ghost");
+                        } else {
+                            assert_eq!(times, 0, "entry {e} within a segment");
+                            assert_eq!(h.j()[e] as usize, jj);
+                        }
+                    }
+                }
+                assert!(between > 0 && between == h.again_entries());
+                // reads and prefetches within each chunk's segment
+                let (rs, rd) = h.chunk_reads();
+                for c in 0..nch {
+                    let reads = &rd[rs[c] as usize..rs[c + 1] as usize];
+                    assert!(reads.contains(&(c as u32)));
+                    assert!(reads.iter().all(|&r| seg[r as usize] == seg[c]));
+                    assert!(h.ahead(c).iter().all(|&p| seg_of(p as usize) == seg[c]));
+                }
+                for pick in schedules() {
+                    let (_, stolen) = replay(&nl, h.ring(), Some(&h), pick);
+                    assert_eq!(stolen, 0, "a pass taken from another segment");
+                }
             }
         }
     }

@@ -43,6 +43,20 @@ impl<'a, T: Copy> Rows<'a, T> {
         }
     }
 
+    /// A view of `len` elements from `ptr`.
+    ///
+    /// # Safety
+    /// `ptr` is valid for reads of `len` elements while the view lives, and each element
+    /// is initialised before it is read ([`Rows::at`]'s callers guarantee no write
+    /// meanwhile).
+    pub unsafe fn from_raw(ptr: *const T, len: usize) -> Self {
+        Self {
+            ptr,
+            len,
+            _life: PhantomData,
+        }
+    }
+
     pub fn len(self) -> usize {
         self.len
     }
@@ -84,6 +98,19 @@ impl<'a, T: Copy> Parts<'a, T> {
         }
     }
 
+    /// The `len` initialised elements from `ptr`.
+    ///
+    /// # Safety
+    /// `ptr` is valid for reads and writes of `len` initialised elements while the view
+    /// lives, and nothing else accesses them meanwhile but through it.
+    pub unsafe fn from_raw(ptr: *mut T, len: usize) -> Self {
+        Self {
+            ptr,
+            len,
+            _life: PhantomData,
+        }
+    }
+
     /// The whole array for reading the elements no worker writes meanwhile.
     pub fn rows(&self) -> Rows<'a, T> {
         Rows {
@@ -107,6 +134,48 @@ impl<'a, T: Copy> Parts<'a, T> {
         );
         // SAFETY: in bounds (asserted); exclusive while it lives (the caller's guarantee)
         unsafe { std::slice::from_raw_parts_mut(self.ptr.add(r.start), r.end - r.start) }
+    }
+}
+
+/// Rows in a vector's spare capacity, past its elements, lent to the workers of a sweep to
+/// write before anyone reads them (a halo's ghosts, [`crate::halo::Halo`]).
+pub(crate) struct Spare<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _life: PhantomData<&'a mut Vec<T>>,
+}
+
+// SAFETY: as `Parts`: the rows written are disjoint (the callers of `row` guarantee it)
+unsafe impl<T: Send> Send for Spare<'_, T> {}
+unsafe impl<T: Send + Sync> Sync for Spare<'_, T> {}
+
+impl<'a, T> Spare<'a, T> {
+    /// The first `len` rows of `v`'s spare capacity (reserved here), from `v.as_mut_ptr()`
+    /// with `v`'s elements: the pointer the other views of `v` are to be made from.
+    pub fn of(v: &'a mut Vec<T>, len: usize) -> (*mut T, Self) {
+        v.reserve(len);
+        let n = v.len();
+        let ptr = v.as_mut_ptr();
+        // SAFETY: `n + len` within the capacity just reserved
+        let spare = unsafe { ptr.add(n) };
+        (
+            ptr,
+            Self {
+                ptr: spare,
+                len,
+                _life: PhantomData,
+            },
+        )
+    }
+
+    /// Row `k`, to write.
+    ///
+    /// # Safety
+    /// No other thread accesses row `k` while it is written.
+    pub unsafe fn row(&self, k: usize) -> *mut T {
+        assert!(k < self.len, "row {k} of {}", self.len);
+        // SAFETY: within the reserved capacity (asserted)
+        unsafe { self.ptr.add(k) }
     }
 }
 

@@ -221,6 +221,7 @@ pub(crate) struct Chunk<'a> {
 #[cfg(target_arch = "x86_64")]
 pub(crate) use x86::{
     displacement_avx512, gather_avx2, gather_avx512, pair_pass_avx2, pair_pass_avx512,
+    pair_pass_listed_avx2,
 };
 
 #[cfg(target_arch = "x86_64")]
@@ -249,6 +250,7 @@ mod x86 {
     }
 
     /// The law's constants (SPEC §2) in every lane of a vector `V`, as both passes use them.
+    #[derive(Clone, Copy)]
     struct Splat<V> {
         zero: V,
         one: V,
@@ -682,6 +684,288 @@ mod x86 {
         }
     }
 
+    /// Where the first particle and the committed flag of each entry of a [`Stream`] come
+    /// from.
+    trait Firsts {
+        /// `3 i`, the element offset of entry `e`'s first particle `i`.
+        ///
+        /// # Safety
+        /// `e` is an entry of the stream.
+        unsafe fn i3(&self, e: usize) -> usize;
+        /// Entry `e`'s committed bridge flag (wet laws only).
+        ///
+        /// # Safety
+        /// As [`Firsts::i3`].
+        unsafe fn flag(&self, e: usize) -> bool;
+    }
+
+    /// A chunk's entries: first particles by owner from the chunk's first (the list's
+    /// `owner`), flags beside the entries.
+    struct Owned {
+        i0: usize,
+        own_p: *const u8,
+        fl_in_p: *const bool,
+    }
+
+    impl Firsts for Owned {
+        #[inline(always)]
+        unsafe fn i3(&self, e: usize) -> usize {
+            3 * (self.i0 + *self.own_p.add(e) as usize)
+        }
+        #[inline(always)]
+        unsafe fn flag(&self, e: usize) -> bool {
+            *self.fl_in_p.add(e)
+        }
+    }
+
+    /// Entries picked from the list: first particles by index, flags at the list's
+    /// entries `entry_p[e]`.
+    struct Listed {
+        i_p: *const u32,
+        entry_p: *const u32,
+        fl_in_p: *const bool,
+    }
+
+    impl Firsts for Listed {
+        #[inline(always)]
+        unsafe fn i3(&self, e: usize) -> usize {
+            3 * *self.i_p.add(e) as usize
+        }
+        #[inline(always)]
+        unsafe fn flag(&self, e: usize) -> bool {
+            *self.fl_in_p.add(*self.entry_p.add(e) as usize)
+        }
+    }
+
+    /// A stream of entries for [`block4`]: where their particles, image codes and flags
+    /// are read and their forces and new flags written (entry `e` at `pf_p + 3 e` and
+    /// `fl_out_p + e`).
+    struct Stream<F> {
+        firsts: F,
+        pos_p: *const f64,
+        vel_p: *const f64,
+        off_p: *const f64,
+        j_p: *const u32,
+        img_p: *const u8,
+        pf_p: *mut f64,
+        fl_out_p: *mut bool,
+    }
+
+    /// The `lanes` (1 to 4) entries of the [`Stream`] `s` from `e`: the law on the lanes
+    /// within the range, zero force and a cleared flag on the others; the four force
+    /// vectors back to rows and stored. A macro, expanded in each AVX2 pass (whose
+    /// `L`, `DAMP` and `SHEAR` it takes), so that its closures and intrinsics are compiled
+    /// with the pass's AVX2 (a function would not inline them) and a full block's copy
+    /// (`lanes = 4`) has none of the tail's work. To be used in `unsafe` code: `e..e +
+    /// lanes` must be entries of `s`, whose pointers are valid for them (particles, image
+    /// codes below 125, flags when wet).
+    macro_rules! block4 {
+        ($sp:expr, $s:expr, $e:expr, $lanes:expr) => {{
+        let (sp, s, e, lanes): (&Splat<__m256d>, _, usize, usize) = ($sp, $s, $e, $lanes);
+        let Splat {
+            zero,
+            one,
+            range2,
+            sigma,
+            k_n,
+            neg_xi,
+            f0,
+            neg_f0,
+            sh_scale,
+            d_c,
+            c105,
+            c25,
+            gd,
+            sign,
+        } = *sp;
+        let lane = _mm256_setr_epi64x(0, 1, 2, 3);
+        // the four lanes' rows of `base` at element offsets `at` (3 k for vector k)
+        let lanes_of = |base: *const f64, at: [usize; 4]| {
+            transpose(
+                load3(base.add(at[0])),
+                load3(base.add(at[1])),
+                load3(base.add(at[2])),
+                load3(base.add(at[3])),
+            )
+        };
+        let bit = |v: __m256d| _mm256_movemask_pd(v);
+        let full = lanes == 4;
+        // lanes past the stream's last entry repeat it (their results are not stored)
+        let el = |l: usize| e + l.min(lanes - 1);
+        let i3 = [0, 1, 2, 3].map(|l| s.firsts.i3(el(l)));
+        let j3 = [0, 1, 2, 3].map(|l| 3 * *s.j_p.add(el(l)) as usize);
+        // four image codes as one word, byte l for lane l
+        let im = if full {
+            u32::from_le_bytes(s.img_p.add(e).cast::<[u8; 4]>().read_unaligned())
+        } else {
+            u32::from_le_bytes([0, 1, 2, 3].map(|l| *s.img_p.add(el(l))))
+        } & 0x7F7F_7F7F;
+        let live = _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(lanes as i64), lane));
+        let (xi, yi, zi) = lanes_of(s.pos_p, i3);
+        let (xj, yj, zj) = lanes_of(s.pos_p, j3);
+        let (rx, ry, rz) = (
+            _mm256_sub_pd(xi, xj),
+            _mm256_sub_pd(yi, yj),
+            _mm256_sub_pd(zi, zj),
+        );
+        // the zero image's offset is +0, and x - (+0) = x exactly: skip the offsets when
+        // every entry is in it
+        let (rx, ry, rz) = if im == u32::from_le_bytes([crate::space::IMAGE_ZERO; 4]) {
+            (rx, ry, rz)
+        } else {
+            let (ox, oy, oz) = lanes_of(s.off_p, im.to_le_bytes().map(|q| 3 * q as usize));
+            (
+                _mm256_sub_pd(rx, ox),
+                _mm256_sub_pd(ry, oy),
+                _mm256_sub_pd(rz, oz),
+            )
+        };
+        let r2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry)),
+            _mm256_mul_pd(rz, rz),
+        );
+        // the scalar pass skips `r2 > guard` (zero force, flag cleared); NaN goes on to
+        // the law, as there
+        let in_range = _mm256_and_pd(live, _mm256_cmp_pd::<_CMP_NGT_UQ>(r2, range2));
+        let rl = _mm256_sqrt_pd(r2);
+        let delta = _mm256_sub_pd(sigma, rl);
+        let touch = _mm256_and_pd(in_range, _mm256_cmp_pd::<_CMP_GE_OQ>(delta, zero));
+        // static force (SPEC §2, crate::law)
+        let f_s = if L::WET {
+            let flag = |l: usize| -(s.firsts.flag(el(l)) as i64);
+            let flags = _mm256_castsi256_pd(_mm256_setr_epi64x(flag(0), flag(1), flag(2), flag(3)));
+            let bridged = _mm256_and_pd(in_range, flags);
+            let sep = _mm256_xor_pd(delta, sign); // -delta, exactly
+            let within = _mm256_andnot_pd(
+                touch,
+                _mm256_and_pd(bridged, _mm256_cmp_pd::<_CMP_LE_OQ>(sep, d_c)),
+            );
+            let contact = _mm256_sub_pd(_mm256_mul_pd(k_n, delta), f0);
+            // stretched bridges are rare in a packing: skip the division without one
+            let tail = if bit(within) != 0 {
+                let sh = _mm256_mul_pd(sep, sh_scale);
+                let den = _mm256_add_pd(
+                    _mm256_add_pd(one, _mm256_mul_pd(c105, sh)),
+                    _mm256_mul_pd(_mm256_mul_pd(c25, sh), sh),
+                );
+                _mm256_and_pd(within, _mm256_div_pd(neg_f0, den))
+            } else {
+                zero
+            };
+            // the new flags: a contact, or a bridge still within d_c
+            let keep = bit(_mm256_or_pd(touch, within)) as usize;
+            if full {
+                s.fl_out_p.add(e).cast::<[u8; 4]>().write_unaligned(FLAG_BYTES[keep]);
+            } else {
+                for l in 0..lanes {
+                    *s.fl_out_p.add(e + l) = (keep >> l) & 1 != 0;
+                }
+            }
+            _mm256_blendv_pd(tail, contact, touch)
+        } else {
+            _mm256_and_pd(touch, _mm256_mul_pd(k_n, delta))
+        };
+        let inv_r = _mm256_div_pd(one, rl);
+        let f = if DAMP && bit(touch) != 0 {
+            // lanes out of contact are blended away below
+            let (vix, viy, viz) = lanes_of(s.vel_p, i3);
+            let (vjx, vjy, vjz) = lanes_of(s.vel_p, j3);
+            let mut dux = _mm256_sub_pd(vix, vjx);
+            if SHEAR {
+                dux = _mm256_add_pd(dux, _mm256_mul_pd(gd, ry));
+            }
+            let duy = _mm256_sub_pd(viy, vjy);
+            let duz = _mm256_sub_pd(viz, vjz);
+            let dot = _mm256_add_pd(
+                _mm256_add_pd(_mm256_mul_pd(dux, rx), _mm256_mul_pd(duy, ry)),
+                _mm256_mul_pd(duz, rz),
+            );
+            let v_n = _mm256_mul_pd(dot, inv_r);
+            _mm256_blendv_pd(f_s, _mm256_add_pd(f_s, _mm256_mul_pd(neg_xi, v_n)), touch)
+        } else {
+            f_s
+        };
+        // beyond the range the scalar pass stores +0 (a product here could be -0)
+        let scale = _mm256_mul_pd(f, inv_r);
+        let fx = _mm256_and_pd(in_range, _mm256_mul_pd(rx, scale));
+        let fy = _mm256_and_pd(in_range, _mm256_mul_pd(ry, scale));
+        let fz = _mm256_and_pd(in_range, _mm256_mul_pd(rz, scale));
+        // back to rows, one per entry
+        let rows = untranspose(fx, fy, fz);
+        let pz = s.pf_p.add(3 * e);
+        if full {
+            // each full store's fourth double is overwritten by the next row's
+            _mm256_storeu_pd(pz, rows[0]);
+            _mm256_storeu_pd(pz.add(3), rows[1]);
+            _mm256_storeu_pd(pz.add(6), rows[2]);
+            store3(pz.add(9), rows[3]);
+        } else {
+            for (l, &r) in rows.iter().enumerate().take(lanes) {
+                store3(pz.add(3 * l), r);
+            }
+        }
+        }};
+    }
+
+    /// Pass 1's arithmetic (AVX2, [`block4`]) on entries picked from the list, each with
+    /// its own first particle: entry `k` is `i[k] -> j[k]` in image `img[k]`, its flag the
+    /// list's at entry `entry[k]`; its force to `pf[k]` and its new flag to `fl_out[k]`.
+    /// The same bits as the pass over the entries' chunks (the lanes' arithmetic is the
+    /// same); no sums. For the entries a halo's worker computes again
+    /// ([`crate::halo::Halo`]).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2. `i` and `j` index rows of `pos` and `vel` (element
+    /// offsets `3 i` within `i32`), none written during the pass; `img` holds image codes
+    /// below 125, `entry` entries of `flags_in` (wet); `i`, `j`, `img`, `entry` (wet) and
+    /// `pf`, `fl_out` (wet) have the same length.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx2")]
+    pub(crate) unsafe fn pair_pass_listed_avx2<
+        L: ContactLaw,
+        const DAMP: bool,
+        const SHEAR: bool,
+    >(
+        k: &Consts,
+        pos: Rows<Vec3>,
+        vel: Rows<Vec3>,
+        offsets: &[Vec3; 128],
+        i: &[u32],
+        j: &[u32],
+        img: &[u8],
+        entry: &[u32],
+        flags_in: &[bool],
+        pf: &mut [Vec3],
+        fl_out: &mut [bool],
+    ) {
+        let m = pf.len();
+        debug_assert!(i.len() == m && j.len() == m && img.len() == m);
+        debug_assert!(!L::WET || (entry.len() == m && fl_out.len() == m));
+        let s = Stream {
+            firsts: Listed {
+                i_p: i.as_ptr(),
+                entry_p: entry.as_ptr(),
+                fl_in_p: flags_in.as_ptr(),
+            },
+            pos_p: pos.as_ptr() as *const f64,
+            vel_p: vel.as_ptr() as *const f64,
+            off_p: offsets.as_ptr() as *const f64,
+            j_p: j.as_ptr(),
+            img_p: img.as_ptr(),
+            pf_p: pf.as_mut_ptr() as *mut f64,
+            fl_out_p: fl_out.as_mut_ptr(),
+        };
+        let sp = Splat::new(k, |x| _mm256_set1_pd(x));
+        let mut e = 0;
+        while e + 4 <= m {
+            block4!(&sp, &s, e, 4);
+            e += 4;
+        }
+        if e < m {
+            block4!(&sp, &s, e, m - e);
+        }
+    }
+
     /// Pass 1 as [`pair_pass_avx512`], four entries at a time with AVX2 (for CPUs without
     /// AVX-512): the same lanes, comparisons and arithmetic in the same order, so the same
     /// bits. AVX2 has no mask registers and no compress: masks are all-ones / all-zero
@@ -707,180 +991,30 @@ mod x86 {
 
         let e_base = c.start[c.i0] as usize;
         let m = p_chunk.len();
-        let pos_p = c.pos.as_ptr() as *const f64;
-        let vel_p = c.vel.as_ptr() as *const f64;
-        let off_p = c.offsets.as_ptr() as *const f64;
-        let j_p = c.j.as_ptr().add(e_base);
-        let img_p = c.img.as_ptr().add(e_base);
-        let own_p = c.owner.as_ptr().add(e_base);
-        let fl_in_p = c.flags_in.as_ptr().wrapping_add(e_base);
-        let pf_p = p_chunk.as_mut_ptr() as *mut f64;
-        let fl_out_p = b_chunk.as_mut_ptr();
-
-        let Splat {
-            zero,
-            one,
-            range2,
-            sigma,
-            k_n,
-            neg_xi,
-            f0,
-            neg_f0,
-            sh_scale,
-            d_c,
-            c105,
-            c25,
-            gd,
-            sign,
-        } = Splat::new(k, |x| _mm256_set1_pd(x));
-        let lane = _mm256_setr_epi64x(0, 1, 2, 3);
-        // the four lanes' rows of `base` at element offsets `at` (3 k for vector k)
-        let lanes_of = |base: *const f64, at: [usize; 4]| {
-            transpose(
-                load3(base.add(at[0])),
-                load3(base.add(at[1])),
-                load3(base.add(at[2])),
-                load3(base.add(at[3])),
-            )
+        let s = Stream {
+            firsts: Owned {
+                i0: c.i0,
+                own_p: c.owner.as_ptr().add(e_base),
+                fl_in_p: c.flags_in.as_ptr().wrapping_add(e_base),
+            },
+            pos_p: c.pos.as_ptr() as *const f64,
+            vel_p: c.vel.as_ptr() as *const f64,
+            off_p: c.offsets.as_ptr() as *const f64,
+            j_p: c.j.as_ptr().add(e_base),
+            img_p: c.img.as_ptr().add(e_base),
+            pf_p: p_chunk.as_mut_ptr() as *mut f64,
+            fl_out_p: b_chunk.as_mut_ptr(),
         };
-        let bit = |v: __m256d| _mm256_movemask_pd(v);
-
-        // the `lanes` entries from `e`, a macro so that the full blocks' copy has
-        // `lanes = 4` and none of the tail's work
-        macro_rules! block {
-            ($e:expr, $lanes:expr) => {{
-                let (e, lanes): (usize, usize) = ($e, $lanes);
-                let full = lanes == 4;
-                // lanes past the chunk's last entry repeat it (their results are not stored)
-                let el = |l: usize| e + l.min(lanes - 1);
-                let i3 = [0, 1, 2, 3].map(|l| 3 * (c.i0 + *own_p.add(el(l)) as usize));
-                let j3 = [0, 1, 2, 3].map(|l| 3 * *j_p.add(el(l)) as usize);
-                // four image codes (or flags) as one word, byte l for lane l
-                let word = |p: *const u8| {
-                    if full {
-                        u32::from_le_bytes(p.add(e).cast::<[u8; 4]>().read_unaligned())
-                    } else {
-                        u32::from_le_bytes([0, 1, 2, 3].map(|l| *p.add(el(l))))
-                    }
-                };
-                let im = word(img_p) & 0x7F7F_7F7F;
-                let live =
-                    _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(lanes as i64), lane));
-                let (xi, yi, zi) = lanes_of(pos_p, i3);
-                let (xj, yj, zj) = lanes_of(pos_p, j3);
-                let (rx, ry, rz) = (
-                    _mm256_sub_pd(xi, xj),
-                    _mm256_sub_pd(yi, yj),
-                    _mm256_sub_pd(zi, zj),
-                );
-                // the zero image's offset is +0, and x - (+0) = x exactly: skip the offsets
-                // when every entry is in it
-                let (rx, ry, rz) = if im == u32::from_le_bytes([crate::space::IMAGE_ZERO; 4]) {
-                    (rx, ry, rz)
-                } else {
-                    let (ox, oy, oz) = lanes_of(off_p, im.to_le_bytes().map(|q| 3 * q as usize));
-                    (
-                        _mm256_sub_pd(rx, ox),
-                        _mm256_sub_pd(ry, oy),
-                        _mm256_sub_pd(rz, oz),
-                    )
-                };
-                let r2 = _mm256_add_pd(
-                    _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry)),
-                    _mm256_mul_pd(rz, rz),
-                );
-                // the scalar pass skips `r2 > guard` (zero force, flag cleared); NaN goes on
-                // to the law, as there
-                let in_range = _mm256_and_pd(live, _mm256_cmp_pd::<_CMP_NGT_UQ>(r2, range2));
-                let rl = _mm256_sqrt_pd(r2);
-                let delta = _mm256_sub_pd(sigma, rl);
-                let touch = _mm256_and_pd(in_range, _mm256_cmp_pd::<_CMP_GE_OQ>(delta, zero));
-                // static force (SPEC §2, crate::law)
-                let f_s = if L::WET {
-                    let flag = |l: usize| -((*fl_in_p.add(el(l)) as u8 != 0) as i64);
-                    let flags =
-                        _mm256_castsi256_pd(_mm256_setr_epi64x(flag(0), flag(1), flag(2), flag(3)));
-                    let bridged = _mm256_and_pd(in_range, flags);
-                    let s = _mm256_xor_pd(delta, sign); // -delta, exactly
-                    let within = _mm256_andnot_pd(
-                        touch,
-                        _mm256_and_pd(bridged, _mm256_cmp_pd::<_CMP_LE_OQ>(s, d_c)),
-                    );
-                    let contact = _mm256_sub_pd(_mm256_mul_pd(k_n, delta), f0);
-                    // stretched bridges are rare in a packing: skip the division without one
-                    let tail = if bit(within) != 0 {
-                        let sh = _mm256_mul_pd(s, sh_scale);
-                        let den = _mm256_add_pd(
-                            _mm256_add_pd(one, _mm256_mul_pd(c105, sh)),
-                            _mm256_mul_pd(_mm256_mul_pd(c25, sh), sh),
-                        );
-                        _mm256_and_pd(within, _mm256_div_pd(neg_f0, den))
-                    } else {
-                        zero
-                    };
-                    // the new flags: a contact, or a bridge still within d_c
-                    let keep = bit(_mm256_or_pd(touch, within)) as usize;
-                    if full {
-                        fl_out_p.add(e).cast::<[u8; 4]>().write_unaligned(FLAG_BYTES[keep]);
-                    } else {
-                        for l in 0..lanes {
-                            *fl_out_p.add(e + l) = (keep >> l) & 1 != 0;
-                        }
-                    }
-                    _mm256_blendv_pd(tail, contact, touch)
-                } else {
-                    _mm256_and_pd(touch, _mm256_mul_pd(k_n, delta))
-                };
-                let inv_r = _mm256_div_pd(one, rl);
-                let f = if DAMP && bit(touch) != 0 {
-                    // lanes out of contact are blended away below
-                    let (vix, viy, viz) = lanes_of(vel_p, i3);
-                    let (vjx, vjy, vjz) = lanes_of(vel_p, j3);
-                    let mut dux = _mm256_sub_pd(vix, vjx);
-                    if SHEAR {
-                        dux = _mm256_add_pd(dux, _mm256_mul_pd(gd, ry));
-                    }
-                    let duy = _mm256_sub_pd(viy, vjy);
-                    let duz = _mm256_sub_pd(viz, vjz);
-                    let dot = _mm256_add_pd(
-                        _mm256_add_pd(_mm256_mul_pd(dux, rx), _mm256_mul_pd(duy, ry)),
-                        _mm256_mul_pd(duz, rz),
-                    );
-                    let v_n = _mm256_mul_pd(dot, inv_r);
-                    _mm256_blendv_pd(f_s, _mm256_add_pd(f_s, _mm256_mul_pd(neg_xi, v_n)), touch)
-                } else {
-                    f_s
-                };
-                // beyond the range the scalar pass stores +0 (a product here could be -0)
-                let scale = _mm256_mul_pd(f, inv_r);
-                let fx = _mm256_and_pd(in_range, _mm256_mul_pd(rx, scale));
-                let fy = _mm256_and_pd(in_range, _mm256_mul_pd(ry, scale));
-                let fz = _mm256_and_pd(in_range, _mm256_mul_pd(rz, scale));
-                // back to rows, one per entry
-                let rows = untranspose(fx, fy, fz);
-                let pz = pf_p.add(3 * e);
-                if full {
-                    // each full store's fourth double is overwritten by the next row's
-                    _mm256_storeu_pd(pz, rows[0]);
-                    _mm256_storeu_pd(pz.add(3), rows[1]);
-                    _mm256_storeu_pd(pz.add(6), rows[2]);
-                    store3(pz.add(9), rows[3]);
-                } else {
-                    for (l, &r) in rows.iter().enumerate().take(lanes) {
-                        store3(pz.add(3 * l), r);
-                    }
-                }
-            }};
-        }
+        let sp = Splat::new(k, |x| _mm256_set1_pd(x));
         let mut e = 0;
         while e + 4 <= m {
             // one of the next chunk's first reads per four entries
-            prefetch_row(pos_p, vel_p, c.ahead, e / 4);
-            block!(e, 4);
+            prefetch_row(s.pos_p, s.vel_p, c.ahead, e / 4);
+            block4!(&sp, &s, e, 4);
             e += 4;
         }
         if e < m {
-            block!(e, m - e);
+            block4!(&sp, &s, e, m - e);
         }
 
         // each particle's sum, in entry order as the scalar pass adds them; up to eight

@@ -145,8 +145,11 @@ pub struct System {
     /// How many of the pool's threads a sweep may run on (results are bitwise the same;
     /// [`crate::tune`]).
     pub workers: crate::tune::Workers,
-    /// The choices of [`crate::handoff::Handoff::Auto`] and [`crate::tune::Workers::Auto`],
-    /// from the sweeps' times.
+    /// Whether a sweep on several workers may use a halo (results are bitwise the same;
+    /// [`crate::halo`]).
+    pub halo: crate::halo::HaloSetting,
+    /// The choices of [`crate::handoff::Handoff::Auto`], [`crate::tune::Workers::Auto`]
+    /// and [`crate::halo::HaloSetting::Auto`], from the sweeps' times.
     pub tuner: crate::tune::Tuner,
 }
 
@@ -178,6 +181,7 @@ impl System {
             kernel: crate::simd::Kernel::Auto,
             handoff: crate::handoff::Handoff::Auto,
             workers: crate::tune::Workers::Auto,
+            halo: crate::halo::HaloSetting::Auto,
             tuner: crate::tune::Tuner::default(),
         })
     }
@@ -342,30 +346,46 @@ impl System {
         };
         let (pos, vel, force, hist) = (&mut st.pos, &mut st.vel, &mut st.force, &mut st.history);
         let (bx, nl, kernel, pf) = (st.bx, &self.nlist, self.kernel, &mut self.pair_f);
-        // on how many workers, and the stores of what one hands on to another: timed for
-        // the tuner
+        // on how many workers, the stores of what one hands on to another, and with a halo
+        // or not (where one can be laid out): timed for the tuner
         let threads = rayon::current_num_threads();
-        let plan = self.tuner.choose(self.handoff, self.workers, threads);
-        let (workers, stores) = (plan.workers, plan.stores);
+        let single = match &self.law {
+            Law::Dry(l) => l.single_species(),
+            Law::Wet(l) => l.single_species(),
+        };
+        let halo_possible = single
+            && crate::force::halo_applies(kernel.pass(pos.len()), threads)
+            && self.halo != crate::halo::HaloSetting::Off
+            && nl.halo(threads).is_some();
+        let settings = crate::tune::Settings {
+            handoff: self.handoff,
+            workers: self.workers,
+            halo: if halo_possible {
+                self.halo
+            } else {
+                crate::halo::HaloSetting::Off
+            },
+        };
+        let plan = self.tuner.choose(settings, threads);
         let clock = std::time::Instant::now();
         macro_rules! go {
             ($l:expr) => {
                 match (damp, shear) {
                     (false, false) => sweep::<_, _, false, false>(
-                        $l, pos, vel, species, bx, nl, kernel, workers, stores, force, &mut flags,
-                        pf, hist, upd,
+                        $l, pos, vel, species, bx, nl, kernel, plan, force, &mut flags, pf, hist,
+                        upd,
                     ),
                     (false, true) => sweep::<_, _, false, true>(
-                        $l, pos, vel, species, bx, nl, kernel, workers, stores, force, &mut flags,
-                        pf, hist, upd,
+                        $l, pos, vel, species, bx, nl, kernel, plan, force, &mut flags, pf, hist,
+                        upd,
                     ),
                     (true, false) => sweep::<_, _, true, false>(
-                        $l, pos, vel, species, bx, nl, kernel, workers, stores, force, &mut flags,
-                        pf, hist, upd,
+                        $l, pos, vel, species, bx, nl, kernel, plan, force, &mut flags, pf, hist,
+                        upd,
                     ),
                     (true, true) => sweep::<_, _, true, true>(
-                        $l, pos, vel, species, bx, nl, kernel, workers, stores, force, &mut flags,
-                        pf, hist, upd,
+                        $l, pos, vel, species, bx, nl, kernel, plan, force, &mut flags, pf, hist,
+                        upd,
                     ),
                 }
             };
@@ -375,8 +395,7 @@ impl System {
             Law::Wet(l) => go!(l),
         };
         let time = clock.elapsed();
-        self.tuner
-            .record(self.handoff, self.workers, threads, plan, time);
+        self.tuner.record(settings, threads, plan, time);
         self.nlist.bridge_next = flags;
         // pass 1 measured the displacements it read: beyond the skin only if the particles
         // were moved since the last step without `System::touch` (the hint was stale)

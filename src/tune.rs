@@ -14,6 +14,7 @@
 
 use std::time::Duration;
 
+use crate::halo::HaloSetting;
 use crate::handoff::{Handoff, Stores};
 use crate::params::ParamError;
 
@@ -48,36 +49,59 @@ impl std::fmt::Display for Workers {
     }
 }
 
-/// How one sweep runs: on how many workers, with which stores.
+/// How one sweep runs: on how many workers, with which stores, with a halo or not.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Plan {
     pub workers: usize,
     pub stores: Stores,
+    /// With a halo ([`crate::halo::Halo`]): the stores are then those of its ghosts.
+    pub halo: bool,
 }
 
 impl Plan {
     const ONE: Plan = Plan {
         workers: 1,
         stores: Stores::Cached,
+        halo: false,
     };
+}
+
+/// The settings a [`Tuner`] chooses plans under (those of [`crate::system::System`]);
+/// `halo` is `Off` where a sweep could not have one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Settings {
+    pub handoff: Handoff,
+    pub workers: Workers,
+    pub halo: HaloSetting,
 }
 
 /// The plans the settings allow on a pool of `threads` threads, the default first (a
 /// plan timed no faster than an earlier one is not taken over it).
-fn plans(handoff: Handoff, workers: Workers, threads: usize) -> Vec<Plan> {
+fn plans(s: Settings, threads: usize) -> Vec<Plan> {
     if threads < 2 {
         return vec![Plan::ONE];
     }
-    let all = |stores| Plan {
-        workers: threads,
-        stores,
+    let stores = match s.handoff {
+        Handoff::Auto => vec![Stores::Cached, Stores::Streamed],
+        Handoff::Cached => vec![Stores::Cached],
+        Handoff::Streamed => vec![Stores::Streamed],
     };
-    let mut p = match handoff {
-        Handoff::Auto => vec![all(Stores::Cached), all(Stores::Streamed)],
-        Handoff::Cached => vec![all(Stores::Cached)],
-        Handoff::Streamed => vec![all(Stores::Streamed)],
+    let halos = match s.halo {
+        HaloSetting::Auto => vec![false, true],
+        HaloSetting::Off => vec![false],
+        HaloSetting::On => vec![true],
     };
-    if workers == Workers::Auto {
+    let mut p: Vec<Plan> = halos
+        .iter()
+        .flat_map(|&halo| {
+            stores.iter().map(move |&stores| Plan {
+                workers: threads,
+                stores,
+                halo,
+            })
+        })
+        .collect();
+    if s.workers == Workers::Auto {
         p.push(Plan::ONE);
     }
     p
@@ -136,7 +160,7 @@ pub struct Tuner {
 #[derive(Debug, Clone)]
 struct Arm {
     /// The settings the plans come from (the arm starts again if they change).
-    settings: (Handoff, Workers),
+    settings: Settings,
     plans: Vec<Plan>,
     /// The plan of the current block and its sweeps' times so far.
     current: usize,
@@ -162,11 +186,11 @@ struct Arm {
 }
 
 impl Arm {
-    fn new(handoff: Handoff, workers: Workers, threads: usize) -> Self {
-        let plans = plans(handoff, workers, threads);
+    fn new(settings: Settings, threads: usize) -> Self {
+        let plans = plans(settings, threads);
         let k = plans.len();
         Arm {
-            settings: (handoff, workers),
+            settings,
             plans,
             current: 0,
             held: 0,
@@ -270,6 +294,8 @@ pub struct Sweeps {
     pub all: u64,
     pub streamed: u64,
     pub single: u64,
+    /// With a halo ([`crate::halo::Halo`]).
+    pub halo: u64,
 }
 
 impl std::ops::Sub for Sweeps {
@@ -279,6 +305,7 @@ impl std::ops::Sub for Sweeps {
             all: self.all - o.all,
             streamed: self.streamed - o.streamed,
             single: self.single - o.single,
+            halo: self.halo - o.halo,
         }
     }
 }
@@ -288,30 +315,31 @@ impl std::ops::AddAssign for Sweeps {
         self.all += o.all;
         self.streamed += o.streamed;
         self.single += o.single;
+        self.halo += o.halo;
     }
 }
 
 impl Tuner {
-    fn arm(&mut self, handoff: Handoff, workers: Workers, threads: usize) -> &mut Arm {
+    fn arm(&mut self, settings: Settings, threads: usize) -> &mut Arm {
         let k = match self.by_threads.iter().position(|(t, _)| *t == threads) {
             Some(k) => k,
             None => {
-                let arm = Arm::new(handoff, workers, threads);
+                let arm = Arm::new(settings, threads);
                 self.by_threads.push((threads, arm));
                 self.by_threads.len() - 1
             }
         };
         let arm = &mut self.by_threads[k].1;
-        if arm.settings != (handoff, workers) {
-            *arm = Arm::new(handoff, workers, threads);
+        if arm.settings != settings {
+            *arm = Arm::new(settings, threads);
         }
         arm
     }
 
-    /// The plan of the next sweep on a pool of `threads` threads under the settings
-    /// `handoff` and `workers` (one thread hands nothing on: ordinary stores).
-    pub(crate) fn choose(&mut self, handoff: Handoff, workers: Workers, threads: usize) -> Plan {
-        let arm = self.arm(handoff, workers, threads);
+    /// The plan of the next sweep on a pool of `threads` threads under `settings` (one
+    /// thread hands nothing on: ordinary stores, no halo).
+    pub(crate) fn choose(&mut self, settings: Settings, threads: usize) -> Plan {
+        let arm = self.arm(settings, threads);
         arm.plans[arm.current]
     }
 
@@ -319,13 +347,12 @@ impl Tuner {
     /// kept where there was a choice.
     pub(crate) fn record(
         &mut self,
-        handoff: Handoff,
-        workers: Workers,
+        settings: Settings,
         threads: usize,
         plan: Plan,
         time: Duration,
     ) {
-        let arm = self.arm(handoff, workers, threads);
+        let arm = self.arm(settings, threads);
         if arm.plans.len() < 2 {
             return;
         }
@@ -354,6 +381,9 @@ impl Tuner {
             if p.workers == 1 {
                 s.single += n;
             }
+            if p.halo {
+                s.halo += n;
+            }
         }
         s
     }
@@ -362,6 +392,15 @@ impl Tuner {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The settings `handoff`, `workers`, without a halo.
+    fn set(handoff: Handoff, workers: Workers) -> Settings {
+        Settings {
+            handoff,
+            workers,
+            halo: HaloSetting::Off,
+        }
+    }
 
     /// Runs `sweeps` sweeps on two threads under `settings` whose time is `cost(sweep,
     /// plan)` seconds; the sweeps from `from` on.
@@ -372,14 +411,14 @@ mod tests {
         from: usize,
         cost: impl Fn(usize, Plan) -> f64,
     ) -> Sweeps {
-        let (h, w) = settings;
+        let s = set(settings.0, settings.1);
         let mut before = Sweeps::default();
         for k in 0..sweeps {
             if k == from {
                 before = tuner.sweeps(2);
             }
-            let p = tuner.choose(h, w, 2);
-            tuner.record(h, w, 2, p, Duration::from_secs_f64(cost(k, p)));
+            let p = tuner.choose(s, 2);
+            tuner.record(s, 2, p, Duration::from_secs_f64(cost(k, p)));
         }
         tuner.sweeps(2) - before
     }
@@ -630,18 +669,26 @@ mod tests {
     fn fixed_settings_and_one_thread_are_not_tuned() {
         let mut t = Tuner::default();
         let all = Workers::All;
-        let on_two = |stores| Plan { workers: 2, stores };
-        assert_eq!(t.choose(Handoff::Cached, all, 2), on_two(Stores::Cached));
-        assert_eq!(
-            t.choose(Handoff::Streamed, all, 2),
-            on_two(Stores::Streamed)
-        );
-        assert_eq!(t.choose(Handoff::Streamed, all, 1), Plan::ONE);
-        assert_eq!(t.choose(Handoff::Auto, Workers::Auto, 1), Plan::ONE);
+        let on_two = |stores, halo| Plan {
+            workers: 2,
+            stores,
+            halo,
+        };
+        let (cached, streamed) = (set(Handoff::Cached, all), set(Handoff::Streamed, all));
+        let auto = set(Handoff::Auto, Workers::Auto);
+        let halo = Settings {
+            halo: HaloSetting::On,
+            ..streamed
+        };
+        assert_eq!(t.choose(cached, 2), on_two(Stores::Cached, false));
+        assert_eq!(t.choose(streamed, 2), on_two(Stores::Streamed, false));
+        assert_eq!(t.choose(halo, 2), on_two(Stores::Streamed, true));
+        assert_eq!(t.choose(streamed, 1), Plan::ONE);
+        assert_eq!(t.choose(auto, 1), Plan::ONE);
         for _ in 0..3 * BLOCK {
             let d = Duration::from_micros(1);
-            t.record(Handoff::Streamed, all, 2, on_two(Stores::Streamed), d);
-            t.record(Handoff::Auto, Workers::Auto, 1, Plan::ONE, d);
+            t.record(streamed, 2, on_two(Stores::Streamed, false), d);
+            t.record(auto, 1, Plan::ONE, d);
         }
         assert_eq!(t.sweeps(2), Sweeps::default());
         assert_eq!(t.sweeps(1), Sweeps::default());

@@ -5,8 +5,10 @@ mod common;
 
 use common::{le_image, oracle, sheared_wet_system};
 use wetjam::fire::{minimize, FireParams};
+use wetjam::halo::HaloSetting;
 use wetjam::handoff::Handoff;
 use wetjam::prepare::random_state;
+use wetjam::simd::Pass;
 use wetjam::tune::Workers;
 use wetjam::{BridgeSet, ContactParams, Drive, EvalOpts, Integrator, System, Vec3};
 
@@ -251,7 +253,7 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
         omega: 0.05,
         t0: 0.0,
     };
-    let run = |threads: usize, handoff: Handoff, workers: Workers| {
+    let run = |threads: usize, handoff: Handoff, workers: Workers, halo: HaloSetting| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -259,6 +261,7 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
         let mut sys = base.clone();
         sys.handoff = handoff;
         sys.workers = workers;
+        sys.halo = halo;
         let mut last = None;
         pool.install(|| {
             for k in 0..steps {
@@ -270,17 +273,31 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
         });
         (sys, last.unwrap())
     };
-    let (a, ma) = run(1, Handoff::Cached, Workers::All);
+    let (a, ma) = run(1, Handoff::Cached, Workers::All, HaloSetting::Off);
     assert!(ma.n_bridges > 0);
+    let (off, on) = (HaloSetting::Off, HaloSetting::On);
     let settings = [
-        (Handoff::Cached, Workers::All),
-        (Handoff::Streamed, Workers::All),
-        (Handoff::Auto, Workers::All),
-        (Handoff::Auto, Workers::Auto),
+        (Handoff::Cached, Workers::All, off),
+        (Handoff::Streamed, Workers::All, off),
+        (Handoff::Auto, Workers::All, off),
+        (Handoff::Streamed, Workers::All, on),
+        (Handoff::Cached, Workers::All, on),
+        (Handoff::Auto, Workers::Auto, HaloSetting::Auto),
     ];
-    for (h, w) in settings {
-        let (b, mb) = run(2, h, w);
-        let h = format!("{h}, {w}");
+    // a halo where the pass is AVX2's and there are rings for it (at N = 1e4, where some
+    // entries are copied past the rings, there are)
+    let halo_here = |sys: &System| {
+        let avx2 = sys.kernel.pass(n) == Pass::Avx2;
+        assert!(
+            !avx2 || !far || sys.nlist.halo(2).is_some(),
+            "N = {n}: no halo"
+        );
+        avx2 && sys.nlist.halo(2).is_some()
+    };
+    for (h, w, halo) in settings {
+        let (b, mb) = run(2, h, w, halo);
+        let has_halo = halo_here(&b);
+        let h = format!("{h}, {w}, {halo}");
         assert_eq!(a.state.id, b.state.id);
         assert!(a.state.pos == b.state.pos, "{h}: positions differ");
         assert!(a.state.vel == b.state.vel, "{h}: velocities differ");
@@ -295,16 +312,20 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
         // the tuner tried each plan the settings allow
         let s = b.tuner.sweeps(2);
         let cached_on_two = s.all - s.streamed - s.single;
-        match w {
-            Workers::Auto => assert!(
-                s.streamed > 0 && s.single > 0 && cached_on_two > 0,
+        match (w, halo) {
+            (Workers::Auto, _) => assert!(
+                s.streamed > 0
+                    && s.single > 0
+                    && cached_on_two > 0
+                    && (s.halo > 0) == has_halo
+                    && s.halo < s.all,
                 "{h}: {s:?}"
             ),
-            Workers::All if h.starts_with("auto") => assert!(
-                s.streamed > 0 && cached_on_two > 0 && s.single == 0,
+            (Workers::All, HaloSetting::Off) if h.starts_with("auto") => assert!(
+                s.streamed > 0 && cached_on_two > 0 && s.single == 0 && s.halo == 0,
                 "{h}: {s:?}"
             ),
-            Workers::All => assert_eq!(s.all, 0, "{h}"),
+            (Workers::All, _) => assert_eq!(s.all, 0, "{h}"),
         }
     }
 }
