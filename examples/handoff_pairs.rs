@@ -1,12 +1,15 @@
 //! The 2-thread sweep with each way of handing on what the other worker reads
 //! (`wetjam::handoff`: ordinary stores, the tuner's choice, non-temporal stores; on both
-//! workers), and with the default settings (the tuner's choice of those and of running on
-//! one worker, `wetjam::tune`), paired in one process: per round, a one-thread block and a
+//! workers), with a halo (`wetjam::halo`, its ghosts copied with either stores), with
+//! the tuner's choice of those, of a halo and of running on one worker (`wetjam::tune`),
+//! and with the default settings (a halo, the tuner's choice of the stores and of one
+//! worker), paired in one process: per round, a one-thread block and a
 //! block of each setting on two threads (in reverse order every other round), each on a
 //! system of its own from the same state, blocks of about 1e6 atom-steps. Prints the
 //! medians over the rounds of each setting's speedup over one thread and of its rate over
-//! `cached`'s in the same round, and the shares of sweeps the tuner streamed and ran on one
-//! worker (`validation/PERFORMANCE.md`, eighteenth and nineteenth rounds).
+//! `cached`'s in the same round, and the shares of sweeps the tuner streamed, ran on one
+//! worker and ran with a halo (`validation/PERFORMANCE.md`, eighteenth to twentieth
+//! rounds).
 //!
 //!   cargo run --release --example handoff_pairs -- STATE [dry|wet] [ROUNDS]
 //!
@@ -14,6 +17,7 @@
 
 use std::time::Instant;
 use wetjam::bench::{BenchConfig, Case};
+use wetjam::halo::HaloSetting;
 use wetjam::handoff::Handoff;
 use wetjam::integrate::Drive;
 use wetjam::tune::Workers;
@@ -62,20 +66,25 @@ fn main() {
             .unwrap_or_else(|e| fail(format!("thread pool: {e}")))
     };
     let (p1, p2) = (pool(1), pool(2));
+    let (off, on) = (HaloSetting::Off, HaloSetting::On);
     let settings = [
-        (Handoff::Cached, Workers::All),
-        (Handoff::Auto, Workers::All),
-        (Handoff::Streamed, Workers::All),
-        (Handoff::Auto, Workers::Auto),
+        (Handoff::Cached, Workers::All, off),
+        (Handoff::Auto, Workers::All, off),
+        (Handoff::Streamed, Workers::All, off),
+        (Handoff::Cached, Workers::All, on),
+        (Handoff::Streamed, Workers::All, on),
+        (Handoff::Auto, Workers::Auto, HaloSetting::Auto),
+        (Handoff::Auto, Workers::Auto, on),
     ];
     // a system per setting, each with a list of its own (rebuilt when it needs)
     let mut two: Vec<System> = settings
         .iter()
-        .map(|&(h, w)| {
+        .map(|&(h, w, halo)| {
             let mut s = sys.clone();
             s.nlist = wetjam::neighbor::NeighborList::new(skin);
             s.handoff = h;
             s.workers = w;
+            s.halo = halo;
             s
         })
         .collect();
@@ -107,19 +116,20 @@ fn main() {
          {after:.0} ns after",
         case.name()
     );
-    println!("handoff,workers,speedup,vs_cached,streamed_share,single_share");
-    for (i, (h, w)) in settings.iter().enumerate() {
+    println!("handoff,workers,halo,speedup,vs_cached,streamed_share,single_share,halo_share");
+    for (i, (h, w, halo)) in settings.iter().enumerate() {
         let s = two[i].tuner.sweeps(2);
         let share = |k: u64| match s.all {
             0 => String::new(),
             all => format!("{:.2}", k as f64 / all as f64),
         };
         println!(
-            "{h},{w},{:.3},{:.3},{},{}",
+            "{h},{w},{halo},{:.3},{:.3},{},{},{}",
             median(speedup[i].clone()),
             median(vs_cached[i].clone()),
             share(s.streamed),
-            share(s.single)
+            share(s.single),
+            share(s.halo)
         );
     }
 }

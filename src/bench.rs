@@ -165,7 +165,7 @@ impl Default for BenchConfig {
             kernel: crate::simd::Kernel::Auto,
             handoff: crate::handoff::Handoff::Auto,
             workers: crate::tune::Workers::Auto,
-            halo: crate::halo::HaloSetting::Auto,
+            halo: crate::halo::HaloSetting::On,
             interleave: None,
             reference: None,
             copies: false,

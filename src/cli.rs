@@ -224,11 +224,12 @@ pub struct BenchArgs {
     /// are bitwise identical (column single_share: the share of the timed sweeps on one).
     #[arg(long, default_value = "auto")]
     workers: String,
-    /// Whether a step on several threads may copy the particles its segments read of one
-    /// another (a halo) and compute the pairs between them on both sides: auto (timed
-    /// while running, the faster kept), off or on (where it applies: the AVX2 pass, N
-    /// large enough for rings); results are bitwise identical (column halo_share).
-    #[arg(long, default_value = "auto")]
+    /// Whether a step on several threads copies the particles its segments read of one
+    /// another (a halo) and computes the pairs between them on both sides: on (where it
+    /// applies: the AVX2 pass, N large enough for rings), off, or auto (timed while
+    /// running against off, the faster kept); results are bitwise identical (column
+    /// halo_share, under auto).
+    #[arg(long, default_value = "on")]
     halo: String,
     /// Time MD from this saved state instead of preparing one (--n, --phi ignored).
     #[arg(long)]

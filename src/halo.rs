@@ -29,17 +29,23 @@ use std::ops::Range;
 use crate::neighbor::{NeighborList, Ring, CHUNK};
 use crate::params::ParamError;
 
-/// Whether a sweep on several workers may use a halo (a setting of
+/// Whether a sweep on several workers uses a halo (a setting of
 /// [`crate::system::System`]; results are bitwise the same either way).
+///
+/// A halo is the default where one can be laid out (rings, the AVX2 pass): paired in one
+/// process on two threads (`cargo run --release --example handoff_pairs`), it ran 1.05–1.09
+/// times as fast as the boundary shared at N = 1e4 and 1.19–1.24 at 3e3 where the cores
+/// share no cache, and within 1–2 % either way where they share one (and at 1e5), while
+/// the tuner, choosing between the two, lost 2–5 % to its trials among the five plans
+/// (`validation/PERFORMANCE.md`, twentieth round).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum HaloSetting {
-    /// With or without, whichever the [`crate::tune::Tuner`] finds faster (a halo only
-    /// where one can be laid out: rings, the AVX2 pass).
-    #[default]
+    /// With or without, whichever the [`crate::tune::Tuner`] finds faster.
     Auto,
     /// Never.
     Off,
-    /// Always where one can be laid out.
+    /// Wherever one can be laid out.
+    #[default]
     On,
 }
 

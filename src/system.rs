@@ -145,7 +145,7 @@ pub struct System {
     /// How many of the pool's threads a sweep may run on (results are bitwise the same;
     /// [`crate::tune`]).
     pub workers: crate::tune::Workers,
-    /// Whether a sweep on several workers may use a halo (results are bitwise the same;
+    /// Whether a sweep on several workers uses a halo (results are bitwise the same;
     /// [`crate::halo`]).
     pub halo: crate::halo::HaloSetting,
     /// The choices of [`crate::handoff::Handoff::Auto`], [`crate::tune::Workers::Auto`]
@@ -181,7 +181,7 @@ impl System {
             kernel: crate::simd::Kernel::Auto,
             handoff: crate::handoff::Handoff::Auto,
             workers: crate::tune::Workers::Auto,
-            halo: crate::halo::HaloSetting::Auto,
+            halo: crate::halo::HaloSetting::On,
             tuner: crate::tune::Tuner::default(),
         })
     }

@@ -1,6 +1,7 @@
 //! How a sweep on several threads runs, chosen while running (`force::sweep`): on all the
 //! pool's threads or on one of them, and, on several, with which stores for what one
-//! worker hands on to another ([`crate::handoff`]).
+//! worker hands on to another ([`crate::handoff`]) and, under
+//! [`crate::halo::HaloSetting::Auto`], with a halo or not ([`crate::halo`]).
 //!
 //! Neither can be fixed in advance. Which stores are faster depends on whether the two
 //! cores share a cache, which on a virtual machine may change for minutes at a time. And
@@ -76,7 +77,9 @@ pub(crate) struct Settings {
 }
 
 /// The plans the settings allow on a pool of `threads` threads, the default first (a
-/// plan timed no faster than an earlier one is not taken over it).
+/// plan timed no faster than an earlier one is not taken over it): on all of them with
+/// each store the handoff setting allows, with a halo, without, or (under `Auto`) both,
+/// and on one of them under `Workers::Auto`.
 fn plans(s: Settings, threads: usize) -> Vec<Plan> {
     if threads < 2 {
         return vec![Plan::ONE];

@@ -227,13 +227,14 @@ fn bridge_set_round_trips_from_outside() {
 }
 
 /// On one thread and on two, with each way of handing on what the other worker reads
-/// (`wetjam::handoff`; `auto` trying both, 8 sweeps each, then keeping one), and with the
-/// tuner free to run a sweep on one worker of the two (`wetjam::tune`): a wet system of
-/// `n` spheres minimised from random placement (at most `fire_iters` FIRE iterations),
-/// sheared for `steps` steps; with `far`, some pair forces copied past the rings. (The
-/// same values are stored either way; that the streamed stores are fenced before they are
-/// handed on is argued in `force::sweep`, not shown here: x86's locked counts drain them
-/// anyway.)
+/// (`wetjam::handoff`; `auto` trying both, 8 sweeps each, then keeping one), without and
+/// with a halo (`wetjam::halo`; where there are rings for one), and with the tuner free
+/// to run a sweep on one worker of the two or to choose a halo (`wetjam::tune`): a wet
+/// system of `n` spheres minimised from random placement (at most `fire_iters` FIRE
+/// iterations), sheared for `steps` steps; with `far`, some pair forces copied past the
+/// rings. (The same values are stored either way; that the streamed stores are fenced
+/// before they are handed on is argued in `force::sweep`, not shown here: x86's locked
+/// counts drain them anyway.)
 fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, far: bool) {
     let base = {
         let st = random_state(n, 0.64, 21).unwrap();
@@ -283,6 +284,7 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
         (Handoff::Streamed, Workers::All, on),
         (Handoff::Cached, Workers::All, on),
         (Handoff::Auto, Workers::Auto, HaloSetting::Auto),
+        (Handoff::Auto, Workers::Auto, on),
     ];
     // a halo where the pass is AVX2's and there are rings for it (at N = 1e4, where some
     // entries are copied past the rings, there are)
