@@ -462,7 +462,19 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         .map(|_| Padded(AtomicBool::new(false)))
         .collect();
     let copied = Padded(AtomicUsize::new(0));
+    // and, wet, the committed flags of the entries computed again, copied by their first
+    // particle's worker (whose pass 1 wrote them a step before), by rank
+    let mut again_in = vec![false; halo.filter(|_| L::WET).map_or(0, Halo::again_entries)];
+    let again_in_len = again_in.len();
+    let again_in = Parts::of(&mut again_in);
     let copy_ghosts = |h: &Halo, k: usize| {
+        if L::WET {
+            for (rank, e) in h.owned(k) {
+                // SAFETY: rank `rank` is segment k's alone (the segment claimed once); read
+                // by no one before the count below
+                unsafe { again_in.part(rank..rank + 1)[0] = nl.bridge[e] };
+            }
+        }
         let (first, of) = h.ghosts_of(k);
         for (q, &p) in of.iter().enumerate() {
             // SAFETY: particle `p` of segment `k`, not yet updated (no pass 1 has run:
@@ -527,6 +539,10 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
                 std::hint::spin_loop();
             }
         }
+        // SAFETY: the copied flags, none written after the copies were all counted above
+        // (without a halo, or dry, none)
+        let again_in: &[bool] =
+            unsafe { std::slice::from_raw_parts(again_in.rows().as_ptr(), again_in_len) };
         let (mut motion, mut after, mut most) = (Motion::NONE, Motion::NONE, 0.0f64);
         // each pass 1 sums its chunk's forces here, not in `force`, so that for the chunks
         // completed right after it (all but a few) they are no stream to and from memory
@@ -566,15 +582,19 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
             };
             motion.merge(d);
             if let (Some(h), Some(r)) = (halo, ring) {
-                let (rank, [i, j], img, entry) = h.again(c);
+                let (rank, [i, j], img, _) = h.again(c);
                 if !i.is_empty() {
                     let at = r.again_base() + rank;
                     // SAFETY: the slots of chunk c's entries computed again, which only its
                     // completion reads, after this pass is reported done; the rows read are
                     // this chunk's (not updated before that either) and ghosts
                     let out = unsafe { pair_f.part(at..at + i.len()) };
-                    let fl = &mut again_flags[..if L::WET { i.len() } else { 0 }];
-                    again_pass::<L, DAMP, SHEAR>(&consts, &rd, [i, j], img, entry, out, fl);
+                    let (fl_in, fl) = if L::WET {
+                        (&again_in[rank..rank + i.len()], &mut again_flags[..i.len()])
+                    } else {
+                        (&[][..], &mut [][..])
+                    };
+                    again_pass::<L, DAMP, SHEAR>(&consts, &rd, [i, j], img, fl_in, out, fl);
                 }
             }
             if let Some(r) = ring {
@@ -659,16 +679,16 @@ unsafe fn stores_put_row(stores: Stores, dst: *mut Vec3, v: Vec3) {
     unsafe { stores.put_raw(dst, v) }
 }
 
-/// The entries a halo's worker computes again (`[i, j]`, `img`, `entry` from
-/// [`Halo::again`]), their forces into `out`, their new flags (wet) into `fl_out`: the
-/// AVX2 pass's arithmetic ([`crate::simd::pair_pass_listed_avx2`]), so the same bits as
-/// pass 1 gave them on the other side.
+/// The entries a halo's worker computes again (`[i, j]`, `img` from [`Halo::again`], the
+/// committed flags `fl_in` when wet), their forces into `out`, their new flags (wet) into
+/// `fl_out`: the AVX2 pass's arithmetic ([`crate::simd::pair_pass_listed_avx2`]), so the
+/// same bits as pass 1 gave them on the other side.
 fn again_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
     consts: &crate::simd::Consts,
     rd: &Reads,
     [i, j]: [&[u32]; 2],
     img: &[u8],
-    entry: &[u32],
+    fl_in: &[bool],
     out: &mut [Vec3],
     fl_out: &mut [bool],
 ) {
@@ -682,32 +702,21 @@ fn again_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
                 && img.len() == i.len()
                 && j.len() == i.len()
                 && out.len() == i.len()
-                && (!L::WET || (entry.len() == i.len() && fl_out.len() == i.len())),
+                && (!L::WET || (fl_in.len() == i.len() && fl_out.len() == i.len())),
             "a halo's entries for this list"
         );
         // SAFETY: AVX2 checked; the rows indexed are within the views (asserted), this
         // chunk's particles and ghosts, none written during the pass (the caller's
-        // guarantee); image codes and entries come from the list's build (below 125, below
-        // its entries).
+        // guarantee); the image codes come from the list's build (below 125).
         unsafe {
             crate::simd::pair_pass_listed_avx2::<L, DAMP, SHEAR>(
-                consts,
-                rd.pos,
-                rd.vel,
-                rd.offsets,
-                i,
-                j,
-                img,
-                entry,
-                if L::WET { &rd.nl.bridge } else { &[] },
-                out,
-                fl_out,
+                consts, rd.pos, rd.vel, rd.offsets, i, j, img, fl_in, out, fl_out,
             )
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        let _ = (consts, rd, i, j, img, entry, out, fl_out);
+        let _ = (consts, rd, i, j, img, fl_in, out, fl_out);
         unreachable!("a halo is only laid out for the AVX2 pass")
     }
 }

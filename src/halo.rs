@@ -192,6 +192,11 @@ pub struct Halo {
     again_j: Vec<u32>,
     again_img: Vec<u8>,
     again_entry: Vec<u32>,
+    /// Per segment, the ranks of the entries computed again whose first particle it holds
+    /// (whose flags its worker copies for the other, wet): `owned[owned_start[k]..
+    /// owned_start[k + 1]]`.
+    owned_start: Vec<u32>,
+    owned: Vec<u32>,
 }
 
 impl Halo {
@@ -260,6 +265,16 @@ impl Halo {
             }
             again_start.push(again_entry.len() as u32);
         }
+        // the entries computed again by the segment of their first particle
+        let mut owned_start = vec![0u32];
+        let mut owned = Vec::new();
+        for k in 0..segs.len() {
+            owned.extend(
+                (0..again_entry.len() as u32)
+                    .filter(|&r| seg_of(first_of[again_entry[r as usize] as usize] as usize) == k),
+            );
+            owned_start.push(owned.len() as u32);
+        }
         // each chunk's reads and first reads within its segment
         let (rs, rd) = nl.chunk_reads();
         let (mut reads_start, mut reads) = (vec![0u32], Vec::new());
@@ -293,6 +308,8 @@ impl Halo {
             again_j,
             again_img,
             again_entry,
+            owned_start,
+            owned,
         })
     }
 
@@ -361,6 +378,18 @@ impl Halo {
             &self.again_img[a..b],
             &self.again_entry[a..b],
         )
+    }
+
+    /// The entries computed again whose first particle segment `k` holds: their ranks and
+    /// their entries in the list, for its worker to copy their committed flags (wet).
+    pub fn owned(&self, k: usize) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let (a, b) = (
+            self.owned_start[k] as usize,
+            self.owned_start[k + 1] as usize,
+        );
+        self.owned[a..b]
+            .iter()
+            .map(|&r| (r as usize, self.again_entry[r as usize] as usize))
     }
 
     /// The most entries computed again after one chunk's pass 1.

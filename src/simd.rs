@@ -718,11 +718,9 @@ mod x86 {
         }
     }
 
-    /// Entries picked from the list: first particles by index, flags at the list's
-    /// entries `entry_p[e]`.
+    /// Entries picked from the list: first particles by index, flags beside the entries.
     struct Listed {
         i_p: *const u32,
-        entry_p: *const u32,
         fl_in_p: *const bool,
     }
 
@@ -733,7 +731,7 @@ mod x86 {
         }
         #[inline(always)]
         unsafe fn flag(&self, e: usize) -> bool {
-            *self.fl_in_p.add(*self.entry_p.add(e) as usize)
+            *self.fl_in_p.add(e)
         }
     }
 
@@ -908,8 +906,8 @@ mod x86 {
     }
 
     /// Pass 1's arithmetic (AVX2, [`block4`]) on entries picked from the list, each with
-    /// its own first particle: entry `k` is `i[k] -> j[k]` in image `img[k]`, its flag the
-    /// list's at entry `entry[k]`; its force to `pf[k]` and its new flag to `fl_out[k]`.
+    /// its own first particle: entry `k` is `i[k] -> j[k]` in image `img[k]` with the
+    /// committed flag `flags_in[k]`; its force to `pf[k]` and its new flag to `fl_out[k]`.
     /// The same bits as the pass over the entries' chunks (the lanes' arithmetic is the
     /// same); no sums. For the entries a halo's worker computes again
     /// ([`crate::halo::Halo`]).
@@ -917,8 +915,8 @@ mod x86 {
     /// # Safety
     /// The CPU must support AVX2. `i` and `j` index rows of `pos` and `vel` (element
     /// offsets `3 i` within `i32`), none written during the pass; `img` holds image codes
-    /// below 125, `entry` entries of `flags_in` (wet); `i`, `j`, `img`, `entry` (wet) and
-    /// `pf`, `fl_out` (wet) have the same length.
+    /// below 125; `i`, `j`, `img`, `pf` and (wet) `flags_in`, `fl_out` have the same
+    /// length.
     #[allow(clippy::too_many_arguments)]
     #[target_feature(enable = "avx2")]
     pub(crate) unsafe fn pair_pass_listed_avx2<
@@ -933,18 +931,16 @@ mod x86 {
         i: &[u32],
         j: &[u32],
         img: &[u8],
-        entry: &[u32],
         flags_in: &[bool],
         pf: &mut [Vec3],
         fl_out: &mut [bool],
     ) {
         let m = pf.len();
         debug_assert!(i.len() == m && j.len() == m && img.len() == m);
-        debug_assert!(!L::WET || (entry.len() == m && fl_out.len() == m));
+        debug_assert!(!L::WET || (flags_in.len() == m && fl_out.len() == m));
         let s = Stream {
             firsts: Listed {
                 i_p: i.as_ptr(),
-                entry_p: entry.as_ptr(),
                 fl_in_p: flags_in.as_ptr(),
             },
             pos_p: pos.as_ptr() as *const f64,

@@ -79,7 +79,11 @@ pub(crate) struct Settings {
 /// The plans the settings allow on a pool of `threads` threads, the default first (a
 /// plan timed no faster than an earlier one is not taken over it): on all of them with
 /// each store the handoff setting allows, with a halo, without, or (under `Auto`) both,
-/// and on one of them under `Workers::Auto`.
+/// and on one of them under `Workers::Auto` unless there is always a halo. With a halo, two
+/// workers ran at 1.4–1.6 times one even where the cores share no cache (N = 3e3, where
+/// the rings and so the halo begin), while a plan on one worker, tried and at times held,
+/// took 1–16 % of the sweeps of the benchmark's interleaved runs at 1e4 at 1.6 times the
+/// cost (`validation/PERFORMANCE.md`, twentieth round).
 fn plans(s: Settings, threads: usize) -> Vec<Plan> {
     if threads < 2 {
         return vec![Plan::ONE];
@@ -104,7 +108,7 @@ fn plans(s: Settings, threads: usize) -> Vec<Plan> {
             })
         })
         .collect();
-    if s.workers == Workers::Auto {
+    if s.workers == Workers::Auto && s.halo != HaloSetting::On {
         p.push(Plan::ONE);
     }
     p
@@ -686,6 +690,16 @@ mod tests {
         assert_eq!(t.choose(cached, 2), on_two(Stores::Cached, false));
         assert_eq!(t.choose(streamed, 2), on_two(Stores::Streamed, false));
         assert_eq!(t.choose(halo, 2), on_two(Stores::Streamed, true));
+        // always a halo: never one worker
+        let default = Settings {
+            halo: HaloSetting::On,
+            ..auto
+        };
+        let p = plans(default, 2);
+        assert!(
+            p.iter().all(|p| p.workers == 2 && p.halo) && p.len() == 2,
+            "{p:?}"
+        );
         assert_eq!(t.choose(streamed, 1), Plan::ONE);
         assert_eq!(t.choose(auto, 1), Plan::ONE);
         for _ in 0..3 * BLOCK {

@@ -230,23 +230,31 @@ fn bridge_set_round_trips_from_outside() {
 /// (`wetjam::handoff`; `auto` trying both, 8 sweeps each, then keeping one), without and
 /// with a halo (`wetjam::halo`; where there are rings for one), and with the tuner free
 /// to run a sweep on one worker of the two or to choose a halo (`wetjam::tune`): a wet
-/// system of `n` spheres minimised from random placement (at most `fire_iters` FIRE
-/// iterations), sheared for `steps` steps; with `far`, some pair forces copied past the
-/// rings. (The same values are stored either way; that the streamed stores are fenced
+/// (or, not `wet`, dry) system of `n` spheres minimised from random placement (at most
+/// `fire_iters` FIRE iterations), sheared for `steps` steps; with `far`, some pair forces
+/// copied past the rings. (The same values are stored either way; that the streamed stores are fenced
 /// before they are handed on is argued in `force::sweep`, not shown here: x86's locked
 /// counts drain them anyway.)
-fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, far: bool) {
+fn bitwise_across_threads_and_handoffs(
+    n: usize,
+    fire_iters: u64,
+    steps: u64,
+    far: bool,
+    wet: bool,
+) {
     let base = {
         let st = random_state(n, 0.64, 21).unwrap();
         let mut sys = System::new(st, ContactParams::default(), 0.15).unwrap();
         let mut fp = FireParams::new(0.05, 1e-6);
         fp.max_iter = fire_iters;
         minimize(&mut sys, &fp).unwrap();
-        sys.set_params(ContactParams {
-            gamma_s: 3e-3,
-            ..Default::default()
-        })
-        .unwrap();
+        if wet {
+            sys.set_params(ContactParams {
+                gamma_s: 3e-3,
+                ..Default::default()
+            })
+            .unwrap();
+        }
         sys
     };
     let drive = Drive::Oscillatory {
@@ -275,7 +283,8 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
         (sys, last.unwrap())
     };
     let (a, ma) = run(1, Handoff::Cached, Workers::All, HaloSetting::Off);
-    assert!(ma.n_bridges > 0);
+    assert_eq!(ma.n_bridges > 0, wet);
+    assert!(ma.n_con > 0);
     let (off, on) = (HaloSetting::Off, HaloSetting::On);
     let settings = [
         (Handoff::Cached, Workers::All, off),
@@ -315,6 +324,11 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
         let s = b.tuner.sweeps(2);
         let cached_on_two = s.all - s.streamed - s.single;
         match (w, halo) {
+            // always a halo where one applies: never one worker then
+            (Workers::Auto, HaloSetting::On) if has_halo => assert!(
+                s.streamed > 0 && cached_on_two > 0 && s.single == 0 && s.halo == s.all,
+                "{h}: {s:?}"
+            ),
             (Workers::Auto, _) => assert!(
                 s.streamed > 0
                     && s.single > 0
@@ -334,13 +348,15 @@ fn bitwise_across_threads_and_handoffs(n: usize, fire_iters: u64, steps: u64, fa
 
 #[test]
 fn results_are_bitwise_identical_for_one_and_two_threads() {
-    bitwise_across_threads_and_handoffs(3000, 3000, 150, false);
+    bitwise_across_threads_and_handoffs(3000, 3000, 150, false, true);
 }
 
-/// As above, large enough for rings on two workers and entries copied past them.
+/// As above, large enough for rings on two workers and entries copied past them; wet and
+/// dry.
 #[test]
 fn results_are_bitwise_identical_for_one_and_two_threads_with_rings() {
-    bitwise_across_threads_and_handoffs(10000, 300, 60, true);
+    bitwise_across_threads_and_handoffs(10000, 300, 60, true, true);
+    bitwise_across_threads_and_handoffs(10000, 300, 60, true, false);
 }
 
 #[test]
