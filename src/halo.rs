@@ -33,11 +33,11 @@ use crate::params::ParamError;
 /// [`crate::system::System`]; results are bitwise the same either way).
 ///
 /// A halo is the default where one can be laid out (rings, the AVX2 pass): paired in one
-/// process on two threads (`cargo run --release --example handoff_pairs`), it ran 1.05–1.09
-/// times as fast as the boundary shared at N = 1e4 and 1.19–1.24 at 3e3 where the cores
-/// share no cache, and within 1–2 % either way where they share one (and at 1e5), while
-/// the tuner, choosing between the two, lost 2–5 % to its trials among the five plans
-/// (`validation/PERFORMANCE.md`, twentieth round).
+/// process on two threads (`cargo run --release --example handoff_pairs`), it ran 1.05–1.10
+/// times as fast as the boundary shared at N = 1e4 dry, 1.03 wet, and 1.22–1.27 / 1.11 at
+/// 3e3 where the cores share no cache; 0.96 dry, 1.02 wet at 1e4 where they share one, and
+/// within 3 % at 1e5; the tuner, choosing between the two, lost up to 5 % to its trials
+/// among the plans (`validation/PERFORMANCE.md`, twentieth round).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum HaloSetting {
     /// With or without, whichever the [`crate::tune::Tuner`] finds faster.
