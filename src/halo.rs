@@ -86,7 +86,8 @@ pub(crate) const AGAIN_PER_ENTRY: f64 = 1.0;
 /// second) and computes again the entries between segments whose second particle is its
 /// own ([`AGAIN_PER_ENTRY`] each): the last segment, which holds the second particles of
 /// the entries across both of its boundaries (a half list's `j > i`), has the most of
-/// those. The boundaries move as in [`crate::par::balanced_segments`].
+/// those. The boundaries move as in [`crate::par::balanced_segments`]
+/// ([`crate::par::moved_boundaries`]).
 pub(crate) fn balanced_segments(nl: &NeighborList, workers: usize) -> Vec<Range<usize>> {
     let n = nl.built_for();
     let nch = n.div_ceil(CHUNK);
@@ -118,7 +119,7 @@ pub(crate) fn balanced_segments(nl: &NeighborList, workers: usize) -> Vec<Range<
             }
         }
     }
-    let most = |b: &[usize]| {
+    crate::par::moved_boundaries(&even, |b| {
         let seg = |c: usize| b.partition_point(|&x| x <= c) - 1;
         let mut work = vec![0.0f64; t];
         for (a, to) in pairs.iter().enumerate() {
@@ -130,36 +131,7 @@ pub(crate) fn balanced_segments(nl: &NeighborList, workers: usize) -> Vec<Range<
             }
         }
         work.into_iter().fold(0.0, f64::max)
-    };
-    let mut b: Vec<usize> = even.iter().map(|r| r.start).chain([nch]).collect();
-    let start_b = b.clone();
-    let reach = (nch / (16 * t)).max(2);
-    for _ in 0..4 * t {
-        let mut moved = false;
-        for i in 1..t {
-            let (lo, hi) = (
-                (b[i - 1] + 1).max(b[i].saturating_sub(reach)),
-                (b[i + 1] - 1).min(b[i] + reach),
-            );
-            let mut best = (most(&b), b[i].abs_diff(start_b[i]), b[i]);
-            for x in lo..=hi {
-                let mut trial = b.clone();
-                trial[i] = x;
-                let cand = (most(&trial), x.abs_diff(start_b[i]), x);
-                if cand.0 < best.0 || (cand.0 == best.0 && cand.1 < best.1) {
-                    best = cand;
-                }
-            }
-            if best.2 != b[i] {
-                b[i] = best.2;
-                moved = true;
-            }
-        }
-        if !moved {
-            break;
-        }
-    }
-    (0..t).map(|k| b[k]..b[k + 1]).collect()
+    })
 }
 
 /// The halo of one list's sweep for its segments of chunks (one per worker).

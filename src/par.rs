@@ -313,15 +313,28 @@ pub(crate) fn balanced_segments(
         return even;
     }
     let readers = readers_of(reads_start, reads);
-    let most = |b: &[usize]| {
+    moved_boundaries(&even, |b| {
         segment_work(&readers, entries, second, b)
             .into_iter()
             .fold(0.0, f64::max)
-    };
+    })
+}
+
+/// The segments `even` (of chunks `0..n`, in order) with their interior boundaries moved
+/// one at a time, each to where `most` (the larger of all segments' work, given the
+/// boundaries `b`: segment `k` is `b[k]..b[k + 1]`) is least, the nearest to the even split
+/// among equals, within a sixteenth of a segment, until none moves (at most `4 t` rounds
+/// for `t` segments). Used by [`balanced_segments`] and `crate::halo::balanced_segments`.
+pub(crate) fn moved_boundaries(
+    even: &[Range<usize>],
+    most: impl Fn(&[usize]) -> f64,
+) -> Vec<Range<usize>> {
+    let t = even.len();
+    let n = even.last().map_or(0, |r| r.end);
     let mut b: Vec<usize> = even.iter().map(|r| r.start).chain([n]).collect();
     let start = b.clone();
     // a boundary moves by at most this many chunks a round (a sixteenth of a segment)
-    let reach = (n / (16 * t)).max(2);
+    let reach = (n / (16 * t.max(1))).max(2);
     // at most a few rounds: each move lowers the objective or keeps it and moves nearer
     // to the even split
     for _ in 0..4 * t {

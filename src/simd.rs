@@ -735,7 +735,7 @@ mod x86 {
         }
     }
 
-    /// A stream of entries for [`block4`]: where their particles, image codes and flags
+    /// A stream of entries for `block4!`: where their particles, image codes and flags
     /// are read and their forces and new flags written (entry `e` at `pf_p + 3 e` and
     /// `fl_out_p + e`).
     struct Stream<F> {
@@ -905,7 +905,7 @@ mod x86 {
         }};
     }
 
-    /// Pass 1's arithmetic (AVX2, [`block4`]) on entries picked from the list, each with
+    /// Pass 1's arithmetic (AVX2, `block4!`) on entries picked from the list, each with
     /// its own first particle: entry `k` is `i[k] -> j[k]` in image `img[k]` with the
     /// committed flag `flags_in[k]`; its force to `pf[k]` and its new flag to `fl_out[k]`.
     /// The same bits as the pass over the entries' chunks (the lanes' arithmetic is the
