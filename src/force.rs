@@ -378,10 +378,10 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
         "{workers} workers on a pool of {} threads",
         rayon::current_num_threads()
     );
-    // a halo where the plan has one and it can be laid out (its entries computed again by
-    // the AVX2 pass's arithmetic, which the other passes' bits equal only where they are
-    // AVX2's); else pair forces in rings (and passes taken only from the segments' tails)
-    // for lists long enough
+    // a halo where the plan has one and it can be laid out (`halo_applies`: its entries
+    // computed again by the AVX2 pass's arithmetic, with reads within a chunk); else pair
+    // forces in rings (and passes taken only from the segments' tails) for lists long
+    // enough
     let halo = (plan.halo && halo_applies(pass, workers))
         .then(|| nl.halo(workers))
         .flatten();
@@ -393,7 +393,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     };
     let ring = halo.map(Halo::ring).or(shared_ring.as_deref());
     let segments: std::sync::Arc<[std::ops::Range<usize>]> = match halo {
-        Some(h) => h.segments().into(),
+        Some(h) => h.segments().clone(),
         None => nl.segments(workers),
     };
     debug_assert!(ring.is_none_or(|r| r.segments() == &segments[..]));
@@ -401,13 +401,9 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     // one segment per worker, balanced for the work each will do (par::balanced_segments)
     // without rings, passes may be taken from anywhere in another segment; with a halo,
     // from none
+    // (a halo's ring has the segments' ends for tails)
     let starts: Vec<usize> = segments.iter().map(|r| r.start).collect();
-    let ends: Vec<usize> = segments.iter().map(|r| r.end).collect();
-    let tails = match (halo, ring) {
-        (Some(_), _) => &ends[..],
-        (None, Some(r)) => r.tails(),
-        (None, None) => &starts[..],
-    };
+    let tails = ring.map_or(&starts[..], crate::neighbor::Ring::tails);
     let progress = Progress::new(reads_start, reads, &segments, tails);
     let (slots, index) = match ring {
         Some(r) => (r.buffer_len() - 1, r.rslot()),
@@ -430,9 +426,11 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     let (pos_p, ghost_pos) = Spare::of(pos, ghosts);
     let (vel_p, ghost_vel) = Spare::of(vel, ghosts);
     // SAFETY: from the vectors' own pointers, `n` initialised elements each, which only
-    // these views access until the sweep returns (`pos` and `vel` are not used again); the
-    // ghosts' rows are written (`copy_ghosts`) before any read (the count of segments
-    // copied, acquired before a worker's first pass).
+    // these views access until the sweep returns (`pos` and `vel` are not used again): the
+    // parts to write a chunk's rows (its completion, once no pass 1 reads them:
+    // [`Progress`]) and the rows for passes 1 to read them, never both at once for a row;
+    // the ghosts' rows are written (`copy_ghosts`) before any read (the
+    // count of segments copied, acquired before a worker's first pass).
     let (pos, vel, pos_rows, vel_rows) = unsafe {
         (
             Parts::from_raw(pos_p, n),
@@ -482,16 +480,10 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
             // `first + q` is this copy's alone (the segment was claimed once), and nothing
             // reads it before the count below
             unsafe {
-                stores_put_row(
-                    plan.stores,
-                    ghost_pos.row(first + q),
-                    pos.rows().at(p as usize),
-                );
-                stores_put_row(
-                    plan.stores,
-                    ghost_vel.row(first + q),
-                    vel.rows().at(p as usize),
-                );
+                plan.stores
+                    .put_raw(ghost_pos.row(first + q), pos.rows().at(p as usize));
+                plan.stores
+                    .put_raw(ghost_vel.row(first + q), vel.rows().at(p as usize));
             }
         }
         plan.stores.fence();
@@ -667,16 +659,6 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
 /// the AVX-512 pass's loads of eight particles, stay within a chunk's particles.
 pub(crate) fn halo_applies(pass: Pass, workers: usize) -> bool {
     workers > 1 && pass == Pass::Avx2 && pass.available()
-}
-
-/// `stores.put_raw(dst, v)` ([`Stores::put_raw`]).
-///
-/// # Safety
-/// As [`Stores::put_raw`].
-#[inline(always)]
-unsafe fn stores_put_row(stores: Stores, dst: *mut Vec3, v: Vec3) {
-    // SAFETY: the caller's guarantee
-    unsafe { stores.put_raw(dst, v) }
 }
 
 /// The entries a halo's worker computes again (`[i, j]`, `img` from [`Halo::again`], the

@@ -138,7 +138,7 @@ pub(crate) fn balanced_segments(nl: &NeighborList, workers: usize) -> Vec<Range<
 #[derive(Debug)]
 pub struct Halo {
     /// The segments of chunks it is laid out for, one per worker.
-    segments: Vec<std::ops::Range<usize>>,
+    segments: std::sync::Arc<[std::ops::Range<usize>]>,
     /// The pair forces' layout with this halo.
     ring: Ring,
     /// The particles with a ghost: ghost `g` (row `n + g`) is particle `ghost[g]`; those of
@@ -266,7 +266,7 @@ impl Halo {
         }
         let ring = Ring::for_halo(nl, segs, (&reads_start, &reads), &rank)?;
         Some(Halo {
-            segments: segs.to_vec(),
+            segments: segs.into(),
             ring,
             ghost,
             ghost_start,
@@ -286,7 +286,7 @@ impl Halo {
     }
 
     /// The segments of chunks it is laid out for, one per worker.
-    pub fn segments(&self) -> &[std::ops::Range<usize>] {
+    pub fn segments(&self) -> &std::sync::Arc<[std::ops::Range<usize>]> {
         &self.segments
     }
 

@@ -234,6 +234,11 @@ impl Law {
         self.core().table.max_range
     }
 
+    /// One species only ([`ContactLaw::single_species`]).
+    pub fn single_species(&self) -> bool {
+        self.core().table.single
+    }
+
     pub fn k_n(&self) -> f64 {
         self.core().k_n
     }

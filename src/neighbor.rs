@@ -461,7 +461,7 @@ const RING_LAYOUTS: usize = 2;
 /// ([`crate::par::balanced_segments`]), rings, and halo, laid out on first use.
 type Layout = (
     Arc<[std::ops::Range<usize>]>,
-    Option<Arc<Ring>>,
+    Arc<OnceLock<Option<Arc<Ring>>>>,
     Arc<OnceLock<Option<Arc<Halo>>>>,
 );
 
@@ -611,7 +611,9 @@ impl NeighborList {
     /// numbers are kept); `None` when the list is too small
     /// for rings to be much shorter than one force per entry.
     pub fn ring(&self, workers: usize) -> Option<Arc<Ring>> {
-        self.layout(workers).1
+        let (segs, ring, _) = self.layout(workers);
+        ring.get_or_init(|| Ring::layout(self, &segs).map(Arc::new))
+            .clone()
     }
 
     /// The segments of chunks of a sweep of `workers` workers, one per worker (at most
@@ -659,11 +661,9 @@ impl NeighborList {
             workers,
         )
         .into();
-        let l = (
-            segs.clone(),
-            Ring::layout(self, &segs).map(Arc::new),
-            Arc::default(),
-        );
+        // the rings and the halo laid out when first asked for (a sweep takes one of
+        // the two)
+        let l = (segs, Arc::default(), Arc::default());
         if cache.len() == RING_LAYOUTS {
             cache.remove(0);
         }
@@ -1362,7 +1362,7 @@ mod tests {
             for workers in [2, 3] {
                 let h = nl.halo(workers).expect("a halo");
                 assert_eq!(h.workers(), workers);
-                let segs = h.segments();
+                let segs = &h.segments()[..];
                 assert_eq!(h.ring().segments(), segs);
                 assert_eq!(segs, &crate::halo::balanced_segments(&nl, workers)[..]);
                 let seg = crate::par::segment_of(segs);

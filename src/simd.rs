@@ -913,8 +913,8 @@ mod x86 {
     /// ([`crate::halo::Halo`]).
     ///
     /// # Safety
-    /// The CPU must support AVX2. `i` and `j` index rows of `pos` and `vel` (element
-    /// offsets `3 i` within `i32`), none written during the pass; `img` holds image codes
+    /// The CPU must support AVX2. `i` and `j` index rows of `pos` and `vel`, none
+    /// written during the pass; `img` holds image codes
     /// below 125; `i`, `j`, `img`, `pf` and (wet) `flags_in`, `fl_out` have the same
     /// length.
     #[allow(clippy::too_many_arguments)]

@@ -349,11 +349,7 @@ impl System {
         // on how many workers, the stores of what one hands on to another, and with a halo
         // or not (where one can be laid out): timed for the tuner
         let threads = rayon::current_num_threads();
-        let single = match &self.law {
-            Law::Dry(l) => l.single_species(),
-            Law::Wet(l) => l.single_species(),
-        };
-        let halo_possible = single
+        let halo_possible = self.law.single_species()
             && crate::force::halo_applies(kernel.pass(pos.len()), threads)
             && self.halo != crate::halo::HaloSetting::Off
             && nl.halo(threads).is_some();

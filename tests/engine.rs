@@ -232,9 +232,9 @@ fn bridge_set_round_trips_from_outside() {
 /// to run a sweep on one worker of the two or to choose a halo (`wetjam::tune`): a wet
 /// (or, not `wet`, dry) system of `n` spheres minimised from random placement (at most
 /// `fire_iters` FIRE iterations), sheared for `steps` steps; with `far`, some pair forces
-/// copied past the rings. (The same values are stored either way; that the streamed stores are fenced
-/// before they are handed on is argued in `force::sweep`, not shown here: x86's locked
-/// counts drain them anyway.)
+/// copied past the rings. (The same values are stored either way; that the streamed stores
+/// are fenced before they are handed on is argued in `force::sweep`, not shown here: x86's
+/// locked counts drain them anyway.)
 fn bitwise_across_threads_and_handoffs(
     n: usize,
     fire_iters: u64,
