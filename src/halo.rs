@@ -97,12 +97,11 @@ pub(crate) fn balanced_segments(nl: &NeighborList, workers: usize) -> Vec<Range<
         return even;
     }
     let (start, j) = (nl.start(), nl.j());
-    let own: Vec<f64> = (0..nch)
-        .map(|c| {
-            let (a, b) = ((c * CHUNK).min(n), ((c + 1) * CHUNK).min(n));
-            let second = (nl.rstart()[b] - nl.rstart()[a]) as f64;
-            nl.chunk_entries(c).len() as f64 + crate::par::COMPLETE_PER_ENTRY * second
-        })
+    let (entries, second) = nl.chunk_counts();
+    let own: Vec<f64> = entries
+        .iter()
+        .zip(&second)
+        .map(|(&e, &s)| e as f64 + crate::par::COMPLETE_PER_ENTRY * s as f64)
         .collect();
     // the entries between two chunks, by chunk pair (first's, second's): a chunk's
     // entries name a few chunks

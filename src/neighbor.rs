@@ -637,22 +637,27 @@ impl NeighborList {
         .clone()
     }
 
+    /// Per chunk, its entries (its pass 1's) and the entries naming one of its particles
+    /// second (its completion's): the costs the segments are balanced for.
+    pub(crate) fn chunk_counts(&self) -> (Vec<usize>, Vec<usize>) {
+        let n = self.n_built;
+        let nch = n.div_ceil(CHUNK);
+        let entries = (0..nch).map(|c| self.chunk_entries(c).len()).collect();
+        let second = (0..nch)
+            .map(|c| {
+                let (a, b) = ((c * CHUNK).min(n), ((c + 1) * CHUNK).min(n));
+                (self.rstart[b] - self.rstart[a]) as usize
+            })
+            .collect();
+        (entries, second)
+    }
+
     fn layout(&self, workers: usize) -> Layout {
         let mut cache = self.ring.0.lock().expect("ring cache");
         if let Some((_, l)) = cache.iter().find(|(w, _)| *w == workers) {
             return l.clone();
         }
-        let nch = self.n_built.div_ceil(CHUNK);
-        let entries: Vec<usize> = (0..nch).map(|c| self.chunk_entries(c).len()).collect();
-        let second: Vec<usize> = (0..nch)
-            .map(|c| {
-                let (a, b) = (
-                    (c * CHUNK).min(self.n_built),
-                    ((c + 1) * CHUNK).min(self.n_built),
-                );
-                (self.rstart[b] - self.rstart[a]) as usize
-            })
-            .collect();
+        let (entries, second) = self.chunk_counts();
         let segs: Arc<[std::ops::Range<usize>]> = crate::par::balanced_segments(
             &self.reads_start,
             &self.reads,
