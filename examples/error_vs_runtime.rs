@@ -122,8 +122,11 @@ fn compress_spec(s: &Scene) -> CompressSpec {
         dphi: p.dphi,
         relaxation: Relaxation::Md,
         integrator: Integrator::Adams,
-        dt: p.dt,
+        dt: s.dts()[0],
         t_th: p.t_th,
+        t_check_every: p.t_check_every,
+        fire_below: None,
+        fire_after: None,
         f_tol: p.f_tol,
         max_relax_steps: p.max_relax_steps,
     }

@@ -20,8 +20,9 @@ pub enum Command {
     /// Run a scene (the embedded default when no file is given): compression, oscillatory
     /// shear and every observable, into DIR/summary.csv, tables and figures.
     Run(RunArgs),
-    /// Print the embedded default scene (every key documented).
-    Scene,
+    /// Print the embedded default scene (every key documented), or a scene with `--set`
+    /// overrides applied.
+    Scene(SceneArgs),
     /// Observables of a saved state (contacts, Z, Psi, g(r), Voronoi), as CSV on stdout.
     Analyze(AnalyzeArgs),
     /// Write a saved state as LAMMPS data + dump + bridges files.
@@ -42,6 +43,16 @@ pub enum Command {
     /// Stability suite: largest safe dt per case and integrator vs the preflight check,
     /// into DIR/runs.csv, summary.csv, cases.md and safe_dt.png.
     Stability(StabilityArgs),
+}
+
+#[derive(Args)]
+pub struct SceneArgs {
+    /// Scene file (default: the embedded scene, printed with its comments when no `--set`).
+    scene: Option<PathBuf>,
+    /// Override a key, e.g. `--set system.n=1000 --set 'system.seeds=[1, 2, 3]'` (TOML
+    /// values; repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 #[derive(Args)]
@@ -79,6 +90,9 @@ pub struct RunArgs {
     /// Run even if the preflight check refuses the time step.
     #[arg(long = "force-dt")]
     force_dt: bool,
+    /// Override a scene key, e.g. `--set system.n=1000` (TOML values; repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 #[derive(Args)]
@@ -173,10 +187,23 @@ fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 }
 
 fn load_scene(path: &Option<PathBuf>) -> Result<Scene, Box<dyn std::error::Error>> {
-    Ok(match path {
-        Some(p) => Scene::from_file(p)?,
-        None => Scene::default_scene(),
-    })
+    load_scene_with(path, &[])
+}
+
+/// A scene file (or the embedded one) with `KEY=VALUE` overrides, validated.
+fn load_scene_with(
+    path: &Option<PathBuf>,
+    set: &[String],
+) -> Result<Scene, Box<dyn std::error::Error>> {
+    let (text, name) = match path {
+        Some(p) => (
+            std::fs::read_to_string(p)
+                .map_err(|e| format!("cannot read scene file {}: {e}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (DEFAULT_SCENE.to_string(), "<default scene>".to_string()),
+    };
+    Ok(Scene::from_toml_with(&text, &name, set)?)
 }
 
 #[derive(Args)]
@@ -310,7 +337,7 @@ impl ContactArgs {
 pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
     match cmd {
         Command::Run(a) => {
-            let scene = load_scene(&a.scene)?;
+            let scene = load_scene_with(&a.scene, &a.set)?;
             let shard = a.shard.as_deref().map(parse_shard).transpose()?;
             let out = a.out.unwrap_or_else(|| PathBuf::from(&scene.output.dir));
             let opts = RunOptions {
@@ -338,7 +365,13 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 );
             }
         }
-        Command::Scene => print!("{DEFAULT_SCENE}"),
+        Command::Scene(a) => {
+            if a.scene.is_none() && a.set.is_empty() {
+                print!("{DEFAULT_SCENE}");
+            } else {
+                print!("{}", toml::to_string(&load_scene_with(&a.scene, &a.set)?)?);
+            }
+        }
         Command::Evaluate(a) => {
             let mut saved = state_file::load(&a.state, wetjam::system::DEFAULT_SKIN)?;
             let sys = &mut saved.system;

@@ -134,10 +134,23 @@ pub struct ProtocolSpec {
     /// "md" (the paper's: damped dynamics until T < t_th) or "fire".
     #[serde(default = "md")]
     pub relaxation: String,
+    /// MD steps between two tests of `T < t_th` ("md").
+    #[serde(default = "default_t_check_every")]
+    pub t_check_every: u64,
+    /// With "md": relax with FIRE instead below this packing fraction (the unjammed range,
+    /// where damped MD waits for a wet network to stop coarsening).
+    #[serde(default)]
+    pub fire_below: Option<f64>,
+    /// With "md": a relaxation still at `T >= t_th` after this many MD steps is finished by
+    /// FIRE (bounded aging of a wet network at each step; none: the paper's literal protocol).
+    #[serde(default)]
+    pub fire_after: Option<u64>,
     /// Force tolerance of `fire` relaxation.
     #[serde(default = "default_f_tol")]
     pub f_tol: f64,
-    pub dt: f64,
+    /// Time step: one value, or one per `contact.gamma_s` (the stiff bridge tail of a large
+    /// `Gamma_s` may need a smaller one).
+    pub dt: DtSpec,
     /// "adams" (the paper's) or "verlet".
     #[serde(default = "adams")]
     pub integrator: String,
@@ -148,8 +161,19 @@ pub struct ProtocolSpec {
     pub max_relax_steps: u64,
 }
 
+/// The MD time step: one for the whole sweep or one per surface tension.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum DtSpec {
+    One(f64),
+    PerGammaS(Vec<f64>),
+}
+
 fn md() -> String {
     "md".into()
+}
+fn default_t_check_every() -> u64 {
+    crate::protocol::RELAX_CHECK_STEPS
 }
 fn adams() -> String {
     "adams".into()
@@ -352,6 +376,43 @@ impl Scene {
         Ok(scene)
     }
 
+    /// Parse a scene with `KEY=VALUE` overrides (dotted keys, TOML values, e.g.
+    /// `system.n=1000`, `contact.gamma_s=[0.0, 3e-3]`), then validate it.
+    pub fn from_toml_with(text: &str, path: &str, set: &[String]) -> Result<Scene, SceneError> {
+        if set.is_empty() {
+            return Scene::from_toml(text, path);
+        }
+        let parse_err = |message: String| SceneError::Parse {
+            path: path.to_string(),
+            message,
+        };
+        let mut root: toml::Table = toml::from_str(text).map_err(|e| parse_err(e.to_string()))?;
+        for kv in set {
+            let (key, value) = kv.split_once('=').ok_or_else(|| {
+                parse_err(format!(
+                    "--set {kv}: expected KEY=VALUE, e.g. system.n=1000"
+                ))
+            })?;
+            let key = key.trim();
+            let parsed: toml::Table = toml::from_str(&format!("v = {}", value.trim()))
+                .or_else(|_| toml::from_str(&format!("v = {:?}", value.trim())))
+                .map_err(|e| parse_err(format!("--set {kv}: {e}")))?;
+            let value = parsed["v"].clone();
+            let mut node = &mut root;
+            let parts: Vec<&str> = key.split('.').collect();
+            for part in &parts[..parts.len() - 1] {
+                node = node
+                    .entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+                    .as_table_mut()
+                    .ok_or_else(|| parse_err(format!("--set {kv}: {part} is not a table")))?;
+            }
+            node.insert(parts[parts.len() - 1].to_string(), value);
+        }
+        let text = toml::to_string(&root).map_err(|e| parse_err(e.to_string()))?;
+        Scene::from_toml(&text, &format!("{path} with --set {}", set.join(" ")))
+    }
+
     pub fn from_file(path: &std::path::Path) -> Result<Scene, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
             path: path.display().to_string(),
@@ -378,6 +439,26 @@ impl Scene {
         };
         p.validate()?;
         Ok(p)
+    }
+
+    /// The time step of the unit with surface tension `gamma_s` (the first `dt` of the
+    /// list whose `gamma_s` matches; validated: one per `gamma_s`).
+    pub fn dt(&self, gamma_s: f64) -> f64 {
+        match &self.protocol.dt {
+            DtSpec::One(dt) => *dt,
+            DtSpec::PerGammaS(v) => self
+                .contact
+                .gamma_s
+                .iter()
+                .position(|&g| g == gamma_s)
+                .and_then(|k| v.get(k).copied())
+                .unwrap_or(f64::NAN),
+        }
+    }
+
+    /// Every time step of the scene, one per `gamma_s`.
+    pub fn dts(&self) -> Vec<f64> {
+        self.contact.gamma_s.iter().map(|&g| self.dt(g)).collect()
     }
 
     pub fn integrator(&self) -> Result<Integrator, ParamError> {
@@ -458,7 +539,50 @@ impl Scene {
         }
         check_min("protocol.t_th", p.t_th, 0.0, false, "t_th > 0")?;
         check_min("protocol.f_tol", p.f_tol, 0.0, false, "f_tol > 0")?;
-        check_min("protocol.dt", p.dt, 0.0, false, "dt > 0")?;
+        if let DtSpec::PerGammaS(v) = &p.dt {
+            if v.len() != self.contact.gamma_s.len() {
+                return Err(ParamError::new(
+                    "protocol.dt",
+                    format!("{v:?}"),
+                    "one number, or one per contact.gamma_s",
+                ));
+            }
+        }
+        for dt in self.dts() {
+            check_min("protocol.dt", dt, 0.0, false, "dt > 0")?;
+        }
+        if p.t_check_every == 0 {
+            return Err(ParamError::new(
+                "protocol.t_check_every",
+                0,
+                "t_check_every >= 1",
+            ));
+        }
+        if let Some(k) = p.fire_after {
+            if k < p.t_check_every || p.relaxation != "md" {
+                return Err(ParamError::new(
+                    "protocol.fire_after",
+                    k,
+                    "fire_after >= t_check_every, with relaxation = \"md\"",
+                ));
+            }
+        }
+        if let Some(f) = p.fire_below {
+            if !(f.is_finite() && f > p.phi_ini && f < 1.0) {
+                return Err(ParamError::new(
+                    "protocol.fire_below",
+                    f,
+                    "phi_ini < fire_below < 1",
+                ));
+            }
+            if p.relaxation != "md" {
+                return Err(ParamError::new(
+                    "protocol.fire_below",
+                    f,
+                    "only with relaxation = \"md\" (\"fire\" already relaxes every step with FIRE)",
+                ));
+            }
+        }
         if p.max_relax_steps == 0 {
             return Err(ParamError::new(
                 "protocol.max_relax_steps",
@@ -544,6 +668,47 @@ mod tests {
         let s = Scene::default_scene();
         assert!(s.protocol.phi.values().len() >= 5);
         assert!(s.contact.gamma_s.contains(&0.0));
+    }
+
+    #[test]
+    fn overrides_set_keys_and_name_bad_ones() {
+        let s = Scene::from_toml_with(
+            DEFAULT_SCENE,
+            "d",
+            &[
+                "system.n=64".into(),
+                "system.seeds=[3, 4]".into(),
+                "protocol.relaxation=fire".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(s.system.n, 64);
+        assert_eq!(s.system.seeds, vec![3, 4]);
+        assert_eq!(s.protocol.relaxation, "fire");
+        let e = Scene::from_toml_with(DEFAULT_SCENE, "d", &["system.n=1".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("system.n"), "{e}");
+        let e = Scene::from_toml_with(DEFAULT_SCENE, "d", &["system.nn=5".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("nn"), "{e}");
+    }
+
+    #[test]
+    fn dt_per_gamma_s_must_match_the_sweep() {
+        let s = Scene::from_toml_with(DEFAULT_SCENE, "d", &["protocol.dt=[0.005, 0.002]".into()])
+            .unwrap();
+        assert_eq!(s.dts(), vec![0.005, 0.002]);
+        assert_eq!(s.dt(3e-3), 0.002);
+        let e = Scene::from_toml_with(DEFAULT_SCENE, "d", &["protocol.dt=[0.005]".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("protocol.dt"), "{e}");
+        let e = Scene::from_toml_with(DEFAULT_SCENE, "d", &["protocol.t_check_every=0".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("t_check_every"), "{e}");
     }
 
     #[test]

@@ -321,7 +321,7 @@ fn very_compressed_state_relaxes_below_the_guard_limit() {
         ..Default::default()
     })
     .unwrap();
-    let rep = relax_md(&mut sys, Integrator::Adams, 0.005, 1e-12, 400_000).unwrap();
+    let rep = relax_md(&mut sys, Integrator::Adams, 0.005, 1e-12, 100, 400_000).unwrap();
     assert!(rep.temperature < 1e-12);
     let m = sys.evaluate_committed(EvalOpts::STATIC_MEASURE).unwrap();
     assert!(sys

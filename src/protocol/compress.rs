@@ -16,6 +16,13 @@ pub struct CompressSpec {
     pub integrator: Integrator,
     pub dt: f64,
     pub t_th: f64,
+    /// MD steps between two tests of `T < t_th`.
+    pub t_check_every: u64,
+    /// With MD relaxation: FIRE instead below this `phi`.
+    pub fire_below: Option<f64>,
+    /// With MD relaxation: finish with FIRE a relaxation still at `T >= t_th` after this
+    /// many MD steps.
+    pub fire_after: Option<u64>,
     pub f_tol: f64,
     pub max_relax_steps: u64,
 }
@@ -34,17 +41,45 @@ pub struct BranchPoint {
 /// Relative tolerance for "at the target packing fraction".
 const PHI_TOL: f64 = 1e-9;
 
-/// Relax once at the current packing fraction.
+/// Relax once at the current packing fraction: damped MD to `T < t_th` (the paper's), or
+/// FIRE to `max|F| < f_tol` (`relaxation = "fire"`, or below `fire_below`).
 pub fn relax(sys: &mut System, spec: &CompressSpec) -> Result<RelaxReport, SimError> {
+    let fire_here = spec
+        .fire_below
+        .is_some_and(|p| sys.state.phi() < p * (1.0 - PHI_TOL));
     match spec.relaxation {
-        Relaxation::Md => relax_md(
-            sys,
-            spec.integrator,
-            spec.dt,
-            spec.t_th,
-            spec.max_relax_steps,
-        ),
-        Relaxation::Fire => relax_fire(sys, spec.dt, spec.f_tol, spec.max_relax_steps),
+        Relaxation::Md if !fire_here => {
+            let Some(budget) = spec.fire_after else {
+                return relax_md(
+                    sys,
+                    spec.integrator,
+                    spec.dt,
+                    spec.t_th,
+                    spec.t_check_every,
+                    spec.max_relax_steps,
+                );
+            };
+            match relax_md(
+                sys,
+                spec.integrator,
+                spec.dt,
+                spec.t_th,
+                spec.t_check_every,
+                budget,
+            ) {
+                Ok(r) => Ok(r),
+                Err(SimError::Failed(_)) => {
+                    let f = relax_fire(sys, spec.dt, spec.f_tol, spec.max_relax_steps)?;
+                    Ok(RelaxReport {
+                        steps: budget + f.steps,
+                        fire: true,
+                        temperature: 0.0,
+                    })
+                }
+                Err(e) => Err(e),
+            }
+        }
+        _ => relax_fire(sys, spec.dt, spec.f_tol, spec.max_relax_steps),
     }
 }
 

@@ -1,6 +1,7 @@
 //! The paper's protocol (SPEC §3): prepare, compress with relaxation, oscillatory shear
 //! (or its quasi-static limit), and the whole run of a scene.
 
+pub mod claims;
 pub mod compress;
 pub mod oscillate;
 pub mod prepare;
@@ -17,32 +18,38 @@ use crate::system::{SimError, System};
 pub struct RelaxReport {
     /// MD steps or FIRE iterations.
     pub steps: u64,
+    /// Relaxed by FIRE (else damped MD).
+    pub fire: bool,
     /// Kinetic temperature at the end (0 after FIRE).
     pub temperature: f64,
 }
 
-/// MD steps checked between temperature tests.
+/// MD steps between temperature tests by default (`protocol.t_check_every`; the LAMMPS
+/// inputs' `t_check_every` has the same default).
 pub const RELAX_CHECK_STEPS: u64 = 100;
 
 /// Relax with the equations of motion at `gammadot = 0` until `T < t_th` (SPEC §3.2),
-/// testing every [`RELAX_CHECK_STEPS`] steps (so at least that many steps are taken:
-/// right after an affine step the particles are at rest but not in balance).
+/// testing every `check_every` steps (so at least that many steps are taken: right after
+/// an affine step the particles are at rest but not in balance).
 pub fn relax_md(
     sys: &mut System,
     integ: Integrator,
     dt: f64,
     t_th: f64,
+    check_every: u64,
     max_steps: u64,
 ) -> Result<RelaxReport, SimError> {
     sys.state.bx.gammadot = 0.0;
+    let check_every = check_every.max(1);
     let mut steps = 0;
     loop {
-        sys.run(integ, dt, &Drive::Fixed, RELAX_CHECK_STEPS)?;
-        steps += RELAX_CHECK_STEPS;
+        sys.run(integ, dt, &Drive::Fixed, check_every)?;
+        steps += check_every;
         let t = sys.state.kinetic_temperature();
         if t < t_th {
             return Ok(RelaxReport {
                 steps,
+                fire: false,
                 temperature: t,
             });
         }
@@ -77,6 +84,7 @@ pub fn relax_fire(
     }
     Ok(RelaxReport {
         steps: rep.iterations,
+        fire: true,
         temperature: 0.0,
     })
 }

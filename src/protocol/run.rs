@@ -90,6 +90,7 @@ pub const SUMMARY_COLUMNS: &[&str] = &[
     "P",
     "B",
     "B_linear",
+    "B_branch",
     "Z",
     "Z_no_rattlers",
     "n_rattlers",
@@ -111,6 +112,10 @@ pub const SUMMARY_COLUMNS: &[&str] = &[
     "gamma_0",
     "n_cyc",
     "shear_steps",
+    "relaxation",
+    "dphi",
+    "t_th",
+    "t_check_every",
     "run_seconds",
 ];
 
@@ -150,6 +155,9 @@ impl Paths {
     fn done(&self, u: &Unit) -> PathBuf {
         self.unit(u).join("done")
     }
+    fn failed(&self, u: &Unit) -> PathBuf {
+        self.unit(u).join("failed")
+    }
     fn gr(&self, u: &Unit, phi: f64) -> PathBuf {
         self.out
             .join("gr")
@@ -168,28 +176,25 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
     let paths = Paths {
         out: opts.out.clone(),
     };
-    // preflight: the time step against the stiffest force of the sweep
-    let laws: Vec<_> = scene
-        .contact
-        .gamma_s
-        .iter()
-        .map(|&g| scene.contact_params(g))
-        .collect::<Result<_, _>>()?;
-    let pf = crate::stability::preflight(
-        &laws,
-        &scene.system.diameters,
-        scene.integrator()?,
-        scene.protocol.dt,
-    );
-    for w in &pf.warnings {
-        eprintln!("warning: {w}");
-    }
-    if opts.force_dt {
-        for e in &pf.errors {
-            eprintln!("warning (--force-dt): {e}");
+    // preflight: each unit's time step against the stiffest force of its law
+    for &g in &scene.contact.gamma_s {
+        let pf = crate::stability::preflight(
+            &[scene.contact_params(g)?],
+            &scene.system.diameters,
+            scene.integrator()?,
+            scene.dt(g),
+        );
+        for w in &pf.warnings {
+            eprintln!("warning (Gamma_s = {g:e}): {w}");
         }
-    } else {
-        pf.check()?;
+        if opts.force_dt {
+            for e in &pf.errors {
+                eprintln!("warning (--force-dt, Gamma_s = {g:e}): {e}");
+            }
+        } else {
+            pf.check()
+                .map_err(|e| format!("Gamma_s = {g:e}, protocol.dt = {}: {e}", scene.dt(g)))?;
+        }
     }
     let scene_path = opts.out.join("scene.toml");
     let scene_text = toml::to_string(scene)?;
@@ -213,28 +218,63 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
         atomic_write(&scene_path, scene_text.as_bytes())?;
     }
     let all = units(scene);
+    let mut failed = Vec::new();
     for (k, u) in all.iter().enumerate() {
         if let Some((i, n)) = opts.shard {
             if k % n != i - 1 {
                 continue;
             }
         }
-        run_unit(scene, u, &paths, opts)?;
+        if paths.failed(u).exists() {
+            eprintln!(
+                "unit {} failed in an earlier run ({}); skipped (delete that file to retry)",
+                u.tag(),
+                paths.failed(u).display()
+            );
+            failed.push(u.tag());
+            continue;
+        }
+        let t0 = Instant::now();
+        if let Err(e) = run_unit(scene, u, &paths, opts) {
+            // one unit's failure (a relaxation that does not converge, a guard) is recorded
+            // and the others go on; the tables mark it
+            let msg = format!("{e}");
+            eprintln!("unit {} failed: {msg}", u.tag());
+            atomic_write(
+                &paths.failed(u),
+                format!("{:.3} s\n{msg}\n", t0.elapsed().as_secs_f64()).as_bytes(),
+            )?;
+            failed.push(u.tag());
+        }
     }
     if opts.shard.is_none() {
         finalize(&opts.out, scene, opts.quiet)?;
     }
+    if !failed.is_empty() {
+        return Err(format!(
+            "{} of {} units failed ({}); their reasons are in units/<unit>/failed, the \
+             tables mark them",
+            failed.len(),
+            all.len(),
+            failed.join(", ")
+        )
+        .into());
+    }
     Ok(())
 }
 
-fn compress_spec(scene: &Scene) -> Res<CompressSpec> {
+/// The compression of the scene's unit with surface tension `gamma_s`.
+pub fn compress_spec(scene: &Scene, gamma_s: f64) -> Res<CompressSpec> {
     let p = &scene.protocol;
     Ok(CompressSpec {
         dphi: p.dphi,
         relaxation: scene.relaxation()?,
         integrator: scene.integrator()?,
-        dt: p.dt,
+        dt: scene.dt(gamma_s),
         t_th: p.t_th,
+        t_check_every: p.t_check_every,
+        fire_below: p.fire_below,
+        fire_after: p.fire_after,
         f_tol: p.f_tol,
         max_relax_steps: p.max_relax_steps,
     })
@@ -289,18 +329,31 @@ fn with_checkpoint(sys: &System, seed: u64, dir: &Path, err: Box<dyn Error>) -> 
 }
 
 fn branch_table() -> Table {
-    Table::new(&["phi", "P", "Z", "n_con", "bridges", "relax_steps", "T"])
+    Table::new(&[
+        "phi",
+        "P",
+        "Z",
+        "n_con",
+        "bridges",
+        "relaxation",
+        "relax_steps",
+        "T",
+        "seconds",
+    ])
 }
 
-fn branch_row(p: &BranchPoint) -> Vec<String> {
+/// A row of `compression.csv`: where the compression spends its steps and its time.
+fn branch_row(p: &BranchPoint, seconds: f64) -> Vec<String> {
     vec![
         f(p.phi),
         f(p.pressure),
         f(p.z),
         p.n_con.to_string(),
         p.bridges.to_string(),
+        if p.relax.fire { "fire" } else { "md" }.to_string(),
         p.relax.steps.to_string(),
         f(p.relax.temperature),
+        format!("{seconds:.4}"),
     ]
 }
 
@@ -340,18 +393,22 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             branch_table()
         };
         let branch = std::cell::RefCell::new(branch);
-        let spec = compress_spec(scene)?;
+        let spec = compress_spec(scene, u.gamma_s)?;
         let phi_start = sys.state.phi();
         let phi_end = *targets.last().expect("validated: at least one phi");
         let nsteps = ((phi_end - phi_start) / spec.dphi).ceil().max(1.0) as u64;
         let pb = bar(opts.quiet, nsteps, format!("compress {}", u.tag()));
         let configs = scene.observe.configs;
+        let last_point = std::cell::Cell::new(Instant::now());
         let done = compress(
             &mut sys,
             &spec,
             &missing,
             |p| {
-                branch.borrow_mut().push(branch_row(p));
+                let now = Instant::now();
+                let dt = now.duration_since(last_point.get()).as_secs_f64();
+                last_point.set(now);
+                branch.borrow_mut().push(branch_row(p, dt));
                 pb.set_position(((p.phi - phi_start) / spec.dphi).round() as u64);
             },
             |sys, phi| {
@@ -394,12 +451,29 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
     Ok(())
 }
 
-/// Columns of a unit's row files: the summary without `B`.
+/// The compression's relaxation as recorded in `summary.csv`: `md`, `fire`, or `md` with
+/// `;fire<PHI` (FIRE below `protocol.fire_below`) and `;fire_afterK` (`protocol.fire_after`).
+pub fn relaxation_name(scene: &Scene) -> String {
+    let p = &scene.protocol;
+    if p.relaxation != "md" {
+        return p.relaxation.clone();
+    }
+    let mut s = "md".to_string();
+    if let Some(phi) = p.fire_below {
+        s.push_str(&format!(";fire<{phi}"));
+    }
+    if let Some(k) = p.fire_after {
+        s.push_str(&format!(";fire_after{k}"));
+    }
+    s
+}
+
+/// Columns of a unit's row files: the summary without `B` and `B_branch` (joined later).
 fn row_columns() -> Vec<&'static str> {
     SUMMARY_COLUMNS
         .iter()
         .copied()
-        .filter(|c| *c != "B")
+        .filter(|c| *c != "B" && *c != "B_branch")
         .collect()
 }
 
@@ -417,7 +491,7 @@ fn measure(
         gamma_0: sh.gamma_0,
         omega: sh.omega,
         n_cyc: sh.n_cyc,
-        dt: scene.protocol.dt,
+        dt: scene.dt(u.gamma_s),
         integrator: scene.integrator()?,
     };
     let res = if sh.g_method == "linear" {
@@ -482,6 +556,10 @@ fn measure(
         f(spec.gamma_0),
         spec.n_cyc.to_string(),
         res.steps.to_string(),
+        relaxation_name(scene),
+        f(scene.protocol.dphi),
+        f(scene.protocol.t_th),
+        scene.protocol.t_check_every.to_string(),
     ])
 }
 
@@ -622,6 +700,8 @@ pub const MEAN_COLUMNS: &[&str] = &[
     "G_loss",
     "P",
     "B",
+    "B_linear",
+    "B_branch",
     "Z",
     "Z_no_rattlers",
     "psi_plus",
@@ -711,11 +791,43 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
     let paths = Paths {
         out: out.to_path_buf(),
     };
-    let all = units(scene);
-    let unfinished: Vec<String> = all
+    let every = units(scene);
+    let unfinished: Vec<String> = every
         .iter()
-        .filter(|u| !paths.done(u).exists())
+        .filter(|u| !paths.done(u).exists() && !paths.failed(u).exists())
         .map(|u| u.tag())
+        .collect();
+    // units.csv: every unit's status; failed units are left out of the other tables
+    let mut status = Table::new(&["gamma_s", "seed", "status", "seconds", "message"]);
+    for u in &every {
+        let (st, file) = if paths.done(u).exists() {
+            ("done", paths.done(u))
+        } else if paths.failed(u).exists() {
+            ("failed", paths.failed(u))
+        } else {
+            ("unfinished", PathBuf::new())
+        };
+        let text = std::fs::read_to_string(&file).unwrap_or_default();
+        let mut lines = text.lines();
+        let secs = lines
+            .next()
+            .unwrap_or("")
+            .trim_end_matches(" s")
+            .to_string();
+        let msg: Vec<&str> = lines.collect();
+        status.push(vec![
+            f(u.gamma_s),
+            u.seed.to_string(),
+            st.to_string(),
+            secs,
+            msg.join(" ").replace(',', ";"),
+        ]);
+    }
+    status.write(&out.join("units.csv"))?;
+    let all: Vec<Unit> = every
+        .iter()
+        .copied()
+        .filter(|u| paths.done(u).exists())
         .collect();
     if !unfinished.is_empty() {
         return Err(format!(
@@ -764,6 +876,8 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
                     } else {
                         f(b[k])
                     });
+                } else if *c == "B_branch" {
+                    row.push(f(b[k]));
                 } else {
                     row.push(r[cols.iter().position(|x| x == c).expect("known column")].clone());
                 }
@@ -791,9 +905,21 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
         "phi_c_stable",
         "phi_c_bracketed",
         "g_th",
+        "status",
     ]);
     let mut infl = Table::new(&["gamma_s", "quantity", "phi_inflection", "bandwidth"]);
     let o = &scene.observe;
+    for u in every.iter().filter(|u| paths.failed(u).exists()) {
+        phic.push(vec![
+            f(u.gamma_s),
+            u.seed.to_string(),
+            String::new(),
+            String::new(),
+            String::new(),
+            f(o.g_th),
+            "failed".into(),
+        ]);
+    }
     for (gs, group) in &curves {
         let phis: Vec<f64> = group[0].1.iter().map(|r| val(r, "phi")).collect();
         let mean_of = |c: &str| -> Vec<f64> {
@@ -815,6 +941,7 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
                 ps.map_or("".into(), f),
                 phi_c_bracketed(&phis, ps).into(),
                 f(o.g_th),
+                "done".into(),
             ]);
         }
         let g = mean_of("G");
@@ -827,6 +954,7 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
             ps.map_or("".into(), f),
             phi_c_bracketed(&phis, ps).into(),
             f(o.g_th),
+            format!("mean of {}", group.len()),
         ]);
         let pc = ps.or(pc);
         let z: Vec<f64> = mean_of("Z").iter().map(|z| z - 6.0).collect();
