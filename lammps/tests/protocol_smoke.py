@@ -62,14 +62,14 @@ def main():
     write_bridges(pairs, os.path.join(wd, "state.bridges"))
 
     r = lmp("relax.lmp", ["-var", "data", "state.data", "-var", "bridges", "state.bridges",
-                          "-var", "T_th", "1e-7", "-var", "chunk", "200", "-var", "max_chunks",
+                          "-var", "T_th", "1e-7", "-var", "t_check_every", "200", "-var", "max_checks",
                           "100", "-var", "out", "relaxed"] + LAW, log="relax")
     check(r.returncode == 0 and os.path.exists(os.path.join(wd, "relaxed.bridges")),
           "relax.lmp writes the relaxed state", r.stdout + r.stderr)
 
     r = lmp("compress.lmp", ["-var", "data", "relaxed.data", "-var", "bridges", "relaxed.bridges",
                              "-var", "nsteps", "2", "-var", "dphi", "1e-3", "-var", "T_th",
-                             "1e-7", "-var", "chunk", "200", "-var", "max_chunks", "100",
+                             "1e-7", "-var", "t_check_every", "200", "-var", "max_checks", "100",
                              "-var", "out", "comp"] + LAW, np=2, log="compress")
     rows = []
     if os.path.exists(os.path.join(wd, "comp.csv")):
