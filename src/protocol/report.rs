@@ -3,20 +3,25 @@
 //! | file | paper | content |
 //! | --- | --- | --- |
 //! | `force_curve` | Fig. 1 | static force along approach and separation |
-//! | `G_phi`, `P_phi`, `B_phi`, `Z_phi` | Figs. 2–5 | against `phi` per `Gamma_s`, seed mean ± s.e.; inflection points open |
-//! | `psi_phi` | Fig. 7 | `Psi_+` and `Psi_-` |
-//! | `gr_panels` | Fig. 6 | `g(r)` per `Gamma_s`, lines at `r = d` and `r = d - delta_0` |
-//! | `voronoi_pdf` | Fig. 8 | `p(V*)` per `Gamma_s` |
+//! | `G_phi`, `P_phi`, `B_phi`, `Z_phi` | Figs. 2–5 | against `phi` per `Gamma_s`, seed mean ± s.e.; inflection points open; `G`, `P` on a log axis, `P` with an inset near `phi_c` (linear, dashed `P = 0`) |
+//! | `psi_phi` | Fig. 7 | `Psi_+` (open) and `Psi_-` (filled), `Gamma_s > 0` |
+//! | `gr_panels` | Fig. 6 | `g(r)` for `Gamma_s = 0` and `3e-3` (all `Gamma_s` if neither), lines at `r = d` and `r = d - delta_0`, shaded `r < d - delta_0` (blue) and `d - delta_0 <= r <= d + d_c` (red) |
+//! | `voronoi_pdf` | Fig. 8 | `p(V*)` for `Gamma_s = 0` and `3e-3` (as `gr_panels`) |
 //! | `voronoi_var` | Fig. 9 | `Var(V*)` |
 //! | `phi_c` | Fig. A1 | `phi_c` against `Gamma_s` |
-//! | `G_P`, `G_Z` | Fig. B1 | `G` against `P` (with `P^(1/2)`) and against `Z - Z_iso` |
+//! | `G_P`, `G_Z` | Figs. B1, B2 | `G` against `P` (dashed `P^(1/2)`) and against `Z - Z_iso` (dashed slope 1), log–log |
+//!
+//! As in the paper's captions, every curve against `phi` (and the states of Figs. 6, 8, B1,
+//! B2) keeps the states at or above `phi_c` of its `Gamma_s` (`phi_c.csv`, seed-mean row);
+//! a `Gamma_s` without `phi_c` is drawn whole.
 
 use std::collections::BTreeMap;
 use std::error::Error;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::figures::{
-    force_curve_plot, write_panels, write_plot, Plot, PowerLaw, Series, SeriesStyle,
+    force_curve_plot, write_panels, write_plot, Band, Corner, Inset, Marker, Plot, PowerLaw, Rgb,
+    Series, SeriesStyle,
 };
 use crate::io::table::Table;
 use crate::law::Law;
@@ -69,10 +74,45 @@ fn label(gs: &str) -> String {
     )
 }
 
-/// One curve per `Gamma_s` of a summary column against `phi`, with `transform` applied.
-fn against_phi(summary: &Table, col: &str, transform: impl Fn(f64) -> f64) -> Vec<Series> {
+/// `phi_c` per `Gamma_s` (the key of [`by_gamma`]) from the seed-mean rows of `phi_c.csv`:
+/// `phi_c_stable`, else `phi_c`.
+fn phi_c_by_gamma(phic: &Table) -> BTreeMap<String, f64> {
+    let (Some(cg), Some(cs)) = (phic.col("gamma_s"), phic.col("seed")) else {
+        return BTreeMap::new();
+    };
+    let cols: Vec<usize> = ["phi_c_stable", "phi_c"]
+        .iter()
+        .filter_map(|c| phic.col(c))
+        .collect();
+    phic.rows
+        .iter()
+        .filter(|r| r[cs] == "mean")
+        .filter_map(|r| {
+            let pc = cols.iter().find_map(|&k| r[k].parse::<f64>().ok())?;
+            Some((r[cg].clone(), pc))
+        })
+        .collect()
+}
+
+/// The points at or above `phi_c` (all of them when it is unknown).
+fn above(pts: &[(f64, f64, f64)], pc: Option<f64>) -> Vec<(f64, f64, f64)> {
+    pts.iter()
+        .copied()
+        .filter(|p| pc.is_none_or(|c| p.0 >= c - 1e-12))
+        .collect()
+}
+
+/// One curve per `Gamma_s` of a summary column against `phi`, with `transform` applied,
+/// from `phi_c` of each `Gamma_s` up.
+fn against_phi(
+    summary: &Table,
+    col: &str,
+    pcs: &BTreeMap<String, f64>,
+    transform: impl Fn(f64) -> f64,
+) -> Vec<Series> {
     by_gamma(summary, col)
         .into_iter()
+        .map(|(gs, pts)| (gs.clone(), above(&pts, pcs.get(&gs).copied())))
         .map(|(gs, pts)| {
             Series::line(
                 label(&gs),
@@ -139,8 +179,23 @@ pub fn figures(
     infl: &Table,
     quiet: bool,
 ) -> Res<()> {
-    let dir = out.join("figures");
+    figures_into(out, &out.join("figures"), scene, summary, phic, infl, quiet)?;
+    Ok(())
+}
+
+/// Write every figure of the module table into `dir`, reading the per-state tables of the
+/// run folder `out`; returns the files written.
+pub fn figures_into(
+    out: &Path,
+    dir: &Path,
+    scene: &Scene,
+    summary: &Table,
+    phic: &Table,
+    infl: &Table,
+    quiet: bool,
+) -> Res<Vec<PathBuf>> {
     let mut written = Vec::new();
+    let pcs = phi_c_by_gamma(phic);
 
     // Fig. 1: the law of the largest Gamma_s of the sweep
     let gs_max = scene.contact.gamma_s.iter().copied().fold(0.0, f64::max);
@@ -155,19 +210,46 @@ pub fn figures(
     )?);
 
     // Figs. 2-5, 7, 9
-    let mut g = plot("Shear modulus", "φ", "G", against_phi(summary, "G", |x| x));
+    let mut g = plot(
+        "Shear modulus",
+        "φ",
+        "G",
+        against_phi(summary, "G", &pcs, |x| x),
+    );
     g.series
         .extend(inflection_series(summary, infl, "G", "G", 0.0));
+    g.log_y = true;
     written.extend(write_plot(&g, &dir.join("G_phi"))?);
-    let mut pp = plot("Pressure", "φ", "P", against_phi(summary, "P", |x| x));
-    pp.hlines.push((0.0, "P = 0".into()));
+    let mut pp = plot("Pressure", "φ", "P", against_phi(summary, "P", &pcs, |x| x));
+    pp.log_y = true;
+    pp.legend = Some(Corner::LowerRight);
+    // inset: P near phi_c on linear axes, with the dashed P = 0 line
+    if let (Some(lo), Some(hi)) = (
+        pcs.values().copied().reduce(f64::min),
+        pcs.values().copied().reduce(f64::max),
+    ) {
+        let phis = scene.protocol.phi.values();
+        let step = phis.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+        let mut inset = plot("near φc", "φ", "P", against_phi(summary, "P", &pcs, |x| x));
+        for s in &mut inset.series {
+            s.label.clear();
+        }
+        inset.legend = None;
+        inset.x_range = Some((lo - 0.5 * step, hi + 2.5 * step));
+        inset.hlines.push((0.0, "P = 0".into()));
+        pp.inset = Some(Box::new(Inset {
+            plot: inset,
+            corner: Corner::UpperLeft,
+            size: (0.45, 0.45),
+        }));
+    }
     written.extend(write_plot(&pp, &dir.join("P_phi"))?);
     written.extend(write_plot(
         &plot(
             "Bulk modulus",
             "φ",
             "B = φ dP/dφ",
-            against_phi(summary, "B", |x| x),
+            against_phi(summary, "B", &pcs, |x| x),
         ),
         &dir.join("B_phi"),
     )?);
@@ -175,22 +257,34 @@ pub fn figures(
         "Excess coordination number",
         "φ",
         "Z − Z_iso",
-        against_phi(summary, "Z", |x| x - 6.0),
+        against_phi(summary, "Z", &pcs, |x| x - 6.0),
     );
     z.series
         .extend(inflection_series(summary, infl, "Z_minus_Z_iso", "Z", -6.0));
     z.hlines.push((0.0, "Z = Z_iso".into()));
     written.extend(write_plot(&z, &dir.join("Z_phi"))?);
-    let mut psi = against_phi(summary, "psi_plus", |x| x);
-    for s in &mut psi {
-        s.label = format!("Ψ+ {}", s.label);
+    // Fig. 7: Gamma_s > 0 only; one marker shape and colour per Gamma_s, Psi+ open, Psi- filled
+    let wet = |s: &Series| !s.label.ends_with("= 0");
+    let shapes = [Marker::Circle, Marker::Square, Marker::Triangle];
+    let plus: Vec<Series> = against_phi(summary, "psi_plus", &pcs, |x| x)
+        .into_iter()
+        .filter(wet)
+        .collect();
+    let minus: Vec<Series> = against_phi(summary, "psi_minus", &pcs, |x| x)
+        .into_iter()
+        .filter(wet)
+        .collect();
+    let mut psi = Vec::new();
+    for (k, (p, m)) in plus.into_iter().zip(minus).enumerate() {
+        let color = crate::figures::PALETTE[k % crate::figures::PALETTE.len()];
+        let shape = shapes[k % shapes.len()];
+        let mut p = p.with_marker(shape).with_color(color).open();
+        p.label = format!("Ψ+ {}", p.label);
+        let mut m = m.with_marker(shape).with_color(color);
+        m.label = format!("Ψ− {}", m.label);
+        psi.push(p);
+        psi.push(m);
     }
-    let mut minus = against_phi(summary, "psi_minus", |x| x);
-    for s in &mut minus {
-        s.label = format!("Ψ− {}", s.label);
-        s.open = true;
-    }
-    psi.extend(minus);
     let mut psip = plot(
         "Fractions of repulsive and attractive contacts",
         "φ",
@@ -205,7 +299,7 @@ pub fn figures(
                 "Variance of the Voronoi volume",
                 "φ",
                 "Var(V*)",
-                against_phi(summary, "voronoi_var", |x| x),
+                against_phi(summary, "voronoi_var", &pcs, |x| x),
             ),
             &dir.join("voronoi_var"),
         )?);
@@ -244,9 +338,11 @@ pub fn figures(
     let mut gp = Vec::new();
     let mut gz = Vec::new();
     for (k, g) in &gs {
+        let pc = pcs.get(k).copied();
         let xy = |other: &Vec<(f64, f64, f64)>, shift: f64| -> (Vec<f64>, Vec<f64>) {
             g.iter()
                 .zip(other)
+                .filter(|(a, _)| pc.is_none_or(|c| a.0 >= c - 1e-12))
                 .map(|(a, b)| (b.1 + shift, a.1))
                 .filter(|(x, y)| *x > 0.0 && *y > 0.0)
                 .unzip()
@@ -281,15 +377,31 @@ pub fn figures(
     }
     written.extend(write_plot(&gzp, &dir.join("G_Z"))?);
 
-    // Figs. 6 and 8: per-state tables of the first seed, one panel per Gamma_s
+    // Figs. 6 and 8: per-state tables of the first seed, panels for Gamma_s = 0 and 3e-3
+    // (the paper's), or every Gamma_s when the sweep has neither
     let first_seed = scene.system.seeds[0];
-    let phis = scene.protocol.phi.values();
-    let every = (phis.len() / 5).max(1);
+    let all_phis = scene.protocol.phi.values();
     let mut gr_panels = Vec::new();
     let mut pdf_panels = Vec::new();
-    for u in units(scene).into_iter().filter(|u| u.seed == first_seed) {
+    let mine: Vec<Unit> = units(scene)
+        .into_iter()
+        .filter(|u| u.seed == first_seed)
+        .collect();
+    let paper: Vec<Unit> = mine
+        .iter()
+        .copied()
+        .filter(|u| u.gamma_s == 0.0 || (u.gamma_s - 3e-3).abs() < 1e-12)
+        .collect();
+    for u in if paper.is_empty() { mine } else { paper } {
         let p = scene.contact_params(u.gamma_s)?;
-        let d0 = p.delta_0(1.0, 1.0);
+        let (d0, dc) = (p.delta_0(1.0, 1.0), p.rupture_distance());
+        let pc = pcs.get(&f_key(summary, u.gamma_s)).copied();
+        let phis: Vec<f64> = all_phis
+            .iter()
+            .copied()
+            .filter(|&x| pc.is_none_or(|c| x >= c - 1e-12))
+            .collect();
+        let every = (phis.len() / 5).max(1);
         let mut gr = plot(
             &format!("g(r), {}", label(&format!("{:e}", u.gamma_s))),
             "r",
@@ -299,8 +411,21 @@ pub fn figures(
         gr.vlines.push((1.0, "r = d".into()));
         if d0 > 0.0 {
             gr.vlines.push((1.0 - d0, "r = d − δ0".into()));
+            // the caption's regions: static force > 0 (blue) and < 0 (red)
+            gr.bands.push(Band {
+                from: 0.0,
+                to: 1.0 - d0,
+                color: Rgb::BLUE,
+                label: "r < d − δ0".into(),
+            });
+            gr.bands.push(Band {
+                from: 1.0 - d0,
+                to: 1.0 + dc,
+                color: Rgb::RED,
+                label: "d − δ0 ≤ r ≤ d + dc".into(),
+            });
         }
-        gr.x_range = Some((0.9, 1.3));
+        gr.x_range = Some(((1.0 - d0 - 0.1).min(0.9), 1.3));
         gr.log_y = true;
         let mut pdf = plot(
             &format!("p(V*), {}", label(&format!("{:e}", u.gamma_s))),
@@ -351,7 +476,21 @@ pub fn figures(
     if !quiet {
         eprintln!("figures: {} files in {}", written.len(), dir.display());
     }
-    Ok(())
+    Ok(written)
+}
+
+/// The `gamma_s` key of [`by_gamma`] (the summary's own spelling) of a value.
+fn f_key(summary: &Table, gamma_s: f64) -> String {
+    let Some(cg) = summary.col("gamma_s") else {
+        return format!("{gamma_s:e}");
+    };
+    summary
+        .rows
+        .iter()
+        .map(|r| &r[cg])
+        .find(|v| v.parse::<f64>().is_ok_and(|x| x == gamma_s))
+        .cloned()
+        .unwrap_or_else(|| format!("{gamma_s:e}"))
 }
 
 fn first_point(p: &Plot) -> Option<(f64, f64)> {
