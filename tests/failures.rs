@@ -1,6 +1,8 @@
 //! A unit that fails is recorded and the others go on: a sweep whose wet unit is stopped by
-//! the runtime guards (a time step ten times what the bridge tail allows, forced past the
-//! preflight check) still finishes its dry unit, and the tables mark the failed one.
+//! the runtime guards (an overlap guard of 0.1 d, below the zero-force overlap
+//! `delta_0 = 0.177 d` of `Gamma_s = 3e-2` that every bridged contact settles at, and far
+//! above the dry overlaps at `phi <= 0.64`) still finishes its dry unit, and the tables mark
+//! the failed one.
 
 use std::path::PathBuf;
 
@@ -22,7 +24,7 @@ phi_ini = 0.45
 dphi = 0.02
 t_th = 1e-6
 t_check_every = 50
-dt = [0.01, 0.05]
+dt = [0.01, 0.002]
 phi = [0.60, 0.64]
 [shear]
 g_method = "quasistatic"
@@ -34,6 +36,8 @@ gr = false
 voronoi = false
 figures = false
 configs = false
+[guard]
+max_overlap = 0.1
 "#;
 
 #[test]
@@ -47,7 +51,7 @@ fn a_failed_unit_is_marked_and_the_others_finish() {
         resume: false,
         shard: None,
         quiet: true,
-        force_dt: true,
+        force_dt: false,
     };
     let err = run(&scene, &opts).unwrap_err().to_string();
     assert!(err.contains("1 of 2 units failed"), "{err}");
@@ -69,7 +73,10 @@ fn a_failed_unit_is_marked_and_the_others_finish() {
     let summary = Table::read(&out.join("summary.csv")).unwrap();
     let g = summary.col("gamma_s").unwrap();
     assert_eq!(summary.rows.len(), 2);
-    assert!(summary.rows.iter().all(|r| r[g].parse::<f64>().unwrap() == 0.0));
+    assert!(summary
+        .rows
+        .iter()
+        .all(|r| r[g].parse::<f64>().unwrap() == 0.0));
     // the compression settings are recorded per row
     let tc = summary.col("t_check_every").unwrap();
     assert!(summary.rows.iter().all(|r| r[tc] == "50"));
