@@ -23,8 +23,10 @@
 //!
 //! Floats are written with Rust's shortest round-trip exponent form, so a reload gives
 //! the same bits. Velocities are peculiar; `a` is the previous peculiar acceleration.
-//! Saving is a *checkpoint*: the neighbour list is rebuilt first, so the running system
-//! and a reloaded copy continue bit-identically.
+//! Saving is a *checkpoint*: the neighbour list is rebuilt first, and loading builds it
+//! again at once, from the same (already wrapped and sorted) slots, so the running system
+//! and a reloaded copy hold the same list and continue bit-identically, whatever they do
+//! first (an affine compression step moves the particles before any force evaluation).
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -43,7 +45,7 @@ pub struct Saved {
 }
 
 /// Rebuild the neighbour list (wrap and sort) so that the state in memory equals the one
-/// a reload produces.
+/// a reload produces ([`parse`] builds the list the same way).
 pub fn checkpoint(sys: &mut System) -> Result<(), SimError> {
     sys.nlist.invalidate();
     sys.ensure_neighbors()?;
@@ -273,6 +275,13 @@ pub fn parse(text: &str, path: &Path, skin: f64) -> Result<Saved, Box<dyn std::e
     let mut system = System::new(state, params, skin)?;
     system.step = step;
     system.set_bridges(BridgeSet::from_pairs(pairs));
-    // set_bridges marks forces stale, as they are in a fresh checkpoint
+    // the list the saving system built at its checkpoint, built here too rather than at the
+    // first evaluation: the saving system keeps its list through what follows until the
+    // skin is used up (through an affine step too, which only adds to the deformation), so
+    // a list built later, after the particles moved, would be sorted and rebuilt at other
+    // steps, and the forces summed in another order. The slots are the saved ones (sorted
+    // and wrapped by the checkpoint), so this build permutes nothing. It also marks forces
+    // stale, as they are in a fresh checkpoint.
+    checkpoint(&mut system)?;
     Ok(Saved { system, seed })
 }
