@@ -25,6 +25,8 @@ def listing(root):
         if rel.split(os.sep)[0] == "run":  # the smoke run's simulation folder
             continue
         for f in files:
+            if rel == "." and f.startswith("run."):  # its scene and log
+                continue
             out.add(os.path.normpath(os.path.join(rel, f)))
     return out
 
@@ -59,9 +61,11 @@ def main():
     for c in got_claims:
         if c.get("verdict") not in VERDICTS:
             problems.append(f"claim {c['id']}: verdict {c.get('verdict')!r} not one of {sorted(VERDICTS)}")
-        for k in ("statement", "test", "measured"):
+        for k in ("statement", "test"):
             if not c.get(k):
                 problems.append(f"claim {c['id']}: empty {k}")
+        if not c.get("measured") and c.get("verdict") != "not resolved at this N":
+            problems.append(f"claim {c['id']}: a verdict without a measured value")
     readme = os.path.join(got_dir, "README.md")
     if os.path.exists(readme):
         text = open(readme).read()

@@ -231,7 +231,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
                 u.tag(),
                 paths.failed(u).display()
             );
-            failed.push(u.tag());
+            failed.push(format!("{}: failed in an earlier run", u.tag()));
             continue;
         }
         let t0 = Instant::now();
@@ -244,7 +244,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
                 &paths.failed(u),
                 format!("{:.3} s\n{msg}\n", t0.elapsed().as_secs_f64()).as_bytes(),
             )?;
-            failed.push(u.tag());
+            failed.push(format!("{}: {msg}", u.tag()));
         }
     }
     if opts.shard.is_none() {
@@ -252,11 +252,11 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
     }
     if !failed.is_empty() {
         return Err(format!(
-            "{} of {} units failed ({}); their reasons are in units/<unit>/failed, the \
-             tables mark them",
+            "{} of {} units failed (their reasons are in units/<unit>/failed, the tables \
+             mark them): {}",
             failed.len(),
             all.len(),
-            failed.join(", ")
+            failed.join("; ")
         )
         .into());
     }
