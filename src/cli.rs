@@ -43,6 +43,24 @@ pub enum Command {
     /// Stability suite: largest safe dt per case and integrator vs the preflight check,
     /// into DIR/runs.csv, summary.csv, cases.md and safe_dt.png.
     Stability(StabilityArgs),
+    /// Test the paper's statements (Sect. 3, 4, App. A, B) against a finished run folder:
+    /// OUT/claims.csv, README.md, tables/ and figures/ (bootstrap over seeds).
+    PaperReport(PaperReportArgs),
+}
+
+#[derive(Args)]
+pub struct PaperReportArgs {
+    /// A finished run folder of `wetjam run` (scene.toml, summary.csv, gr/, voronoi/).
+    run_dir: PathBuf,
+    /// Output folder (its README.md's investigation section is kept).
+    #[arg(long)]
+    out: PathBuf,
+    /// Bootstrap resamples of the seeds.
+    #[arg(long, default_value_t = 1000)]
+    bootstrap: usize,
+    /// Seed of the resampling.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 #[derive(Args)]
@@ -661,6 +679,25 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 println!("{}", p.display());
             }
             eprintln!("suite done in {:.1} s", t.elapsed().as_secs_f64());
+        }
+        Command::PaperReport(a) => {
+            let rep = wetjam::protocol::claims::paper_report(
+                &wetjam::protocol::claims::ReportOptions {
+                    run_dir: a.run_dir,
+                    out: a.out.clone(),
+                    bootstrap: a.bootstrap,
+                    seed: a.seed,
+                },
+            )?;
+            for c in &rep.claims {
+                println!("{:4} {:24} {}", c.id, c.verdict.as_str(), c.statement);
+            }
+            eprintln!(
+                "paper-report: {} claims, {} files in {}",
+                rep.claims.len(),
+                rep.files.len(),
+                a.out.display()
+            );
         }
         Command::ForceCurve(a) => {
             let p = a.params()?;

@@ -31,13 +31,14 @@ use crate::scene::Scene;
 
 type Res<T> = Result<T, Box<dyn Error>>;
 
-/// Seed means per `Gamma_s`: `phi -> (mean, stderr)` of one column.
+/// Seed means per `Gamma_s`: `phi -> (mean, stderr)` of one column (none when the summary
+/// lacks it, e.g. an older run's).
 fn by_gamma(summary: &Table, col: &str) -> BTreeMap<String, Vec<(f64, f64, f64)>> {
-    let (cg, cp, cc) = (
-        summary.col("gamma_s").expect("gamma_s"),
-        summary.col("phi").expect("phi"),
-        summary.col(col).expect("known column"),
-    );
+    let (Some(cg), Some(cp), Some(cc)) =
+        (summary.col("gamma_s"), summary.col("phi"), summary.col(col))
+    else {
+        return BTreeMap::new();
+    };
     let mut acc: BTreeMap<String, BTreeMap<String, Vec<f64>>> = BTreeMap::new();
     for r in &summary.rows {
         if let Ok(v) = r[cc].parse::<f64>() {
@@ -134,11 +135,13 @@ fn inflection_series(
     shift: f64,
 ) -> Vec<Series> {
     let curves = by_gamma(summary, col);
-    let (cg, cq, cp) = (
-        infl.col("gamma_s").expect("gamma_s"),
-        infl.col("quantity").expect("quantity"),
-        infl.col("phi_inflection").expect("phi_inflection"),
-    );
+    let (Some(cg), Some(cq), Some(cp)) = (
+        infl.col("gamma_s"),
+        infl.col("quantity"),
+        infl.col("phi_inflection"),
+    ) else {
+        return Vec::new();
+    };
     let mut out = Vec::new();
     for (gs, pts) in &curves {
         let (mut x, mut y) = (Vec::new(), Vec::new());
@@ -219,6 +222,7 @@ pub fn figures_into(
     g.series
         .extend(inflection_series(summary, infl, "G", "G", 0.0));
     g.log_y = true;
+    g.legend = Some(Corner::LowerRight);
     written.extend(write_plot(&g, &dir.join("G_phi"))?);
     let mut pp = plot("Pressure", "φ", "P", against_phi(summary, "P", &pcs, |x| x));
     pp.log_y = true;
@@ -291,6 +295,7 @@ pub fn figures_into(
         "Ψ±",
         psi,
     );
+    psip.legend = Some(Corner::LowerLeft);
     psip.hlines.push((0.5, "1/2".into()));
     written.extend(write_plot(&psip, &dir.join("psi_phi"))?);
     if scene.observe.voronoi {
@@ -306,17 +311,12 @@ pub fn figures_into(
     }
 
     // Fig. A1: phi_c against Gamma_s (seed mean rows)
-    let (cg, cs, cp) = (
-        phic.col("gamma_s").expect("gamma_s"),
-        phic.col("seed").expect("seed"),
-        phic.col("phi_c_stable").expect("phi_c_stable"),
-    );
-    let pts: Vec<(f64, f64)> = phic
-        .rows
+    let mut pts: Vec<(f64, f64)> = pcs
         .iter()
-        .filter(|r| r[cs] == "mean")
-        .filter_map(|r| Some((r[cg].parse().ok()?, r[cp].parse().ok()?)))
+        .filter_map(|(g, pc)| Some((g.parse().ok()?, *pc)))
         .collect();
+    // the keys sort as text ("3e-2" < "3e-3"): the line goes in Gamma_s order
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
     written.extend(write_plot(
         &plot(
             "Critical packing fraction",
@@ -347,9 +347,9 @@ pub fn figures_into(
                 .filter(|(x, y)| *x > 0.0 && *y > 0.0)
                 .unzip()
         };
-        let (x, y) = xy(&ps[k], 0.0);
+        let (x, y) = ps.get(k).map(|o| xy(o, 0.0)).unwrap_or_default();
         gp.push(Series::markers(label(k), x, y));
-        let (x, y) = xy(&zs[k], -6.0);
+        let (x, y) = zs.get(k).map(|o| xy(o, -6.0)).unwrap_or_default();
         gz.push(Series::markers(label(k), x, y));
     }
     let mut gpp = plot("G against P", "P", "G", gp);
