@@ -681,14 +681,13 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             eprintln!("suite done in {:.1} s", t.elapsed().as_secs_f64());
         }
         Command::PaperReport(a) => {
-            let rep = wetjam::protocol::claims::paper_report(
-                &wetjam::protocol::claims::ReportOptions {
+            let rep =
+                wetjam::protocol::claims::paper_report(&wetjam::protocol::claims::ReportOptions {
                     run_dir: a.run_dir,
                     out: a.out.clone(),
                     bootstrap: a.bootstrap,
                     seed: a.seed,
-                },
-            )?;
+                })?;
             for c in &rep.claims {
                 println!("{:4} {:24} {}", c.id, c.verdict.as_str(), c.statement);
             }
