@@ -20,7 +20,8 @@
 //! * [`scene`] — scene files; [`stability`] — the preflight check of the time step;
 //!   [`guard`] — runtime guards (overlap, energy) and the last good state;
 //!   [`stability_suite`] — largest safe `dt` per case and integrator vs the preflight;
-//! * [`protocol`] — prepare, compress, oscillate, the whole run and its figures;
+//! * [`protocol`] — prepare, compress, oscillate, the whole run and its figures, and the
+//!   paper's statements tested against a finished run ([`protocol::claims`]);
 //! * [`linear`] — moduli by linear response of the contact and bridge network;
 //! * [`observe`] — observables; [`io`] — saved states, LAMMPS files, tables; [`figures`];
 //! * [`mod@bench`] — the engine benchmark and the machine's 2-thread ceiling.
