@@ -123,6 +123,7 @@ fn compress_spec(s: &Scene) -> CompressSpec {
         relaxation: Relaxation::Md,
         integrator: Integrator::Adams,
         dt: s.dts()[0],
+        fire_dt: s.dts()[0],
         t_th: p.t_th,
         t_check_every: p.t_check_every,
         fire_below: None,

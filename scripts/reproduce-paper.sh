@@ -87,7 +87,11 @@ trap 'kill $prog 2>/dev/null || true' EXIT
 # one process per unit (shard k of n_units is unit k), at most $jobs at once; each resumes
 # whatever an earlier run of it left
 status=0
-seq 1 "$n_units" | xargs -P "$jobs" -I{} sh -c '
+# seed by seed (every Gamma_s of the first seed, then of the next): an interrupted run has
+# all Gamma_s with its first seeds. Unit k of the scene is (Gamma_s k / n_seeds, seed k % n_seeds).
+n_seeds=$("$W" scene "$scene" --set output.dir=x | awk -F'[][]' '/^seeds = /{print split($2,a,",")}')
+awk -v n="$n_units" -v s="$n_seeds" 'BEGIN { for (j = 0; j < s; j++) for (g = 0; g < n / s; g++) print g * s + j + 1 }' |
+  xargs -P "$jobs" -I{} sh -c '
   "$1" --threads 1 run "$2" --out "$3" --shard {}/"$4" --resume --quiet 2>>"$3.log" ||
     echo "reproduce-paper: unit {} of $4 did not finish (see $3.log)" >&2' _ "$W" "$scene" "$out" "$n_units" || status=$?
 kill $prog 2>/dev/null || true

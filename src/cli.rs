@@ -224,7 +224,13 @@ fn load_scene_with(
     Ok(Scene::from_toml_with(&text, &name, set)?)
 }
 
+/// Time MD steps. The tuning and diagnostic flags (`--kernel`, `--handoff`, `--workers`,
+/// `--halo`, `--ceiling`, `--round-trip`, `--interleave`, `--reference-state`, `--copies`)
+/// are hidden from `--help`: see "Expert flags" in validation/PERFORMANCE.md.
 #[derive(Args)]
+#[command(
+    after_help = "Tuning and diagnostic flags are documented in validation/PERFORMANCE.md (\"Expert flags\")."
+)]
 pub struct BenchArgs {
     #[arg(long, default_value_t = 3000)]
     n: usize,
@@ -256,25 +262,25 @@ pub struct BenchArgs {
     /// AVX2, for N >= 3000), vector (that pass at any N), avx2 (the AVX2 pass, also where
     /// the CPU has AVX-512) or scalar; results are bitwise identical, for timing them side
     /// by side.
-    #[arg(long, default_value = "auto")]
+    #[arg(long, default_value = "auto", hide = true)]
     kernel: String,
     /// How the workers of a step on several threads store what another reads next: auto
     /// (timed while running, the faster kept), cached (ordinary stores) or streamed
     /// (non-temporal stores); results are bitwise identical (column streamed_share: the
     /// share of the timed sweeps streamed).
-    #[arg(long, default_value = "auto")]
+    #[arg(long, default_value = "auto", hide = true)]
     handoff: String,
     /// How many of a pool's threads a step may run on: auto (all, or one where that is
     /// timed faster, as for small systems whose threads share no cache) or all; results
     /// are bitwise identical (column single_share: the share of the timed sweeps on one).
-    #[arg(long, default_value = "auto")]
+    #[arg(long, default_value = "auto", hide = true)]
     workers: String,
     /// Whether a step on several threads copies the particles its segments read of one
     /// another (a halo) and computes the pairs between them on both sides: on (where it
     /// applies: the AVX2 pass, N large enough for rings), off, or auto (timed while
     /// running against off, the faster kept); results are bitwise identical (column
     /// halo_share, under auto).
-    #[arg(long, default_value = "on")]
+    #[arg(long, default_value = "on", hide = true)]
     halo: String,
     /// Time MD from this saved state instead of preparing one (--n, --phi ignored).
     #[arg(long)]
@@ -285,30 +291,30 @@ pub struct BenchArgs {
     save_state: Option<PathBuf>,
     /// Only measure this machine's 2-thread ceiling (`wetjam::bench::ceiling`): loops of
     /// multiply-adds on one thread, then two at once, --repeats times; CSV on stdout.
-    #[arg(long)]
+    #[arg(long, hide = true)]
     ceiling: bool,
     /// Only measure how long a cache line takes between two threads and back
     /// (`wetjam::bench::ceiling::round_trip_ns`, 20 000 round trips, the median of
     /// --repeats runs), in nanoseconds: a column round_trip_ns on stdout.
-    #[arg(long = "round-trip")]
+    #[arg(long = "round-trip", hide = true)]
     round_trip: bool,
     /// Time the thread counts in turn on one system, K steps each (a divisor of --steps),
     /// so that their rates are compared block by block (column paired_speedup: the median
     /// of each block's rate over the first thread count's).
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", hide = true)]
     interleave: Option<u64>,
     /// With --interleave: a saved state (a smaller system, say) that takes a turn on the
     /// same pool next to each block (after it, before it every other block), for about as
     /// many atom-steps (column cost_vs_reference: the median of each block's reference
     /// rate over this state's, i.e. this size's cost per atom-step relative to the
     /// reference's).
-    #[arg(long = "reference-state", value_name = "PATH")]
+    #[arg(long = "reference-state", value_name = "PATH", hide = true)]
     reference_state: Option<PathBuf>,
     /// With --interleave and a first thread count of 1: in each round of blocks, for each
     /// thread count T > 1, T copies of the system run a block at once, each on one thread
     /// of its own (column copies_efficiency: the median of their rate over T times the
     /// round's 1-thread rate, the T-thread efficiency of runs that share nothing).
-    #[arg(long)]
+    #[arg(long, hide = true)]
     copies: bool,
 }
 

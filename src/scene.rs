@@ -131,9 +131,10 @@ pub struct ProtocolSpec {
     pub dphi: f64,
     /// Kinetic-temperature threshold ending each relaxation (`md`).
     pub t_th: f64,
-    /// "md" (the paper's: damped dynamics until T < t_th) or "fire".
+    /// "md" (the paper's: damped dynamics until T < t_th) or "fire"; one for the sweep or
+    /// one per `contact.gamma_s` (e.g. FIRE for the dry units, MD for the wet ones).
     #[serde(default = "md")]
-    pub relaxation: String,
+    pub relaxation: RelaxSpec,
     /// MD steps between two tests of `T < t_th` ("md").
     #[serde(default = "default_t_check_every")]
     pub t_check_every: u64,
@@ -148,6 +149,10 @@ pub struct ProtocolSpec {
     /// Force tolerance of `fire` relaxation.
     #[serde(default = "default_f_tol")]
     pub f_tol: f64,
+    /// FIRE base time step of the compression's relaxation (`dt_max = 10 fire_dt`); none:
+    /// the unit's MD `dt`. FIRE's path does not enter the minimum's definition, only its cost.
+    #[serde(default)]
+    pub fire_dt: Option<f64>,
     /// Time step: one value, or one per `contact.gamma_s` (the stiff bridge tail of a large
     /// `Gamma_s` may need a smaller one).
     pub dt: DtSpec,
@@ -169,8 +174,31 @@ pub enum DtSpec {
     PerGammaS(Vec<f64>),
 }
 
-fn md() -> String {
-    "md".into()
+/// The compression's relaxation: one for the whole sweep or one per surface tension.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum RelaxSpec {
+    One(String),
+    PerGammaS(Vec<String>),
+}
+
+impl RelaxSpec {
+    /// Every name the scene uses.
+    pub fn names(&self) -> Vec<&str> {
+        match self {
+            RelaxSpec::One(s) => vec![s.as_str()],
+            RelaxSpec::PerGammaS(v) => v.iter().map(String::as_str).collect(),
+        }
+    }
+
+    /// Whether any unit relaxes with damped MD.
+    pub fn any_md(&self) -> bool {
+        self.names().contains(&"md")
+    }
+}
+
+fn md() -> RelaxSpec {
+    RelaxSpec::One("md".into())
 }
 fn default_t_check_every() -> u64 {
     crate::protocol::RELAX_CHECK_STEPS
@@ -465,16 +493,28 @@ impl Scene {
         self.protocol.integrator.parse()
     }
 
-    pub fn relaxation(&self) -> Result<Relaxation, ParamError> {
-        match self.protocol.relaxation.as_str() {
-            "md" => Ok(Relaxation::Md),
-            "fire" => Ok(Relaxation::Fire),
-            o => Err(ParamError::new(
-                "protocol.relaxation",
-                o,
-                "one of \"md\", \"fire\"",
-            )),
+    /// The relaxation name of the unit with surface tension `gamma_s` (as [`Self::dt`]).
+    pub fn relaxation_of(&self, gamma_s: f64) -> &str {
+        match &self.protocol.relaxation {
+            RelaxSpec::One(s) => s,
+            RelaxSpec::PerGammaS(v) => self
+                .contact
+                .gamma_s
+                .iter()
+                .position(|&g| g == gamma_s)
+                .and_then(|k| v.get(k))
+                .map_or("", String::as_str),
         }
+    }
+
+    /// The relaxation of the unit with surface tension `gamma_s`.
+    pub fn relaxation(&self, gamma_s: f64) -> Result<Relaxation, ParamError> {
+        parse_relaxation(self.relaxation_of(gamma_s))
+    }
+
+    /// The FIRE base step of the compression of the unit with surface tension `gamma_s`.
+    pub fn fire_dt(&self, gamma_s: f64) -> f64 {
+        self.protocol.fire_dt.unwrap_or_else(|| self.dt(gamma_s))
     }
 
     /// Every range check, naming the scene key.
@@ -559,11 +599,11 @@ impl Scene {
             ));
         }
         if let Some(k) = p.fire_after {
-            if k < p.t_check_every || p.relaxation != "md" {
+            if k < p.t_check_every || !p.relaxation.any_md() {
                 return Err(ParamError::new(
                     "protocol.fire_after",
                     k,
-                    "fire_after >= t_check_every, with relaxation = \"md\"",
+                    "fire_after >= t_check_every, with relaxation = \"md\" (for some gamma_s)",
                 ));
             }
         }
@@ -575,11 +615,11 @@ impl Scene {
                     "phi_ini < fire_below < 1",
                 ));
             }
-            if p.relaxation != "md" {
+            if !p.relaxation.any_md() {
                 return Err(ParamError::new(
                     "protocol.fire_below",
                     f,
-                    "only with relaxation = \"md\" (\"fire\" already relaxes every step with FIRE)",
+                    "only with relaxation = \"md\" for some gamma_s (\"fire\" already relaxes every step with FIRE)",
                 ));
             }
         }
@@ -591,7 +631,27 @@ impl Scene {
             ));
         }
         self.integrator()?;
-        self.relaxation()?;
+        if let RelaxSpec::PerGammaS(v) = &p.relaxation {
+            if v.len() != self.contact.gamma_s.len() {
+                return Err(ParamError::new(
+                    "protocol.relaxation",
+                    format!("{v:?}"),
+                    "one name, or one per contact.gamma_s",
+                ));
+            }
+        }
+        for name in p.relaxation.names() {
+            parse_relaxation(name)?;
+        }
+        if let Some(fd) = p.fire_dt {
+            if !(fd.is_finite() && fd > 0.0 && fd <= 0.1) {
+                return Err(ParamError::new(
+                    "protocol.fire_dt",
+                    fd,
+                    "0 < fire_dt <= 0.1 (FIRE raises it up to 10x)",
+                ));
+            }
+        }
         let sh = &self.shear;
         if !["oscillatory", "linear", "quasistatic"].contains(&sh.g_method.as_str()) {
             return Err(ParamError::new(
@@ -659,6 +719,18 @@ impl Scene {
     }
 }
 
+fn parse_relaxation(name: &str) -> Result<Relaxation, ParamError> {
+    match name {
+        "md" => Ok(Relaxation::Md),
+        "fire" => Ok(Relaxation::Fire),
+        o => Err(ParamError::new(
+            "protocol.relaxation",
+            o,
+            "one of \"md\", \"fire\"",
+        )),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -684,7 +756,7 @@ mod tests {
         .unwrap();
         assert_eq!(s.system.n, 64);
         assert_eq!(s.system.seeds, vec![3, 4]);
-        assert_eq!(s.protocol.relaxation, "fire");
+        assert_eq!(s.protocol.relaxation, RelaxSpec::One("fire".into()));
         let e = Scene::from_toml_with(DEFAULT_SCENE, "d", &["system.n=1".into()])
             .unwrap_err()
             .to_string();

@@ -1,7 +1,8 @@
 //! The compression's relaxation choices (`protocol.relaxation`, `fire_below`, `fire_after`)
 //! do what `compression.csv` says they did: FIRE below `fire_below` and damped MD above it;
 //! with `fire_after`, a relaxation still above `t_th` after that many MD steps is finished
-//! by FIRE, and the settings are recorded in `summary.csv`.
+//! by FIRE; a relaxation may be chosen per `Gamma_s`, and the settings (with FIRE's base
+//! step `fire_dt`) are recorded in `summary.csv`.
 
 use wetjam::io::table::Table;
 use wetjam::protocol::run::{run, RunOptions};
@@ -93,4 +94,74 @@ fn fire_after_finishes_what_md_did_not() {
     }
     let c = s.col("relaxation").unwrap();
     assert!(s.rows.iter().all(|r| r[c] == "md;fire_after100"));
+}
+
+#[test]
+fn relaxation_per_gamma_s_and_its_fire_step_are_recorded() {
+    let out = std::env::temp_dir().join(format!("wetjam-test-{}-per-gs", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let set: Vec<String> = [
+        "contact.gamma_s=[0.0, 3e-3]",
+        "protocol.relaxation=[\"md\", \"fire\"]",
+        "protocol.fire_dt=0.05",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let scene = Scene::from_toml_with(SCENE, "per-gs", &set).unwrap();
+    let opts = RunOptions {
+        out: out.clone(),
+        resume: false,
+        shard: None,
+        quiet: true,
+        force_dt: false,
+    };
+    run(&scene, &opts).unwrap();
+    let mut units: Vec<_> = std::fs::read_dir(out.join("units"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    units.sort();
+    assert_eq!(units.len(), 2, "{units:?}");
+    for u in &units {
+        let dry = u
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap()
+            .starts_with("gs0e0");
+        let b = Table::read(&u.join("compression.csv")).unwrap();
+        let c = b.col("relaxation").unwrap();
+        let want = if dry { "md" } else { "fire" };
+        assert!(b.rows.len() >= 5, "{u:?}");
+        assert!(b.rows.iter().all(|r| r[c] == want), "{u:?}");
+    }
+    let s = Table::read(&out.join("summary.csv")).unwrap();
+    let (cg, cr) = (s.col("gamma_s").unwrap(), s.col("relaxation").unwrap());
+    let mut seen = (0, 0);
+    for r in &s.rows {
+        if r[cg].parse::<f64>().unwrap() == 0.0 {
+            assert_eq!(r[cr], "md");
+            seen.0 += 1;
+        } else {
+            assert_eq!(r[cr], "fire;fire_dt0.05");
+            seen.1 += 1;
+        }
+    }
+    assert_eq!(seen, (2, 2));
+    let _ = std::fs::remove_dir_all(&out);
+
+    // a list of the wrong length names the key
+    let bad = Scene::from_toml_with(
+        SCENE,
+        "bad",
+        &["protocol.relaxation=[\"md\", \"fire\"]".into()],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(bad.contains("protocol.relaxation"), "{bad}");
+    let bad = Scene::from_toml_with(SCENE, "bad", &["protocol.fire_dt=0.5".into()])
+        .unwrap_err()
+        .to_string();
+    assert!(bad.contains("protocol.fire_dt"), "{bad}");
 }

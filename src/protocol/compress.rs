@@ -15,6 +15,8 @@ pub struct CompressSpec {
     pub relaxation: Relaxation,
     pub integrator: Integrator,
     pub dt: f64,
+    /// FIRE base step (`dt_max = 10 fire_dt`).
+    pub fire_dt: f64,
     pub t_th: f64,
     /// MD steps between two tests of `T < t_th`.
     pub t_check_every: u64,
@@ -69,7 +71,7 @@ pub fn relax(sys: &mut System, spec: &CompressSpec) -> Result<RelaxReport, SimEr
             ) {
                 Ok(r) => Ok(r),
                 Err(SimError::Failed(_)) => {
-                    let f = relax_fire(sys, spec.dt, spec.f_tol, spec.max_relax_steps)?;
+                    let f = relax_fire(sys, spec.fire_dt, spec.f_tol, spec.max_relax_steps)?;
                     Ok(RelaxReport {
                         steps: budget + f.steps,
                         fire: true,
@@ -79,7 +81,7 @@ pub fn relax(sys: &mut System, spec: &CompressSpec) -> Result<RelaxReport, SimEr
                 Err(e) => Err(e),
             }
         }
-        _ => relax_fire(sys, spec.dt, spec.f_tol, spec.max_relax_steps),
+        _ => relax_fire(sys, spec.fire_dt, spec.f_tol, spec.max_relax_steps),
     }
 }
 

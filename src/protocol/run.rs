@@ -268,9 +268,10 @@ pub fn compress_spec(scene: &Scene, gamma_s: f64) -> Res<CompressSpec> {
     let p = &scene.protocol;
     Ok(CompressSpec {
         dphi: p.dphi,
-        relaxation: scene.relaxation()?,
+        relaxation: scene.relaxation(gamma_s)?,
         integrator: scene.integrator()?,
         dt: scene.dt(gamma_s),
+        fire_dt: scene.fire_dt(gamma_s),
         t_th: p.t_th,
         t_check_every: p.t_check_every,
         fire_below: p.fire_below,
@@ -451,12 +452,19 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
     Ok(())
 }
 
-/// The compression's relaxation as recorded in `summary.csv`: `md`, `fire`, or `md` with
-/// `;fire<PHI` (FIRE below `protocol.fire_below`) and `;fire_afterK` (`protocol.fire_after`).
-pub fn relaxation_name(scene: &Scene) -> String {
+/// The compression's relaxation of the unit with surface tension `gamma_s` as recorded in
+/// `summary.csv`: `md`, `fire`, or `md` with `;fire<PHI` (FIRE below
+/// `protocol.fire_below`) and `;fire_afterK` (`protocol.fire_after`); FIRE with a base step
+/// other than the MD `dt` adds `;fire_dtX`.
+pub fn relaxation_name(scene: &Scene, gamma_s: f64) -> String {
     let p = &scene.protocol;
-    if p.relaxation != "md" {
-        return p.relaxation.clone();
+    let fire_dt = match p.fire_dt {
+        Some(fd) if fd != scene.dt(gamma_s) => format!(";fire_dt{fd}"),
+        _ => String::new(),
+    };
+    let name = scene.relaxation_of(gamma_s);
+    if name != "md" {
+        return format!("{name}{fire_dt}");
     }
     let mut s = "md".to_string();
     if let Some(phi) = p.fire_below {
@@ -464,6 +472,9 @@ pub fn relaxation_name(scene: &Scene) -> String {
     }
     if let Some(k) = p.fire_after {
         s.push_str(&format!(";fire_after{k}"));
+    }
+    if p.fire_below.is_some() || p.fire_after.is_some() {
+        s.push_str(&fire_dt);
     }
     s
 }
@@ -556,7 +567,7 @@ fn measure(
         f(spec.gamma_0),
         spec.n_cyc.to_string(),
         res.steps.to_string(),
-        relaxation_name(scene),
+        relaxation_name(scene, sys.params.gamma_s),
         f(scene.protocol.dphi),
         f(scene.protocol.t_th),
         scene.protocol.t_check_every.to_string(),
