@@ -22,15 +22,15 @@ use std::error::Error;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use wetjam::figures::{write_panels, Corner, Plot, Series};
-use wetjam::integrate::Integrator;
+use wetjam::engine::integrate::Integrator;
 use wetjam::io::table::{f, Table};
-use wetjam::linear::{shear_response, static_moduli, LinearOpts};
-use wetjam::observe::contacts::contact_stats;
+use wetjam::measure::linear::{shear_response, static_moduli, LinearOpts};
+use wetjam::measure::observe::contacts::contact_stats;
 use wetjam::protocol::compress::{compress, CompressSpec};
 use wetjam::protocol::oscillate::{oscillate, ShearSpec};
 use wetjam::protocol::quasistatic::{quasistatic, QuasiStaticSpec};
 use wetjam::protocol::run::{prepare, Unit};
+use wetjam::report::plot::{write_panels, Corner, Plot, Series};
 use wetjam::scene::{Relaxation, Scene};
 use wetjam::{EvalOpts, System};
 
@@ -182,9 +182,9 @@ fn p_z(sys: &mut System) -> Res<(f64, f64)> {
 /// shear). Returns it and the FIRE iterations.
 fn equilibrate(state: &System) -> Res<(System, u64)> {
     let mut sys = state.clone();
-    let mut fp = wetjam::fire::FireParams::new(0.05, 1e-12);
+    let mut fp = wetjam::engine::fire::FireParams::new(0.05, 1e-12);
     fp.max_iter = 2_000_000;
-    let r = wetjam::fire::minimize(&mut sys, &fp)?;
+    let r = wetjam::engine::fire::minimize(&mut sys, &fp)?;
     if !r.converged {
         return Err(format!("FIRE did not reach 1e-12 (max|F| = {:e})", r.max_force).into());
     }
@@ -472,7 +472,7 @@ impl Study {
                 };
                 let preflight_ok = |dt: f64, integ: Integrator| -> bool {
                     let laws = [base.contact_params(gs).expect("default contact is valid")];
-                    wetjam::stability::preflight(&laws, &[1.0], integ, dt)
+                    wetjam::engine::stability::preflight(&laws, &[1.0], integ, dt)
                         .check()
                         .is_ok()
                 };
@@ -865,7 +865,7 @@ impl Study {
                     let s = Series::from_pairs(
                         format!("{m} ({k})"),
                         &pts,
-                        wetjam::figures::SeriesStyle::Markers,
+                        wetjam::report::plot::SeriesStyle::Markers,
                     );
                     p.series.push(s);
                 }
@@ -891,7 +891,7 @@ impl Study {
                 p.series.push(Series::from_pairs(
                     format!("{m} ({k})"),
                     &pts,
-                    wetjam::figures::SeriesStyle::Markers,
+                    wetjam::report::plot::SeriesStyle::Markers,
                 ));
             }
             panels.push(p);
@@ -932,7 +932,7 @@ impl Study {
                     p.series.push(Series::from_pairs(
                         format!("{knob}, Gamma_s = {gs}"),
                         &pts,
-                        wetjam::figures::SeriesStyle::Markers,
+                        wetjam::report::plot::SeriesStyle::Markers,
                     ));
                 }
             }

@@ -19,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("fire_dt,step,phi,iterations,seconds,P,Z");
     for fd in &a[4..] {
         let fire_dt: f64 = fd.parse()?;
-        let mut sys = state_file::load(path, wetjam::system::DEFAULT_SKIN)?.system;
+        let mut sys = state_file::load(path, wetjam::engine::system::DEFAULT_SKIN)?.system;
         for step in 1..=k {
             let phi = sys.state.phi();
             sys.rescale((phi / (phi + dphi)).cbrt());

@@ -1,7 +1,7 @@
 //! The 2-thread sweep with each way of handing on what the other worker reads
-//! (`wetjam::handoff`: ordinary stores, the tuner's choice, non-temporal stores; on both
-//! workers), with a halo (`wetjam::halo`, its ghosts copied with either stores), with
-//! the tuner's choice of those, of a halo and of running on one worker (`wetjam::tune`),
+//! (`wetjam::engine::parallel::handoff`: ordinary stores, the tuner's choice, non-temporal stores; on both
+//! workers), with a halo (`wetjam::engine::parallel::halo`, its ghosts copied with either stores), with
+//! the tuner's choice of those, of a halo and of running on one worker (`wetjam::engine::parallel::tune`),
 //! and with the default settings (a halo, the tuner's choice of the stores and of one
 //! worker), paired in one process: per round, a one-thread block and a
 //! block of each setting on two threads (in reverse order every other round), each on a
@@ -17,10 +17,10 @@
 
 use std::time::Instant;
 use wetjam::bench::{BenchConfig, Case};
-use wetjam::halo::HaloSetting;
-use wetjam::handoff::Handoff;
-use wetjam::integrate::Drive;
-use wetjam::tune::Workers;
+use wetjam::engine::integrate::Drive;
+use wetjam::engine::parallel::halo::HaloSetting;
+use wetjam::engine::parallel::handoff::Handoff;
+use wetjam::engine::parallel::tune::Workers;
 use wetjam::System;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -81,7 +81,7 @@ fn main() {
         .iter()
         .map(|&(h, w, halo)| {
             let mut s = sys.clone();
-            s.nlist = wetjam::neighbor::NeighborList::new(skin);
+            s.nlist = wetjam::engine::neighbor::NeighborList::new(skin);
             s.handoff = h;
             s.workers = w;
             s.halo = halo;

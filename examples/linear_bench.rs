@@ -1,4 +1,4 @@
-//! Benchmark of the linear-response moduli (`wetjam::linear`) at N = 3000: static G and B
+//! Benchmark of the linear-response moduli (`wetjam::measure::linear`) at N = 3000: static G and B
 //! from the Hessian, and G'(omega), G''(omega) from the frequency-domain solve, on a dry
 //! jammed state at phi = 0.66. Target: static G in under 5 s.
 //!
@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use wetjam::linear::{shear_response_of, static_moduli_of, LinearOpts, Network};
+use wetjam::measure::linear::{shear_response_of, static_moduli_of, LinearOpts, Network};
 use wetjam::prepare::jammed_state;
 use wetjam::EvalOpts;
 

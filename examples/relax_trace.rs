@@ -8,7 +8,7 @@
 //! `cargo run --release --example relax_trace -- SCENE GAMMA_S SEED PHI_TRACE [STEPS] [EVERY]`
 //! CSV on stdout; the compression branch's relaxation steps on stderr.
 
-use wetjam::integrate::Drive;
+use wetjam::engine::integrate::Drive;
 use wetjam::protocol::run::{prepare, Unit};
 use wetjam::scene::Scene;
 use wetjam::{EvalOpts, Vec3};

@@ -1,4 +1,4 @@
-//! The pair-force rings (`wetjam::neighbor::Ring`) of saved states, per number of workers,
+//! The pair-force rings (`wetjam::engine::neighbor::Ring`) of saved states, per number of workers,
 //! with the time of the list's build and of each layout (median of 5, in milliseconds):
 //! `cargo run --release --example ring_sizes -- STATE... [--wet]`.
 use std::time::Instant;

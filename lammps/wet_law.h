@@ -1,4 +1,4 @@
-/* wetjam — the scalar contact law of SPEC §2, read side by side with src/law.rs.
+/* wetjam — the scalar contact law of SPEC §2, read side by side with src/engine/law.rs.
  *
  * Reduced units: d = m = k_n = 1 (SPEC.md, preamble).
  *
@@ -20,7 +20,7 @@
  *   willett ell = R*     (MercuryDPM / Willett 2000)
  *
  * The comparisons (D >= 0 for contact, s > d_c for rupture) and the order of the
- * arithmetic are those of src/law.rs, so that both codes take the same branch for the
+ * arithmetic are those of src/engine/law.rs, so that both codes take the same branch for the
  * same pair. Pure inline functions, no LAMMPS dependency: the tests include this
  * header on its own.
  */
@@ -34,7 +34,7 @@ namespace wetjam {
 /// Length-scale convention of f0 and sh (SPEC §2).
 enum class Convention { Paper, Willett };
 
-/// Parameters of the law; mirrors `ContactParams` in src/params.rs.
+/// Parameters of the law; mirrors `ContactParams` in src/engine/params.rs.
 struct ContactParams {
   double k_n = 1.0;
   double xi_n = 1.0;
@@ -64,7 +64,7 @@ struct ContactParams {
   }
 };
 
-/// Coefficients of one pair; mirrors `PairCoeffs` in src/law.rs.
+/// Coefficients of one pair; mirrors `PairCoeffs` in src/engine/law.rs.
 struct PairCoeffs {
   double sigma;     // contact distance (d_i + d_j) / 2
   double range;     // sigma + d_c when wet, sigma when dry
@@ -93,13 +93,13 @@ struct PairForce {
   bool bridge;
 };
 
-/// Dry law, `Dry::static_force` in src/law.rs (paper Eq. 5 with Gamma_s = 0).
+/// Dry law, `Dry::static_force` in src/engine/law.rs (paper Eq. 5 with Gamma_s = 0).
 inline double dry_static_force(double k_n, double delta) {
   if (delta >= 0.0) return k_n * delta;
   return 0.0;
 }
 
-/// Wet law, `Wet::static_force` in src/law.rs: static force and new bridge flag.
+/// Wet law, `Wet::static_force` in src/engine/law.rs: static force and new bridge flag.
 inline double wet_static_force(double k_n, const PairCoeffs &c, double delta, bool bridge,
                                bool &bridge_new) {
   if (delta >= 0.0) {
@@ -119,7 +119,7 @@ inline double wet_static_force(double k_n, const PairCoeffs &c, double delta, bo
 }
 
 /// Viscous force F_d = -xi_n v_n while in contact (D >= 0), paper Eq. 3;
-/// `ContactLaw::damping_force` in src/law.rs.
+/// `ContactLaw::damping_force` in src/engine/law.rs.
 inline double damping_force(double xi_n, double delta, double v_n) {
   if (delta >= 0.0) return -xi_n * v_n;
   return 0.0;

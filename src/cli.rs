@@ -256,7 +256,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 0.005)]
     dt: f64,
     /// Verlet skin of the neighbour list.
-    #[arg(long, default_value_t = wetjam::system::DEFAULT_SKIN)]
+    #[arg(long, default_value_t = wetjam::engine::system::DEFAULT_SKIN)]
     skin: f64,
     /// Pass 1 of the force loop: auto (the widest vector pass the CPU has, AVX-512 or
     /// AVX2, for N >= 3000), vector (that pass at any N), avx2 (the AVX2 pass, also where
@@ -397,7 +397,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             }
         }
         Command::Evaluate(a) => {
-            let mut saved = state_file::load(&a.state, wetjam::system::DEFAULT_SKIN)?;
+            let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
             let sys = &mut saved.system;
             let opts = if a.static_only {
                 wetjam::EvalOpts::STATIC_MEASURE
@@ -445,7 +445,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             w.flush()?;
         }
         Command::Md(a) => {
-            let mut saved = state_file::load(&a.state, wetjam::system::DEFAULT_SKIN)?;
+            let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
             let integ = a.integrator.parse::<Integrator>()?;
             saved
                 .system
@@ -453,7 +453,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             state_file::save(&mut saved.system, saved.seed, &a.out)?;
         }
         Command::Shear(a) => {
-            let mut saved = state_file::load(&a.state, wetjam::system::DEFAULT_SKIN)?;
+            let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
             let spec = wetjam::protocol::oscillate::ShearSpec {
                 gamma_0: a.gamma_0,
                 omega: a.omega,
@@ -497,7 +497,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             finalize(&a.dir, &scene, a.quiet)?;
         }
         Command::ExportLammps(a) => {
-            let saved = state_file::load(&a.state, wetjam::system::DEFAULT_SKIN)?;
+            let saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
             let stem = a.out.unwrap_or_else(|| a.state.with_extension(""));
             for p in lammps::export(&saved.system, &stem)? {
                 println!("{}", p.display());
@@ -678,8 +678,10 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 .build()?;
             let t = std::time::Instant::now();
             let res = pool.install(|| {
-                wetjam::stability_suite::run_suite(&a.out, a.quick, |line| eprintln!("{line}"))
-                    .map_err(|e| e.to_string())
+                wetjam::bench::stability_suite::run_suite(&a.out, a.quick, |line| {
+                    eprintln!("{line}")
+                })
+                .map_err(|e| e.to_string())
             })?;
             for p in &res.files {
                 println!("{}", p.display());
@@ -688,7 +690,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
         }
         Command::PaperReport(a) => {
             let rep =
-                wetjam::protocol::claims::paper_report(&wetjam::protocol::claims::ReportOptions {
+                wetjam::report::claims::paper_report(&wetjam::report::claims::ReportOptions {
                     run_dir: a.run_dir,
                     out: a.out.clone(),
                     bootstrap: a.bootstrap,
@@ -711,20 +713,20 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             let out = std::io::stdout();
             let mut w = csv::Writer::from_writer(out.lock());
             w.write_record(["D", "F_static", "branch"])?;
-            let (approach, separation) = wetjam::law::hysteresis_loop(&law, a.samples);
+            let (approach, separation) = wetjam::engine::law::hysteresis_loop(&law, a.samples);
             for (rows, branch) in [(&approach, "approach"), (&separation, "separation")] {
                 for (delta, f) in rows.iter() {
                     w.write_record([format!("{delta:.9e}"), format!("{f:.9e}"), branch.into()])?;
                 }
             }
             if let Some(png) = &a.png {
-                let plot = wetjam::figures::force_curve_plot(
+                let plot = wetjam::report::plot::force_curve_plot(
                     &approach,
                     &separation,
                     p.delta_0(1.0, 1.0),
                     dc,
                 );
-                wetjam::figures::write_plot(&plot, &png.with_extension(""))?;
+                wetjam::report::plot::write_plot(&plot, &png.with_extension(""))?;
             }
             w.flush()?;
             std::io::stdout().flush()?;

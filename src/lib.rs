@@ -27,36 +27,18 @@
 //! * [`mod@bench`] — the engine benchmark and the machine's 2-thread ceiling.
 
 pub mod bench;
-pub mod figures;
-pub mod fire;
-pub mod force;
-pub mod guard;
-pub mod halo;
-pub mod handoff;
-pub mod integrate;
+pub mod engine;
 pub mod io;
-pub mod law;
-pub mod linear;
-pub mod neighbor;
-pub mod observe;
-mod par;
-pub mod params;
+pub mod measure;
 pub mod protocol;
-pub mod rng;
+pub mod report;
 pub mod scene;
-pub mod simd;
-pub mod space;
-pub mod stability;
-pub mod stability_suite;
-pub mod state;
-pub mod system;
-pub mod tune;
 
-pub use force::Measure;
-pub use integrate::{Drive, Integrator};
-pub use law::{ContactLaw, Law};
-pub use params::{ContactParams, Convention, ParamError};
+pub use engine::force::Measure;
+pub use engine::integrate::{Drive, Integrator};
+pub use engine::law::{ContactLaw, Law};
+pub use engine::params::{ContactParams, Convention, ParamError};
+pub use engine::space::{LeBox, Vec3};
+pub use engine::state::{BridgeSet, Species, State};
+pub use engine::system::{EvalOpts, SimError, System};
 pub use protocol::prepare;
-pub use space::{LeBox, Vec3};
-pub use state::{BridgeSet, Species, State};
-pub use system::{EvalOpts, SimError, System};

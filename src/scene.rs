@@ -6,8 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::integrate::Integrator;
-use crate::params::{check_min, ContactParams, Convention, ParamError};
+use crate::engine::integrate::Integrator;
+use crate::engine::params::{check_min, ContactParams, Convention, ParamError};
 
 /// The embedded default scene: every table and figure at small N in a few minutes.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
@@ -69,7 +69,7 @@ fn one() -> Vec<f64> {
     vec![1.0]
 }
 fn default_skin() -> f64 {
-    crate::system::DEFAULT_SKIN
+    crate::engine::system::DEFAULT_SKIN
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -339,7 +339,7 @@ impl Default for OutputSpec {
     }
 }
 
-/// Runtime guards ([`crate::guard`]): overlap and energy checks every `check_every` steps.
+/// Runtime guards ([`crate::engine::guard`]): overlap and energy checks every `check_every` steps.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GuardSpec {
@@ -357,10 +357,10 @@ pub struct GuardSpec {
 }
 
 fn default_energy_factor() -> f64 {
-    crate::guard::DEFAULT_ENERGY_FACTOR
+    crate::engine::guard::DEFAULT_ENERGY_FACTOR
 }
 fn default_check_every() -> u64 {
-    crate::guard::DEFAULT_CHECK_EVERY
+    crate::engine::guard::DEFAULT_CHECK_EVERY
 }
 
 impl Default for GuardSpec {
@@ -374,8 +374,8 @@ impl Default for GuardSpec {
 }
 
 impl GuardSpec {
-    pub fn config(&self) -> crate::guard::GuardConfig {
-        crate::guard::GuardConfig {
+    pub fn config(&self) -> crate::engine::guard::GuardConfig {
+        crate::engine::guard::GuardConfig {
             max_overlap: self.max_overlap,
             energy_factor: self.energy_factor,
             check_every: self.check_every,
@@ -526,7 +526,7 @@ impl Scene {
         if s.seeds.is_empty() {
             return Err(ParamError::new("system.seeds", "[]", "at least one seed"));
         }
-        if s.diameters.is_empty() || s.diameters.len() > crate::law::MAX_SPECIES {
+        if s.diameters.is_empty() || s.diameters.len() > crate::engine::law::MAX_SPECIES {
             return Err(ParamError::new(
                 "system.diameters",
                 s.diameters.len(),

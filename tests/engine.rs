@@ -4,12 +4,12 @@
 mod common;
 
 use common::{le_image, oracle, sheared_wet_system};
-use wetjam::fire::{minimize, FireParams};
-use wetjam::halo::HaloSetting;
-use wetjam::handoff::Handoff;
+use wetjam::engine::fire::{minimize, FireParams};
+use wetjam::engine::parallel::halo::HaloSetting;
+use wetjam::engine::parallel::handoff::Handoff;
+use wetjam::engine::parallel::tune::Workers;
+use wetjam::engine::simd::Pass;
 use wetjam::prepare::random_state;
-use wetjam::simd::Pass;
-use wetjam::tune::Workers;
 use wetjam::{BridgeSet, ContactParams, Drive, EvalOpts, Integrator, System, Vec3};
 
 fn max_rel_force_error(sys: &System, expect_by_id: &[Vec3]) -> f64 {
@@ -227,9 +227,9 @@ fn bridge_set_round_trips_from_outside() {
 }
 
 /// On one thread and on two, with each way of handing on what the other worker reads
-/// (`wetjam::handoff`; `auto` trying both, 8 sweeps each, then keeping one), without and
-/// with a halo (`wetjam::halo`; where there are rings for one), and with the tuner free
-/// to run a sweep on one worker of the two or to choose a halo (`wetjam::tune`): a wet
+/// (`wetjam::engine::parallel::handoff`; `auto` trying both, 8 sweeps each, then keeping one), without and
+/// with a halo (`wetjam::engine::parallel::halo`; where there are rings for one), and with the tuner free
+/// to run a sweep on one worker of the two or to choose a halo (`wetjam::engine::parallel::tune`): a wet
 /// (or, not `wet`, dry) system of `n` spheres minimised from random placement (at most
 /// `fire_iters` FIRE iterations), sheared for `steps` steps; with `far`, some pair forces
 /// copied past the rings. (The same values are stored either way; that the streamed stores
@@ -421,19 +421,19 @@ fn force_loop_refuses_a_list_of_other_particles() {
     let mut sys = sheared_wet_system(300, 7);
     sys.evaluate_committed(EvalOpts::MD).unwrap();
     let keep = sys.n() / 2;
-    let inp = wetjam::force::Inputs {
+    let inp = wetjam::engine::force::Inputs {
         pos: &sys.state.pos[..keep],
         vel: &sys.state.vel[..keep],
         species: &sys.state.species[..keep],
         bx: sys.state.bx,
         nlist: &sys.nlist,
-        kernel: wetjam::simd::Kernel::Auto,
+        kernel: wetjam::engine::simd::Kernel::Auto,
     };
     let mut force = vec![Vec3::zeros(); keep];
     let mut flags = vec![false; sys.nlist.entries()];
     let mut scratch = Vec::new();
     if let wetjam::Law::Wet(l) = sys.law {
-        wetjam::force::evaluate::<_, true, false, false>(
+        wetjam::engine::force::evaluate::<_, true, false, false>(
             &l,
             &inp,
             &mut force,

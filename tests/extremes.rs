@@ -6,10 +6,10 @@ mod common;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use common::{head_on_pair, pair_distance};
-use wetjam::guard::{overlap_limit, GuardConfig};
+use wetjam::engine::guard::{overlap_limit, GuardConfig};
+use wetjam::engine::stability::preflight;
 use wetjam::prepare::jammed_state;
 use wetjam::protocol::relax_md;
-use wetjam::stability::preflight;
 use wetjam::{ContactParams, Drive, EvalOpts, Integrator, SimError, System};
 
 /// Static pair force of the pair system from the law (id 0 and 1), and the new flag.
@@ -354,7 +354,7 @@ fn very_compressed_state_relaxes_below_the_guard_limit() {
 #[test]
 fn energy_guard_catches_a_slow_instability() {
     let mut sys = jammed_state(32, 0.70, 1, 1e-10, 200_000).unwrap();
-    let mut rng = wetjam::rng::Rng::new(5);
+    let mut rng = wetjam::engine::rng::Rng::new(5);
     for v in &mut sys.state.vel {
         *v = wetjam::Vec3::new(rng.normal(), rng.normal(), rng.normal()) * 1e-3;
     }

@@ -4,7 +4,7 @@
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 
-use wetjam::figures::{
+use wetjam::report::plot::{
     font, force_curve_plot, write_panels, write_plot, Band, Corner, FigureError, Inset, Marker,
     Plot, PowerLaw, Rgb, Series, SeriesStyle, PLOT_SIZE,
 };
@@ -187,7 +187,7 @@ fn log_log_with_power_law_guide() {
     let paths = write_plot(&plot, &dir.path().join("g_p")).unwrap();
     let img = decode(&paths[0]);
     assert!(img.count(Rgb::BLACK) > 300, "guide or axes missing");
-    assert!(img.count(wetjam::figures::PALETTE[0]) > 300);
+    assert!(img.count(wetjam::report::plot::PALETTE[0]) > 300);
     let svg = std::fs::read_to_string(&paths[1]).unwrap();
     for label in ["G ∝ P^(1/2)", "10⁻⁴", "10⁻²"] {
         assert!(svg.contains(label), "SVG lacks {label:?}");
@@ -313,7 +313,7 @@ fn panels_grid() {
     // The empty fourth cell stays white.
     let (w, h) = (img.width, img.height);
     assert!((w / 2 + 20..w - 20).all(|x| img.pixel(x, h - 50) == (255, 255, 255)));
-    assert!(img.count(wetjam::figures::PALETTE[0]) > 300);
+    assert!(img.count(wetjam::report::plot::PALETTE[0]) > 300);
     let svg = std::fs::read_to_string(&paths[1]).unwrap();
     for label in ["Pair correlation", "Γₛ = 0.003", "r = d − δ₀", "φ = 0.66"] {
         assert!(svg.contains(label), "SVG lacks {label:?}");

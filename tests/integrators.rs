@@ -3,9 +3,9 @@
 
 mod common;
 
-use wetjam::fire::{minimize, minimize_observed, FireParams};
+use wetjam::engine::fire::{minimize, minimize_observed, FireParams};
+use wetjam::engine::rng::Rng;
 use wetjam::prepare::random_state;
-use wetjam::rng::Rng;
 use wetjam::{ContactParams, Drive, EvalOpts, Integrator, LeBox, Species, State, System, Vec3};
 
 fn energy(sys: &mut System) -> f64 {

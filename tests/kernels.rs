@@ -1,11 +1,11 @@
-//! The vector pass of the force loop (`wetjam::simd`) against the scalar pass: the same
+//! The vector pass of the force loop (`wetjam::engine::simd`) against the scalar pass: the same
 //! forces, bridge flags and trajectories, bit for bit, for every variant it compiles
 //! (dry / wet, with and without damping, with and without shear, both integrators).
 
 mod common;
 
 use common::sheared_wet_system;
-use wetjam::simd::Kernel;
+use wetjam::engine::simd::Kernel;
 use wetjam::{ContactParams, Drive, EvalOpts, Integrator, System, Vec3};
 
 fn bits(v: &[Vec3]) -> Vec<[u64; 3]> {
@@ -235,7 +235,7 @@ fn the_sweep_gives_the_same_bits_as_the_two_pass_step_on_any_number_of_threads()
     };
     let mut cases = systems();
     // twelve chunks of 256 particles, enough for one worker's sweep to keep pair forces in
-    // a ring (`wetjam::neighbor::Ring`), with far entries; and 79 chunks, enough for rings
+    // a ring (`wetjam::engine::neighbor::Ring`), with far entries; and 79 chunks, enough for rings
     // on 2 workers
     cases.push((
         "wet, 3000 at phi = 0.62",

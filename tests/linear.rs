@@ -1,4 +1,4 @@
-//! Tests of the linear response of the contact network (`wetjam::linear`): the Hessian
+//! Tests of the linear response of the contact network (`wetjam::measure::linear`): the Hessian
 //! against finite differences of the force loop, FCC moduli against the analytic values,
 //! the static limit of the frequency-domain solve, the sign of the loss modulus, and the
 //! agreement with the time-domain oscillatory protocol.
@@ -7,10 +7,10 @@ mod common;
 
 use common::{fcc_system, relaxed_wet_state};
 
-use wetjam::linear::{
+use wetjam::measure::linear::{
     self, hessian, shear_response, static_moduli, BlockMatrix, LinearOpts, Network,
 };
-use wetjam::observe::modulus::{fcc_pressure, fcc_shear_modulus};
+use wetjam::measure::observe::modulus::{fcc_pressure, fcc_shear_modulus};
 use wetjam::prepare::jammed_state;
 use wetjam::protocol::oscillate::{oscillate, ShearSpec};
 use wetjam::{ContactParams, EvalOpts, Integrator, System, Vec3};

@@ -6,13 +6,13 @@ mod common;
 use common::fcc;
 use std::f64::consts::PI;
 
-use wetjam::force::Contact;
-use wetjam::observe::contacts::{contact_stats, rattlers};
-use wetjam::observe::curves::{bulk_modulus, inflections, mean_stderr, phi_c};
-use wetjam::observe::gr::pair_correlation;
-use wetjam::observe::modulus::{fcc_pressure, fcc_shear_modulus, fourier_moduli};
-use wetjam::observe::voronoi::{cell_volumes, reduced_volume_stats};
-use wetjam::rng::Rng;
+use wetjam::engine::force::Contact;
+use wetjam::engine::rng::Rng;
+use wetjam::measure::observe::contacts::{contact_stats, rattlers};
+use wetjam::measure::observe::curves::{bulk_modulus, inflections, mean_stderr, phi_c};
+use wetjam::measure::observe::gr::pair_correlation;
+use wetjam::measure::observe::modulus::{fcc_pressure, fcc_shear_modulus, fourier_moduli};
+use wetjam::measure::observe::voronoi::{cell_volumes, reduced_volume_stats};
 use wetjam::{ContactParams, Drive, Integrator, LeBox, Species, State, System, Vec3};
 
 // ---------------------------------------------------------------- helpers

@@ -396,12 +396,14 @@ fn linear_response_method_fills_the_same_tables_without_time_stepping() {
         state_file::load(&out.join("states/gs3e-3_seed1/phi0.70000.state"), 0.15).unwrap();
     let steps: u64 = r[col("shear_steps")].parse().unwrap();
     assert!(steps > 0, "a saved MD state is not in force balance");
-    let mut fp = wetjam::fire::FireParams::new(scene.shear.qs_fire_dt, scene.protocol.f_tol);
+    let mut fp =
+        wetjam::engine::fire::FireParams::new(scene.shear.qs_fire_dt, scene.protocol.f_tol);
     fp.max_iter = scene.protocol.max_relax_steps;
-    let rep = wetjam::fire::minimize(&mut saved.system, &fp).unwrap();
+    let rep = wetjam::engine::fire::minimize(&mut saved.system, &fp).unwrap();
     assert!(rep.converged);
     assert_eq!(rep.iterations, steps);
-    let g = wetjam::linear::shear_response(&mut saved.system, &[0.2], &Default::default()).unwrap();
+    let g = wetjam::measure::linear::shear_response(&mut saved.system, &[0.2], &Default::default())
+        .unwrap();
     let g_table: f64 = r[col("G")].parse().unwrap();
     assert_eq!(g_table, g[0].storage);
     assert!(

@@ -6,8 +6,8 @@ mod common;
 
 use common::{fcc_system, relaxed_wet_state};
 
-use wetjam::linear::{static_moduli, LinearOpts, Network};
-use wetjam::observe::modulus::{fcc_pressure, fcc_shear_modulus};
+use wetjam::measure::linear::{static_moduli, LinearOpts, Network};
+use wetjam::measure::observe::modulus::{fcc_pressure, fcc_shear_modulus};
 use wetjam::prepare::jammed_state;
 use wetjam::protocol::quasistatic::{affine_shear, quasistatic, QuasiStaticSpec};
 use wetjam::{ContactParams, EvalOpts, Vec3};

@@ -1,7 +1,7 @@
 //! The quick stability suite: the measured limits it finds against the analytic ones and
 //! the preflight check.
 
-use wetjam::stability_suite::{cases, dt_grid, run_suite};
+use wetjam::bench::stability_suite::{cases, dt_grid, run_suite};
 use wetjam::Integrator;
 
 #[test]

@@ -41,7 +41,7 @@ SECTIONS = [
     ("shear", "3. Oscillatory shear: G, G'', P, Rust vs LAMMPS",
      "`wetjam shear --integrator verlet` vs `lammps/inputs/oscillate.lmp` (fix deform wiggle, "
      "fix nve, the d(gammadot)/dt force), same time step; G and G'' of LAMMPS from its "
-     "sigma_xy series by the trapezoid rule of src/observe/modulus.rs over the last cycle."),
+     "sigma_xy series by the trapezoid rule of src/measure/observe/modulus.rs over the last cycle."),
     ("shear_self", "3b. The Python Fourier projection on Rust's own series vs Rust's G, G''",
      "A check that the projection applied to the LAMMPS series is Rust's. G agrees to "
      "~1e-12; G'' to ~1e-8, because the residual shear stress of a jammed state (~50 times "

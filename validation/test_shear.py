@@ -2,7 +2,7 @@
 
 Rust: `wetjam shear --integrator verlet` (velocity Verlet + SLLOD). LAMMPS:
 lammps/inputs/oscillate.lmp (fix deform wiggle + fix nve + the d(gammadot)/dt force), its
-sigma_xy series projected here with the trapezoid rule of src/observe/modulus.rs over the
+sigma_xy series projected here with the trapezoid rule of src/measure/observe/modulus.rs over the
 last cycle. Both use the same time step: Rust's, adjusted so that a cycle is a whole
 number of steps.
 """

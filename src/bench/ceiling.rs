@@ -102,7 +102,7 @@ pub fn round_trip_ns(rounds: u64, repeats: usize) -> f64 {
     let rounds = rounds.max(1);
     let times = (0..repeats.max(1))
         .map(|_| {
-            let flag = crate::par::Padded(AtomicU64::new(0));
+            let flag = crate::engine::parallel::par::Padded(AtomicU64::new(0));
             let t = std::thread::scope(|s| {
                 s.spawn(|| {
                     for i in 0..2 * rounds {

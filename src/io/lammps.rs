@@ -15,8 +15,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{atomic_write, IoError};
-use crate::space::Vec3;
-use crate::system::System;
+use crate::engine::space::Vec3;
+use crate::engine::system::System;
 
 /// Reduced strain and tilt.
 fn tilt(sys: &System) -> (f64, f64) {

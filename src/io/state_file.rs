@@ -32,10 +32,10 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::{atomic_write, IoError};
-use crate::params::{ContactParams, Convention};
-use crate::space::{LeBox, Vec3};
-use crate::state::{BridgeSet, Species, State};
-use crate::system::{SimError, System};
+use crate::engine::params::{ContactParams, Convention};
+use crate::engine::space::{LeBox, Vec3};
+use crate::engine::state::{BridgeSet, Species, State};
+use crate::engine::system::{SimError, System};
 
 /// A state with the metadata needed to continue or analyse it.
 #[derive(Debug, Clone)]

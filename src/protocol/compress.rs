@@ -2,10 +2,10 @@
 //! positions and box, relax, repeat. One pass visits every requested `phi` (each reached
 //! exactly: the last step before a target is shortened to land on it).
 
-use crate::force::Measure;
-use crate::integrate::Integrator;
+use crate::engine::force::Measure;
+use crate::engine::integrate::Integrator;
+use crate::engine::system::{EvalOpts, SimError, System};
 use crate::scene::Relaxation;
-use crate::system::{EvalOpts, SimError, System};
 
 use super::{relax_fire, relax_md, RelaxReport};
 

@@ -1,17 +1,15 @@
 //! The paper's protocol (SPEC §3): prepare, compress with relaxation, oscillatory shear
 //! (or its quasi-static limit), and the whole run of a scene.
 
-pub mod claims;
 pub mod compress;
 pub mod oscillate;
 pub mod prepare;
 pub mod quasistatic;
-pub mod report;
 pub mod run;
 
-use crate::fire::{minimize, FireParams};
-use crate::integrate::{Drive, Integrator};
-use crate::system::{SimError, System};
+use crate::engine::fire::{minimize, FireParams};
+use crate::engine::integrate::{Drive, Integrator};
+use crate::engine::system::{SimError, System};
 
 /// How a relaxation ended.
 #[derive(Debug, Clone, Copy, PartialEq)]

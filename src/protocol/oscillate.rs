@@ -2,10 +2,10 @@
 //! Lees–Edwards + SLLOD; the storage and loss moduli from the Fourier projection of
 //! `sigma_xy` over the last cycle, and `P` after it.
 
-use crate::integrate::{Drive, Integrator};
-use crate::observe::modulus::fourier_moduli;
-use crate::state::BridgeSet;
-use crate::system::{EvalOpts, SimError, System};
+use crate::engine::integrate::{Drive, Integrator};
+use crate::engine::state::BridgeSet;
+use crate::engine::system::{EvalOpts, SimError, System};
+use crate::measure::observe::modulus::fourier_moduli;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ShearSpec {
@@ -133,7 +133,7 @@ pub fn project_with_drift(
     sigma: &[(f64, f64)],
     omega: f64,
     gamma_0: f64,
-) -> Result<(f64, f64, f64), crate::params::ParamError> {
+) -> Result<(f64, f64, f64), crate::engine::params::ParamError> {
     let (t, s): (Vec<f64>, Vec<f64>) = sigma.iter().copied().unzip();
     let ds = s.last().copied().unwrap_or(0.0) - s.first().copied().unwrap_or(0.0);
     let (g, gl) = fourier_moduli(&t, &s, omega, gamma_0, t.first().copied().unwrap_or(0.0))?;

@@ -1,12 +1,12 @@
 //! Initial states (SPEC §3.1): random placement, then removal of overlaps by minimising
 //! the purely repulsive energy with no bridges.
 
-use crate::fire::{minimize, FireParams, FireReport};
-use crate::params::{check_min, ContactParams, ParamError};
-use crate::rng::Rng;
-use crate::space::{LeBox, Vec3};
-use crate::state::{BridgeSet, Species, State};
-use crate::system::{SimError, System};
+use crate::engine::fire::{minimize, FireParams, FireReport};
+use crate::engine::params::{check_min, ContactParams, ParamError};
+use crate::engine::rng::Rng;
+use crate::engine::space::{LeBox, Vec3};
+use crate::engine::state::{BridgeSet, Species, State};
+use crate::engine::system::{SimError, System};
 
 /// Box side for `n` spheres of diameter `d` at packing fraction `phi`.
 pub fn box_side(n: usize, d: f64, phi: f64) -> f64 {
@@ -78,7 +78,7 @@ pub fn remove_overlaps(sys: &mut System, dt: f64) -> Result<FireReport, SimError
     let mut fp = FireParams::new(dt, 1e-14);
     fp.max_iter = 200_000;
     let rep = minimize(sys, &fp)?;
-    let m = sys.evaluate_committed(crate::system::EvalOpts::STATIC_MEASURE)?;
+    let m = sys.evaluate_committed(crate::engine::system::EvalOpts::STATIC_MEASURE)?;
     if m.n_con > 0 {
         return Err(SimError::Failed(format!(
             "overlap removal left {} overlapping pairs after {} FIRE iterations (phi = {:.4}); \
@@ -105,7 +105,11 @@ pub fn jammed_state(
 ) -> Result<System, SimError> {
     check_min("f_tol", f_tol, 0.0, false, "f_tol > 0")?;
     let st = random_state(n, phi, seed)?;
-    let mut sys = System::new(st, ContactParams::default(), crate::system::DEFAULT_SKIN)?;
+    let mut sys = System::new(
+        st,
+        ContactParams::default(),
+        crate::engine::system::DEFAULT_SKIN,
+    )?;
     let mut fp = FireParams::new(0.05, f_tol);
     fp.max_iter = max_iter;
     minimize(&mut sys, &fp)?;

@@ -1,7 +1,7 @@
 //! Quasi-static shear: the `omega -> 0` limit of the oscillatory protocol (SPEC §3.3) by
 //! energy minimisation instead of time stepping.
 //!
-//! From a state, relaxed first to mechanical equilibrium at `gamma = 0` (FIRE, [`crate::fire`]),
+//! From a state, relaxed first to mechanical equilibrium at `gamma = 0` (FIRE, [`crate::engine::fire`]),
 //! two strained copies are made by an affine simple shear `x -> x ± delta y` with the
 //! Lees–Edwards strain set to `gamma = ± delta` (so that pair vectors across the `y` boundary
 //! shear with the rest: every minimum-image pair vector changes by `± delta r_y e_x`), and each
@@ -11,9 +11,9 @@
 //!
 //! `G = (sigma_xy(+delta) - sigma_xy(-delta)) / (2 delta)`,
 //!
-//! the same sign as the storage modulus of [`crate::observe::modulus::fourier_moduli`]
+//! the same sign as the storage modulus of [`crate::measure::observe::modulus::fourier_moduli`]
 //! (`sigma_xy = gamma_0 (G' sin + G'' cos)` for `gamma = gamma_0 sin`, i.e. `G' = d sigma/d gamma`
-//! at `omega -> 0`) and as the static linear-response `G` of [`crate::linear`]. For a fixed
+//! at `omega -> 0`) and as the static linear-response `G` of [`crate::measure::linear`]. For a fixed
 //! network the central difference differs from the linear `G` by `O(delta^2)`; when a bridge
 //! forms or breaks the two differ by that event (the counts are reported). There is no loss
 //! modulus at zero frequency: it is reported as NaN by the pipeline.
@@ -21,9 +21,9 @@
 //! The pressure is that of the relaxed unstrained state, which is what the system holds on
 //! return.
 
-use crate::fire::{minimize, FireParams};
-use crate::state::BridgeSet;
-use crate::system::{EvalOpts, SimError, System};
+use crate::engine::fire::{minimize, FireParams};
+use crate::engine::state::BridgeSet;
+use crate::engine::system::{EvalOpts, SimError, System};
 
 /// Settings of the quasi-static measurement.
 #[derive(Debug, Clone, Copy, PartialEq)]

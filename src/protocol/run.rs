@@ -27,15 +27,15 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::engine::system::{EvalOpts, SimError, System};
 use crate::io::table::{f, Table};
 use crate::io::{atomic_write, lammps, state_file};
-use crate::observe;
+use crate::measure::observe;
 use crate::protocol::compress::{compress, BranchPoint, CompressSpec};
 use crate::protocol::oscillate::{oscillate, ShearSpec};
 use crate::protocol::prepare::{random_mixture, remove_overlaps};
 use crate::protocol::quasistatic::{quasistatic, relax, QuasiStaticSpec};
 use crate::scene::Scene;
-use crate::system::{EvalOpts, SimError, System};
 
 type Res<T> = Result<T, Box<dyn Error>>;
 
@@ -178,7 +178,7 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
     };
     // preflight: each unit's time step against the stiffest force of its law
     for &g in &scene.contact.gamma_s {
-        let pf = crate::stability::preflight(
+        let pf = crate::engine::stability::preflight(
             &[scene.contact_params(g)?],
             &scene.system.diameters,
             scene.integrator()?,
@@ -298,7 +298,7 @@ pub fn prepare(scene: &Scene, u: &Unit) -> Res<System> {
 
 /// Arm the scene's guards on a system, keeping the state of the last passed check.
 fn arm(scene: &Scene, sys: &mut System) {
-    sys.guard = crate::guard::Guard::new(scene.guard.config());
+    sys.guard = crate::engine::guard::Guard::new(scene.guard.config());
     sys.guard.keep_last_good = true;
 }
 
@@ -526,9 +526,12 @@ fn measure(
     };
     // static linear-response bulk modulus of the state after the shear (at rest, gamma = 0)
     let b_linear = if sh.b_method == "linear" {
-        match crate::linear::static_moduli(sys, &crate::linear::LinearOpts::default()) {
+        match crate::measure::linear::static_moduli(
+            sys,
+            &crate::measure::linear::LinearOpts::default(),
+        ) {
             Ok(m) => f(m.b),
-            Err(crate::linear::LinearError::Degenerate(_)) => f(0.0), // no rigid network
+            Err(crate::measure::linear::LinearError::Degenerate(_)) => f(0.0), // no rigid network
             Err(e) => return Err(e.into()),
         }
     } else {
@@ -587,12 +590,15 @@ fn linear_moduli(scene: &Scene, sys: &mut System) -> Res<crate::protocol::oscill
     let m = sys.evaluate_committed(EvalOpts::MD_MEASURE)?;
     let pressure = m.pressure(sys.state.bx.volume());
     let omega = scene.shear.omega;
-    let (g, g_loss) =
-        match crate::linear::shear_response(sys, &[omega], &crate::linear::LinearOpts::default()) {
-            Ok(v) => (v[0].storage, v[0].loss),
-            Err(crate::linear::LinearError::Degenerate(_)) => (0.0, 0.0),
-            Err(e) => return Err(e.into()),
-        };
+    let (g, g_loss) = match crate::measure::linear::shear_response(
+        sys,
+        &[omega],
+        &crate::measure::linear::LinearOpts::default(),
+    ) {
+        Ok(v) => (v[0].storage, v[0].loss),
+        Err(crate::measure::linear::LinearError::Degenerate(_)) => (0.0, 0.0),
+        Err(e) => return Err(e.into()),
+    };
     Ok(crate::protocol::oscillate::ShearResult {
         g,
         g_loss,
@@ -997,7 +1003,7 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
     phic.write(&out.join("phi_c.csv"))?;
     infl.write(&out.join("inflections.csv"))?;
     if o.figures {
-        crate::protocol::report::figures(out, scene, &summary, &phic, &infl, quiet)?;
+        crate::report::figures::figures(out, scene, &summary, &phic, &infl, quiet)?;
     }
     Ok(())
 }

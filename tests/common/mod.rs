@@ -3,9 +3,9 @@
 
 use std::f64::consts::PI;
 
-use wetjam::fire::{minimize, FireParams};
+use wetjam::engine::fire::{minimize, FireParams};
+use wetjam::engine::rng::Rng;
 use wetjam::prepare::random_state;
-use wetjam::rng::Rng;
 use wetjam::{
     BridgeSet, ContactParams, Convention, Drive, EvalOpts, Integrator, LeBox, Species, State,
     System, Vec3,
@@ -43,7 +43,7 @@ pub fn sheared_wet_system(n: usize, seed: u64) -> System {
     sys
 }
 
-/// Lees–Edwards minimum image, written independently of `wetjam::space`.
+/// Lees–Edwards minimum image, written independently of `wetjam::engine::space`.
 /// Returns the displacement and the `y` image index of `j`.
 pub fn le_image(ri: Vec3, rj: Vec3, l: f64, gamma: f64) -> (Vec3, f64) {
     let mut d = ri - rj;

@@ -16,12 +16,12 @@
 //! particle, the pair forces in which it is second, in the fixed order of the transposed
 //! index. Measurement partial sums are added in chunk order. The unmeasured MD steps of
 //! the Adams integrator run both passes and the update as one sweep over the chunks
-//! (`sweep`, on any number of threads, `src/par.rs`): each chunk's pass 2 and update as
+//! (`sweep`, on any number of threads, `src/engine/parallel/par.rs`): each chunk's pass 2 and update as
 //! soon as pass 1 is done for the chunks that read it — the same computations in the same
 //! order, with pass 2 reading pair forces still in cache, one parallel region per step,
 //! and the next step's rebuild check from the displacements the update left. For lists
 //! long enough the sweep keeps the pair forces in one ring of slots per worker
-//! ([`crate::neighbor::Ring`]), a few layers of cells long, instead of one slot per entry,
+//! ([`crate::engine::neighbor::Ring`]), a few layers of cells long, instead of one slot per entry,
 //! and each chunk's forces in a buffer of its worker, not in `force`, when that worker
 //! completes the chunk right after its pass 1 (on one thread, every chunk).
 //!
@@ -33,24 +33,24 @@
 //! rebuilds and repeats the pass in the rare step where the skin is exceeded.
 //!
 //! Where the CPU has AVX-512 (or AVX2), pass 1 of plain MD steps (and the gather) run eight
-//! (four) entries at a time in [`crate::simd`], with the same results bit for bit
+//! (four) entries at a time in [`crate::engine::simd`], with the same results bit for bit
 //! ([`Inputs::kernel`]). The vector passes also prefetch, a few per block of entries, the
 //! positions and velocities the next chunk's pass reads first
-//! ([`crate::neighbor::NeighborList::first_reads`]): at large N those come from memory.
+//! ([`crate::engine::neighbor::NeighborList::first_reads`]): at large N those come from memory.
 
 use rayon::prelude::*;
 
 use std::sync::atomic::Ordering::{AcqRel, Acquire, Release};
 use std::sync::atomic::{AtomicBool, AtomicUsize};
 
-use crate::halo::Halo;
-use crate::handoff::Stores;
-use crate::law::ContactLaw;
-use crate::neighbor::{displacement, NeighborList, CHUNK};
-use crate::par::{Padded, Parts, Progress, Rows, Spare};
-use crate::simd::{Kernel, Pass};
-use crate::space::{LeBox, Vec3};
-use crate::tune::Plan;
+use crate::engine::law::ContactLaw;
+use crate::engine::neighbor::{displacement, NeighborList, CHUNK};
+use crate::engine::parallel::halo::Halo;
+use crate::engine::parallel::handoff::Stores;
+use crate::engine::parallel::par::{Padded, Parts, Progress, Rows, Spare};
+use crate::engine::parallel::tune::Plan;
+use crate::engine::simd::{Kernel, Pass};
+use crate::engine::space::{LeBox, Vec3};
 
 /// What one evaluation measured (contact part only, sums over pairs `i < j`).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -315,7 +315,7 @@ fn prepare_pass1<L: ContactLaw>(
 /// still in cache, the update finds the chunk's positions, velocities and forces there
 /// too, and a step is one parallel region.
 ///
-/// With a [`crate::neighbor::Ring`] for this number of workers, pass 1 writes the pair
+/// With a [`crate::engine::neighbor::Ring`] for this number of workers, pass 1 writes the pair
 /// forces to the slots of its worker's ring, copies the far ones past the rings, and
 /// workers take passes from the tails of one another's segments only (a ring's slots are
 /// reused in its worker's order; a tail's have slots of their own); pass 2 reads them at
@@ -331,19 +331,19 @@ fn prepare_pass1<L: ContactLaw>(
 ///
 /// The sweep runs on the plan's `workers` workers (one segment of chunks each, `par::Progress`), at
 /// most the current pool's threads, since they wait for one another's passes: on one,
-/// the calling thread does it all (what [`crate::tune::Tuner`] may choose on a pool of
+/// the calling thread does it all (what [`crate::engine::parallel::tune::Tuner`] may choose on a pool of
 /// several, for the same bits).
 ///
 /// The plan's `stores` say how the far entries' copies and the forces copied to `force`
 /// (what another worker mostly reads next) are written: ordinary or non-temporal stores
-/// ([`crate::handoff`]), the same values either way.
+/// ([`crate::engine::parallel::handoff`]), the same values either way.
 ///
 /// With the plan's `halo` (on several workers, with the AVX2 pass, where rings are laid
 /// out: [`halo_applies`], [`NeighborList::halo`]), the segments are the halo's, each worker
 /// first copies its segment's ghosts (with the plan's stores) and waits for the others',
 /// its passes 1 read ghosts for the entries between segments, and after each pass 1 it
 /// computes again the entries between segments whose second particle is in that chunk
-/// (their slots past the tails', [`crate::neighbor::Ring::again_base`]); no pass is taken
+/// (their slots past the tails', [`crate::engine::neighbor::Ring::again_base`]); no pass is taken
 /// from another segment, and every chunk is completed by its own worker. `pos` and `vel`
 /// keep their lengths: the ghosts' rows are in their spare capacity.
 ///
@@ -403,7 +403,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     // from none
     // (a halo's ring has the segments' ends for tails)
     let starts: Vec<usize> = segments.iter().map(|r| r.start).collect();
-    let tails = ring.map_or(&starts[..], crate::neighbor::Ring::tails);
+    let tails = ring.map_or(&starts[..], crate::engine::neighbor::Ring::tails);
     let progress = Progress::new(reads_start, reads, &segments, tails);
     let (slots, index) = match ring {
         Some(r) => (r.buffer_len() - 1, r.rslot()),
@@ -420,7 +420,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     // the ghosts' rows past the particles', in the vectors' spare capacity
     let ghosts = halo.map_or(0, Halo::ghosts);
     assert!(
-        !pass.is_vector() || n + ghosts <= crate::simd::MAX_VECTOR_PARTICLES,
+        !pass.is_vector() || n + ghosts <= crate::engine::simd::MAX_VECTOR_PARTICLES,
         "{n} particles and {ghosts} ghosts for the vector pass"
     );
     let (pos_p, ghost_pos) = Spare::of(pos, ghosts);
@@ -552,7 +552,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
             // completion waits for it; other chunks' ranges are disjoint from these; in a
             // ring, its slots are its segment's, holding no entry still to be read, or for
             // a chunk in a tail, which another worker may run, its own, read by no other
-            // chunk's completion: [`crate::neighbor::Ring`]). The particles it reads are
+            // chunk's completion: [`crate::engine::neighbor::Ring`]). The particles it reads are
             // not updated before it is done ([`Progress`]), nor are ghosts.
             let (f_chunk, b_chunk, p_chunk) = unsafe {
                 (
@@ -663,10 +663,10 @@ pub(crate) fn halo_applies(pass: Pass, workers: usize) -> bool {
 
 /// The entries a halo's worker computes again (`[i, j]`, `img` from [`Halo::again`], the
 /// committed flags `fl_in` when wet), their forces into `out`, their new flags (wet) into
-/// `fl_out`: the AVX2 pass's arithmetic ([`crate::simd::pair_pass_listed_avx2`]), so the
+/// `fl_out`: the AVX2 pass's arithmetic ([`crate::engine::simd::pair_pass_listed_avx2`]), so the
 /// same bits as pass 1 gave them on the other side.
 fn again_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
-    consts: &crate::simd::Consts,
+    consts: &crate::engine::simd::Consts,
     rd: &Reads,
     [i, j]: [&[u32]; 2],
     img: &[u8],
@@ -691,7 +691,7 @@ fn again_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
         // chunk's particles and ghosts, none written during the pass (the caller's
         // guarantee); the image codes come from the list's build (below 125).
         unsafe {
-            crate::simd::pair_pass_listed_avx2::<L, DAMP, SHEAR>(
+            crate::engine::simd::pair_pass_listed_avx2::<L, DAMP, SHEAR>(
                 consts, rd.pos, rd.vel, rd.offsets, i, j, img, fl_in, out, fl_out,
             )
         }
@@ -710,7 +710,9 @@ fn chunk_displacement(x: &[Vec3], x_build: &[Vec3], pass: Pass) -> (f64, bool) {
     #[cfg(target_arch = "x86_64")]
     if pass == Pass::Avx512 && pass.available() {
         // SAFETY: the CPU features checked; both runs have `x.len()` vectors, borrowed here
-        return unsafe { crate::simd::displacement_avx512(x.as_ptr(), x_build.as_ptr(), x.len()) };
+        return unsafe {
+            crate::engine::simd::displacement_avx512(x.as_ptr(), x_build.as_ptr(), x.len())
+        };
     }
     let _ = pass;
     displacement(x, x_build)
@@ -885,9 +887,9 @@ fn pair_pass<L: ContactLaw, const DAMP: bool, const SHEAR: bool, const MEASURE: 
 
 /// The constants of the vector passes (the first species' coefficients: they serve a
 /// single species).
-fn vector_consts<L: ContactLaw>(law: &L, bx: &LeBox) -> crate::simd::Consts {
+fn vector_consts<L: ContactLaw>(law: &L, bx: &LeBox) -> crate::engine::simd::Consts {
     let c = law.coeffs(0, 0);
-    crate::simd::Consts {
+    crate::engine::simd::Consts {
         sigma: c.sigma,
         range2_guard: c.range2_guard,
         k_n: law.k_n(),
@@ -899,7 +901,7 @@ fn vector_consts<L: ContactLaw>(law: &L, bx: &LeBox) -> crate::simd::Consts {
     }
 }
 
-/// Pass 1 over one chunk by a vector pass ([`crate::simd`]): outputs as [`pair_pass`]
+/// Pass 1 over one chunk by a vector pass ([`crate::engine::simd`]): outputs as [`pair_pass`]
 /// without measurements. The caller chose `pass` by [`Kernel::pass`] (so the CPU runs it
 /// and `n` fits its offsets) and checked that the law has one species.
 fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
@@ -915,7 +917,7 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
     {
         let nl = rd.nl;
         let consts = vector_consts(law, &rd.bx);
-        let chunk = crate::simd::Chunk {
+        let chunk = crate::engine::simd::Chunk {
             pos: rd.pos,
             vel: rd.vel,
             x_build: &nl.x_build()[i0..i0 + f_chunk.len()],
@@ -941,11 +943,11 @@ fn pair_pass_vector<L: ContactLaw, const DAMP: bool, const SHEAR: bool>(
         // is done (`sweep`).
         let (max_disp2, finite) = unsafe {
             if pass == Pass::Avx512 {
-                crate::simd::pair_pass_avx512::<L, DAMP, SHEAR>(
+                crate::engine::simd::pair_pass_avx512::<L, DAMP, SHEAR>(
                     &consts, &chunk, f_chunk, b_chunk, p_chunk,
                 )
             } else {
-                crate::simd::pair_pass_avx2::<L, DAMP, SHEAR>(
+                crate::engine::simd::pair_pass_avx2::<L, DAMP, SHEAR>(
                     &consts, &chunk, f_chunk, b_chunk, p_chunk,
                 )
             }
@@ -1001,7 +1003,7 @@ pub fn gather_pass(
 /// positions `index` gives for the transposed index (`rentry`, or a ring's slots).
 ///
 /// # Safety
-/// `index` is `rentry` of the list `rstart` belongs to, or its [`crate::neighbor::Ring`]'s
+/// `index` is `rentry` of the list `rstart` belongs to, or its [`crate::engine::neighbor::Ring`]'s
 /// `rslot`, with `pair_f` one force per entry or the ring's buffer, each ending with a
 /// zero; no thread writes the pair forces of the entries in which these particles are
 /// second, nor that zero, during the pass.
@@ -1024,9 +1026,9 @@ unsafe fn gather_chunk(
         // caller's guarantee).
         unsafe {
             if pass == Pass::Avx512 {
-                crate::simd::gather_avx512(rs, index, pair_f, f_chunk)
+                crate::engine::simd::gather_avx512(rs, index, pair_f, f_chunk)
             } else {
-                crate::simd::gather_avx2(rs, index, pair_f, f_chunk)
+                crate::engine::simd::gather_avx2(rs, index, pair_f, f_chunk)
             }
         };
         return;

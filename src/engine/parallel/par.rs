@@ -1,4 +1,4 @@
-//! What the workers of one parallel sweep ([`crate::force::sweep`]) share: arrays that
+//! What the workers of one parallel sweep ([`crate::engine::force::sweep`]) share: arrays that
 //! some read in one place while others write elsewhere, and the chunks' progress.
 //!
 //! In a sweep, pass 1 of one chunk reads positions and velocities of particles anywhere
@@ -138,7 +138,7 @@ impl<'a, T: Copy> Parts<'a, T> {
 }
 
 /// Rows in a vector's spare capacity, past its elements, lent to the workers of a sweep to
-/// write before anyone reads them (a halo's ghosts, [`crate::halo::Halo`]).
+/// write before anyone reads them (a halo's ghosts, [`crate::engine::parallel::halo::Halo`]).
 pub(crate) struct Spare<'a, T> {
     ptr: *mut T,
     len: usize,
@@ -201,14 +201,14 @@ impl<T> std::ops::Deref for Padded<T> {
 /// worker's pass 1, pass 2 and updates mostly touch data of its own segment (in its own
 /// cache). A worker runs the passes 1 of its segment from the front; one whose segment
 /// has none left takes them from the back of another's — of its *tail* only, in a sweep
-/// keeping pair forces in per-segment rings ([`crate::neighbor::Ring`], whose slots are
+/// keeping pair forces in per-segment rings ([`crate::engine::neighbor::Ring`], whose slots are
 /// reused in the order of the segment's own worker; a tail's chunks write none). So a
 /// worker on a core running slower than the other's for a while (on a virtual machine,
 /// one whose host core is shared) does not hold up the sweep by the whole difference.
 ///
 /// A chunk's completion (pass 2 and the update) needs pass 1 to be done for every chunk
 /// that reads its particles (which are also those that write the pair forces its pass 2
-/// sums; [`crate::neighbor::NeighborList::chunk_reads`]). Each chunk counts the passes it
+/// sums; [`crate::engine::neighbor::NeighborList::chunk_reads`]). Each chunk counts the passes it
 /// waits for; the worker whose pass 1 brings a count to zero completes that chunk at
 /// once. So every chunk is completed once, as early as it can be, by a worker that has
 /// just worked beside it, before the last worker returns, whatever the number of workers
@@ -296,7 +296,7 @@ pub(crate) const COMPLETE_ELSEWHERE: f64 = 1.5;
 /// segment's passes 1 in order). The interior boundaries are moved one at a time, each to
 /// where the larger of all segments' work is least (the nearest to the even split among
 /// equals) within a sixteenth of a segment, until none moves (at most `4 t` rounds).
-/// `reads_start`/`reads` are [`crate::neighbor::NeighborList::chunk_reads`].
+/// `reads_start`/`reads` are [`crate::engine::neighbor::NeighborList::chunk_reads`].
 pub(crate) fn balanced_segments(
     reads_start: &[u32],
     reads: &[u32],
@@ -324,7 +324,7 @@ pub(crate) fn balanced_segments(
 /// one at a time, each to where `most` (the larger of all segments' work, given the
 /// boundaries `b`: segment `k` is `b[k]..b[k + 1]`) is least, the nearest to the even split
 /// among equals, within a sixteenth of a segment, until none moves (at most `4 t` rounds
-/// for `t` segments). Used by [`balanced_segments`] and `crate::halo::balanced_segments`.
+/// for `t` segments). Used by [`balanced_segments`] and `crate::engine::parallel::halo::balanced_segments`.
 pub(crate) fn moved_boundaries(
     even: &[Range<usize>],
     most: impl Fn(&[usize]) -> f64,
@@ -430,11 +430,11 @@ fn unpack(v: u64) -> (usize, usize) {
 
 impl<'a> Progress<'a> {
     /// Progress over the chunks `c` that read `reads[reads_start[c]..reads_start[c + 1]]`
-    /// ([`crate::neighbor::NeighborList::chunk_reads`]), for one worker per segment of
+    /// ([`crate::engine::neighbor::NeighborList::chunk_reads`]), for one worker per segment of
     /// `segs` (consecutive ranges covering the chunks: [`segments`],
     /// [`balanced_segments`]), which take passes 1 from segment `k`'s back down to chunk
     /// `tails[k]` when they have none left of their own (the segment's start for any, its
-    /// end for none; for rings [`steal_tails`], [`crate::neighbor::Ring::tails`]).
+    /// end for none; for rings [`steal_tails`], [`crate::engine::neighbor::Ring::tails`]).
     pub fn new(
         reads_start: &'a [u32],
         reads: &'a [u32],

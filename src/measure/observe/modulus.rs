@@ -16,7 +16,7 @@
 use std::cmp::Ordering;
 use std::f64::consts::PI;
 
-use crate::params::ParamError;
+use crate::engine::params::ParamError;
 
 /// Relative slack in `t_last >= t_first + T` allowed for the round-off of sampled times.
 pub const SPAN_ROUNDOFF: f64 = 1e-9;

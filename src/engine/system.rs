@@ -5,13 +5,13 @@
 //! evaluation; FIRE commits only configurations it keeps, so a bridge never forms in a
 //! trial configuration that the minimiser rejects.
 
-use crate::force::{pair_forces, sweep, Inputs, Measure, Motion};
-use crate::guard::Guard;
-use crate::law::{ContactLaw, Law};
-use crate::neighbor::{NeighborList, CHUNK};
-use crate::params::{check_min, ContactParams, ParamError};
-use crate::space::Vec3;
-use crate::state::{BridgeSet, State};
+use crate::engine::force::{pair_forces, sweep, Inputs, Measure, Motion};
+use crate::engine::guard::Guard;
+use crate::engine::law::{ContactLaw, Law};
+use crate::engine::neighbor::{NeighborList, CHUNK};
+use crate::engine::params::{check_min, ContactParams, ParamError};
+use crate::engine::space::Vec3;
+use crate::engine::state::{BridgeSet, State};
 
 /// Default Verlet skin (in units of `d`).
 pub const DEFAULT_SKIN: f64 = 0.15;
@@ -132,25 +132,25 @@ pub struct System {
     /// Does `state.force` hold the forces of the current positions and velocities?
     /// (Velocity Verlet reuses them; anything that moves particles clears it.)
     pub forces_current: bool,
-    /// Runtime guards checked every few steps ([`crate::guard`]).
+    /// Runtime guards checked every few steps ([`crate::engine::guard`]).
     pub guard: Guard,
     /// Scratch: one force vector per list entry (pass 1 of the force loop writes it, the
     /// gather of pass 2 reads it).
     pub(crate) pair_f: Vec<Vec3>,
     /// Implementation of the force loop's pass 1 (results are bitwise the same).
-    pub kernel: crate::simd::Kernel,
+    pub kernel: crate::engine::simd::Kernel,
     /// How the sweep's workers store what another reads next (results are bitwise the
-    /// same; [`crate::handoff`]).
-    pub handoff: crate::handoff::Handoff,
+    /// same; [`crate::engine::parallel::handoff`]).
+    pub handoff: crate::engine::parallel::handoff::Handoff,
     /// How many of the pool's threads a sweep may run on (results are bitwise the same;
-    /// [`crate::tune`]).
-    pub workers: crate::tune::Workers,
+    /// [`crate::engine::parallel::tune`]).
+    pub workers: crate::engine::parallel::tune::Workers,
     /// Whether a sweep on several workers uses a halo (results are bitwise the same;
-    /// [`crate::halo`]).
-    pub halo: crate::halo::HaloSetting,
-    /// The choices of [`crate::handoff::Handoff::Auto`], [`crate::tune::Workers::Auto`]
-    /// and [`crate::halo::HaloSetting::Auto`], from the sweeps' times.
-    pub tuner: crate::tune::Tuner,
+    /// [`crate::engine::parallel::halo`]).
+    pub halo: crate::engine::parallel::halo::HaloSetting,
+    /// The choices of [`crate::engine::parallel::handoff::Handoff::Auto`], [`crate::engine::parallel::tune::Workers::Auto`]
+    /// and [`crate::engine::parallel::halo::HaloSetting::Auto`], from the sweeps' times.
+    pub tuner: crate::engine::parallel::tune::Tuner,
 }
 
 impl System {
@@ -178,11 +178,11 @@ impl System {
             forces_current: false,
             guard: Guard::default(),
             pair_f: Vec::new(),
-            kernel: crate::simd::Kernel::Auto,
-            handoff: crate::handoff::Handoff::Auto,
-            workers: crate::tune::Workers::Auto,
-            halo: crate::halo::HaloSetting::On,
-            tuner: crate::tune::Tuner::default(),
+            kernel: crate::engine::simd::Kernel::Auto,
+            handoff: crate::engine::parallel::handoff::Handoff::Auto,
+            workers: crate::engine::parallel::tune::Workers::Auto,
+            halo: crate::engine::parallel::halo::HaloSetting::On,
+            tuner: crate::engine::parallel::tune::Tuner::default(),
         })
     }
 
@@ -257,16 +257,16 @@ impl System {
     pub fn evaluate(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
         let m = self.pair_forces(opts)?;
         let pass = self.kernel.pass(self.n());
-        crate::force::gather_all(&self.nlist, &self.pair_f, &mut self.state.force, pass);
+        crate::engine::force::gather_all(&self.nlist, &self.pair_f, &mut self.state.force, pass);
         Ok(m)
     }
 
-    /// Pass 1 of [`System::evaluate`] ([`crate::force::pair_forces`]) with the neighbour
+    /// Pass 1 of [`System::evaluate`] ([`crate::engine::force::pair_forces`]) with the neighbour
     /// list kept valid: a list that is stale, or already beyond its skin through strain or
     /// deformation, is rebuilt first; otherwise the pass itself measures the displacements
     /// since the build, and in the (rare) step where they exceed the skin the list is
     /// rebuilt and the pass repeated. Leaves `state.force` without the second particles'
-    /// share, which [`crate::force::gather_pass`] adds from `pair_f`.
+    /// share, which [`crate::engine::force::gather_pass`] adds from `pair_f`.
     pub(crate) fn pair_forces(&mut self, opts: EvalOpts) -> Result<Measure, SimError> {
         // the positions may have been moved before this call (another integrator, FIRE)
         self.nlist.drop_displacement_hint();
@@ -289,7 +289,7 @@ impl System {
         Ok(self.pass1(opts).0)
     }
 
-    fn pass1(&mut self, opts: EvalOpts) -> (Measure, crate::force::Motion) {
+    fn pass1(&mut self, opts: EvalOpts) -> (Measure, crate::engine::force::Motion) {
         let damp = opts.damping && self.law.xi_n() > 0.0;
         let shear = self.state.bx.gammadot != 0.0;
         let mut flags = std::mem::take(&mut self.nlist.bridge_next);
@@ -312,10 +312,10 @@ impl System {
     }
 
     /// One step's forces and update in a single sweep over the chunks, on the current
-    /// thread pool ([`crate::force::sweep`]): `update(pos, vel, force, history, species)`
+    /// thread pool ([`crate::engine::force::sweep`]): `update(pos, vel, force, history, species)`
     /// is called on each chunk's slices once its forces are complete, and returns a value
     /// of which the largest is returned. `state.force` is not kept (most chunks' forces are
-    /// summed in a worker's buffer, [`crate::force::sweep`]). The list is brought up to date
+    /// summed in a worker's buffer, [`crate::engine::force::sweep`]). The list is brought up to date
     /// first (the sweep cannot rebuild it midway). The new bridge flags are tentative until
     /// [`System::commit_bridges`].
     pub(crate) fn sweep(
@@ -350,16 +350,16 @@ impl System {
         // or not (where one can be laid out): timed for the tuner
         let threads = rayon::current_num_threads();
         let halo_possible = self.law.single_species()
-            && crate::force::halo_applies(kernel.pass(pos.len()), threads)
-            && self.halo != crate::halo::HaloSetting::Off
+            && crate::engine::force::halo_applies(kernel.pass(pos.len()), threads)
+            && self.halo != crate::engine::parallel::halo::HaloSetting::Off
             && nl.halo(threads).is_some();
-        let settings = crate::tune::Settings {
+        let settings = crate::engine::parallel::tune::Settings {
             handoff: self.handoff,
             workers: self.workers,
             halo: if halo_possible {
                 self.halo
             } else {
-                crate::halo::HaloSetting::Off
+                crate::engine::parallel::halo::HaloSetting::Off
             },
         };
         let plan = self.tuner.choose(settings, threads);
@@ -460,7 +460,7 @@ impl System {
 
     /// Pairs with a non-zero static force at the current configuration, by slot, from the
     /// committed bridges (evaluate and commit first so that bridges are up to date).
-    pub fn contacts(&mut self) -> Result<Vec<crate::force::Contact>, SimError> {
+    pub fn contacts(&mut self) -> Result<Vec<crate::engine::force::Contact>, SimError> {
         self.ensure_neighbors()?;
         let inp = Inputs {
             pos: &self.state.pos,
@@ -471,8 +471,8 @@ impl System {
             kernel: self.kernel,
         };
         Ok(match &self.law {
-            Law::Dry(l) => crate::force::contact_list(l, &inp),
-            Law::Wet(l) => crate::force::contact_list(l, &inp),
+            Law::Dry(l) => crate::engine::force::contact_list(l, &inp),
+            Law::Wet(l) => crate::engine::force::contact_list(l, &inp),
         })
     }
 

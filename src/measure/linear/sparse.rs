@@ -6,7 +6,7 @@ use faer::sparse::{SparseColMat, Triplet};
 use faer::{c64, Mat, Side};
 
 use super::{Affine, BlockMatrix};
-use crate::space::Vec3;
+use crate::engine::space::Vec3;
 
 /// A failed factorisation or an inaccurate solution.
 #[derive(Debug, thiserror::Error)]

@@ -19,14 +19,14 @@ use std::collections::BTreeMap;
 use std::error::Error;
 use std::path::{Path, PathBuf};
 
-use crate::figures::{
+use crate::engine::law::Law;
+use crate::io::table::Table;
+use crate::measure::observe::curves::mean_stderr;
+use crate::protocol::run::{phi_tag, units, Unit};
+use crate::report::plot::{
     force_curve_plot, write_panels, write_plot, Band, Corner, Inset, Marker, Plot, PowerLaw, Rgb,
     Series, SeriesStyle,
 };
-use crate::io::table::Table;
-use crate::law::Law;
-use crate::observe::curves::mean_stderr;
-use crate::protocol::run::{phi_tag, units, Unit};
 use crate::scene::Scene;
 
 type Res<T> = Result<T, Box<dyn Error>>;
@@ -206,7 +206,7 @@ pub fn figures_into(
     let p = scene.contact_params(gs_curve)?;
     let law = Law::new(&p, &[1.0])?;
     let (dc, d0) = (p.rupture_distance(), p.delta_0(1.0, 1.0));
-    let (approach, separation) = crate::law::hysteresis_loop(&law, 4000);
+    let (approach, separation) = crate::engine::law::hysteresis_loop(&law, 4000);
     written.extend(write_plot(
         &force_curve_plot(&approach, &separation, d0, dc),
         &dir.join("force_curve"),
@@ -280,7 +280,7 @@ pub fn figures_into(
         .collect();
     let mut psi = Vec::new();
     for (k, (p, m)) in plus.into_iter().zip(minus).enumerate() {
-        let color = crate::figures::PALETTE[k % crate::figures::PALETTE.len()];
+        let color = crate::report::plot::PALETTE[k % crate::report::plot::PALETTE.len()];
         let shape = shapes[k % shapes.len()];
         let mut p = p.with_marker(shape).with_color(color).open();
         p.label = format!("Ψ+ {}", p.label);

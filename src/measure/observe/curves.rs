@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix4, Vector4};
 
-use crate::params::ParamError;
+use crate::engine::params::ParamError;
 
 /// The lowest sampled `phi` at which `G > G_th` (SPEC §3.4), `None` if there is none.
 ///

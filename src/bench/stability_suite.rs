@@ -1,6 +1,6 @@
 //! The stability suite (`wetjam stability`): for each integrator and time step on a log
 //! grid, short MD runs of a set of cases spanning the parameters of SPEC §2–3, and the
-//! largest safe `dt` per case compared with the preflight check of [`crate::stability`].
+//! largest safe `dt` per case compared with the preflight check of [`crate::engine::stability`].
 //!
 //! Cases are one factor at a time around a base case (`Gamma_s = 3e-3`, `V_b = 7.5e-11`,
 //! `theta = pi/9`, `phi = 0.70`, `xi_n = 1`, `N = 32`) plus the stiff corners; see
@@ -27,19 +27,19 @@ use std::error::Error;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use crate::figures::{write_plot, Marker, Plot, Rgb, Series, SeriesStyle};
-use crate::guard::{pair_potential, tail_integral};
-use crate::integrate::{Drive, Integrator};
+use crate::engine::guard::{pair_potential, tail_integral};
+use crate::engine::integrate::{Drive, Integrator};
+use crate::engine::law::Law;
+use crate::engine::params::ContactParams;
+use crate::engine::rng::Rng;
+use crate::engine::space::{LeBox, Vec3};
+use crate::engine::state::{Species, State};
+use crate::engine::system::{EvalOpts, SimError, System};
 use crate::io::atomic_write;
 use crate::io::table::{f, Table};
-use crate::law::Law;
-use crate::params::ContactParams;
 use crate::prepare::jammed_state;
 use crate::protocol::relax_fire;
-use crate::rng::Rng;
-use crate::space::{LeBox, Vec3};
-use crate::state::{Species, State};
-use crate::system::{EvalOpts, SimError, System};
+use crate::report::plot::{write_plot, Marker, Plot, Rgb, Series, SeriesStyle};
 
 /// Largest energy error (fraction of the initial kinetic energy) of a safe undamped run.
 pub const ENERGY_TOL: f64 = 1e-2;
@@ -242,7 +242,7 @@ pub fn start_state(case: &Case) -> Result<System, SimError> {
         let mut st = State::new(pos, LeBox::cubic(l), Species::sphere(1.0))?;
         st.vel[0] = Vec3::new(0.5 * v, 0.0, 0.0);
         st.vel[1] = Vec3::new(-0.5 * v, 0.0, 0.0);
-        let mut sys = System::new(st, p, crate::system::DEFAULT_SKIN)?;
+        let mut sys = System::new(st, p, crate::engine::system::DEFAULT_SKIN)?;
         sys.evaluate_committed(EvalOpts::MD)?; // bridge the bound pair
         sys.touch();
         return Ok(sys);
@@ -362,7 +362,7 @@ fn run_steps(case: &Case, start: &System, integ: Integrator, dt: f64, min_steps:
             .sum()
     };
     let ke0 = kinetic(&sys);
-    let pf = crate::stability::preflight(&[case.params()], &[1.0], integ, dt);
+    let pf = crate::engine::stability::preflight(&[case.params()], &[1.0], integ, dt);
     let mut rec = RunRecord {
         case: case.name.clone(),
         integrator: integ,
@@ -390,7 +390,7 @@ fn run_steps(case: &Case, start: &System, integ: Integrator, dt: f64, min_steps:
                   err: &mut f64|
      -> Result<(), SimError> {
         sys.ensure_neighbors()?;
-        let scan = crate::guard::scan_pairs(sys);
+        let scan = crate::engine::guard::scan_pairs(sys);
         rec.max_overlap = rec.max_overlap.max(scan.max_rel_overlap);
         rec.ke_growth = rec.ke_growth.max(kinetic(sys) / ke0);
         if let Some(m) = meter.as_mut() {
@@ -429,8 +429,9 @@ fn run_steps(case: &Case, start: &System, integ: Integrator, dt: f64, min_steps:
             rec.z = m.z(sys.n());
         }
         if case.n <= 100 {
-            let opts = crate::linear::LinearOpts::default();
-            rec.g = crate::linear::static_moduli(&mut sys, &opts).map_or(f64::NAN, |m| m.g);
+            let opts = crate::measure::linear::LinearOpts::default();
+            rec.g =
+                crate::measure::linear::static_moduli(&mut sys, &opts).map_or(f64::NAN, |m| m.g);
         }
     }
     rec
@@ -502,9 +503,9 @@ pub fn summarize(
     let dt_stable = largest_prefix(&|r| r.status == "ok");
     let dt_safe = largest_prefix(&|r| is_safe(r, reference));
     let dt_preflight = largest_prefix(&|r| r.preflight_ok);
-    let pf = crate::stability::preflight(&[case.params()], &[1.0], integ, runs[0].dt);
+    let pf = crate::engine::stability::preflight(&[case.params()], &[1.0], integ, runs[0].dt);
     let dt_tail_refuse = if pf.tail_rate > 0.0 {
-        crate::stability::TAIL_REFUSE / pf.tail_rate
+        crate::engine::stability::TAIL_REFUSE / pf.tail_rate
     } else {
         f64::INFINITY
     };
@@ -514,7 +515,7 @@ pub fn summarize(
         f64::NAN
     };
     let preflight_above_limit = dt_limit.is_finite()
-        && crate::stability::preflight(&[case.params()], &[1.0], integ, dt_limit * 1.001)
+        && crate::engine::stability::preflight(&[case.params()], &[1.0], integ, dt_limit * 1.001)
             .check()
             .is_ok();
     CaseSummary {
@@ -825,7 +826,7 @@ pub fn map_plot(cases: &[Case], summaries: &[CaseSummary]) -> Plot {
     }
     // the legend sits in the empty decades below the grid
     p.y_range = Some((1e-8, 10.0));
-    p.legend = Some(crate::figures::Corner::LowerLeft);
+    p.legend = Some(crate::report::plot::Corner::LowerLeft);
     p
 }
 

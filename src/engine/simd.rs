@@ -1,13 +1,13 @@
 //! Pass 1 of the force loop eight list entries at a time (AVX-512) or four (AVX2), for MD
 //! steps; pass 2 (the gather) one 3-wide vector add per entry.
 //!
-//! The same computation as [`crate::force`]'s scalar pass, lane by lane: the same
-//! comparisons of the law (SPEC §2, `crate::law`: `D >= 0`, `s <= d_c` with a bridge), the
+//! The same computation as [`crate::engine::force`]'s scalar pass, lane by lane: the same
+//! comparisons of the law (SPEC §2, `crate::engine::law`: `D >= 0`, `s <= d_c` with a bridge), the
 //! same arithmetic in the same order, no fused multiply-adds, and per-particle sums added
 //! in entry order after the lanes are computed. IEEE operations are correctly rounded in
 //! a vector lane as in a scalar register, so the result is **bitwise identical** to the
 //! scalar pass (tests/kernels.rs checks it on every variant). The law's definition lives
-//! in `crate::law`; this file restates its three cases on masks:
+//! in `crate::engine::law`; this file restates its three cases on masks:
 //!
 //! * elastic `k_n D` for `D >= 0` (paper Eq. 5), minus `f0` when wet (Eq. 6, first case);
 //! * a stretched bridge, `D < 0` with the flag set and `s <= d_c`:
@@ -33,8 +33,8 @@
 //! AVX-512 F/VL/BW/DQ or AVX2, detected at run time, and (by default, for AVX-512) at least
 //! [`VECTOR_MIN_PARTICLES`] particles. Everything else runs the scalar pass.
 
-use crate::par::Rows;
-use crate::space::Vec3;
+use crate::engine::parallel::par::Rows;
+use crate::engine::space::Vec3;
 
 /// Which implementation of pass 1 a force evaluation uses. Every choice gives bitwise
 /// identical results; only the speed differs.
@@ -166,14 +166,14 @@ impl Kernel {
 }
 
 impl std::str::FromStr for Kernel {
-    type Err = crate::params::ParamError;
+    type Err = crate::engine::params::ParamError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "auto" => Ok(Kernel::Auto),
             "vector" => Ok(Kernel::Vector),
             "avx2" => Ok(Kernel::Avx2),
             "scalar" => Ok(Kernel::Scalar),
-            o => Err(crate::params::ParamError::new(
+            o => Err(crate::engine::params::ParamError::new(
                 "kernel",
                 o,
                 "one of \"auto\", \"vector\", \"avx2\", \"scalar\"",
@@ -214,7 +214,7 @@ pub(crate) struct Chunk<'a> {
     pub i0: usize,
     /// Particles whose positions and velocities the pass prefetches as it goes, one per
     /// four entries: those the next chunk's pass 1 reads first
-    /// ([`crate::neighbor::NeighborList::first_reads`]); indices below `pos.len()`.
+    /// ([`crate::engine::neighbor::NeighborList::first_reads`]); indices below `pos.len()`.
     pub ahead: &'a [u32],
 }
 
@@ -227,9 +227,9 @@ pub(crate) use x86::{
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::{Chunk, Consts};
-    use crate::law::ContactLaw;
-    use crate::par::Rows;
-    use crate::space::Vec3;
+    use crate::engine::law::ContactLaw;
+    use crate::engine::parallel::par::Rows;
+    use crate::engine::space::Vec3;
     use std::arch::x86_64::*;
 
     /// Prefetch the lines of `pos[j]` and `vel[j]` (`pos_p`, `vel_p` the arrays' first
@@ -298,7 +298,7 @@ mod x86 {
     /// The chunk's entries are one stream, eight consecutive entries per step whatever
     /// particles they belong to (a particle has about five), so every lane is live but in
     /// the last step: `pos[i]` and `pos[j]` gathered by the entries' first particle
-    /// ([`crate::neighbor::NeighborList::owner`]) and second; the law (SPEC §2) on the
+    /// ([`crate::engine::neighbor::NeighborList::owner`]) and second; the law (SPEC §2) on the
     /// lanes within the range, zero force and a cleared flag on the others; the eight
     /// force vectors interleaved into `p_chunk`'s layout and stored whole. Then each
     /// particle's sum of its entries' forces, in entry order, from `p_chunk` (still in L1).
@@ -353,7 +353,7 @@ mod x86 {
         let three = _mm256_set1_epi32(3);
         let i0_3 = _mm256_set1_epi32(3 * c.i0 as i32);
         let img_mask = _mm256_set1_epi32(127);
-        let img_zero = _mm256_set1_epi32(crate::space::IMAGE_ZERO as i32);
+        let img_zero = _mm256_set1_epi32(crate::engine::space::IMAGE_ZERO as i32);
         // (x0..x7, y0..y7, z0..z7) -> x0 y0 z0 x1 ... z7 in three vectors: two
         // two-source permutes each (index bit 3 picks the second source)
         let (t0, o0) = (
@@ -440,7 +440,7 @@ mod x86 {
             let rl = _mm512_sqrt_pd(r2);
             let delta = _mm512_sub_pd(sigma, rl);
             let touch = _mm512_mask_cmp_pd_mask::<_CMP_GE_OQ>(in_range, delta, zero);
-            // static force (SPEC §2, crate::law)
+            // static force (SPEC §2, crate::engine::law)
             let f_s = if L::WET {
                 let flags = _mm_maskz_loadu_epi8(live as u16, fl_in_p.add(e));
                 let bridged = _mm_mask_test_epi8_mask(in_range as u16, flags, flags) as u8;
@@ -808,7 +808,7 @@ mod x86 {
         );
         // the zero image's offset is +0, and x - (+0) = x exactly: skip the offsets when
         // every entry is in it
-        let (rx, ry, rz) = if im == u32::from_le_bytes([crate::space::IMAGE_ZERO; 4]) {
+        let (rx, ry, rz) = if im == u32::from_le_bytes([crate::engine::space::IMAGE_ZERO; 4]) {
             (rx, ry, rz)
         } else {
             let (ox, oy, oz) = lanes_of(s.off_p, im.to_le_bytes().map(|q| 3 * q as usize));
@@ -828,7 +828,7 @@ mod x86 {
         let rl = _mm256_sqrt_pd(r2);
         let delta = _mm256_sub_pd(sigma, rl);
         let touch = _mm256_and_pd(in_range, _mm256_cmp_pd::<_CMP_GE_OQ>(delta, zero));
-        // static force (SPEC §2, crate::law)
+        // static force (SPEC §2, crate::engine::law)
         let f_s = if L::WET {
             let flag = |l: usize| -(s.firsts.flag(el(l)) as i64);
             let flags = _mm256_castsi256_pd(_mm256_setr_epi64x(flag(0), flag(1), flag(2), flag(3)));
@@ -910,7 +910,7 @@ mod x86 {
     /// committed flag `flags_in[k]`; its force to `pf[k]` and its new flag to `fl_out[k]`.
     /// The same bits as the pass over the entries' chunks (the lanes' arithmetic is the
     /// same); no sums. For the entries a halo's worker computes again
-    /// ([`crate::halo::Halo`]).
+    /// ([`crate::engine::parallel::halo::Halo`]).
     ///
     /// # Safety
     /// The CPU must support AVX2. `i` and `j` index rows of `pos` and `vel`, none
@@ -983,7 +983,7 @@ mod x86 {
         // SAFETY (of the slice): these particles are not written during the pass (the
         // caller's guarantee)
         let own = std::slice::from_raw_parts(c.pos.as_ptr().add(c.i0), n);
-        let (max_d2, finite) = crate::neighbor::displacement(own, c.x_build);
+        let (max_d2, finite) = crate::engine::neighbor::displacement(own, c.x_build);
 
         let e_base = c.start[c.i0] as usize;
         let m = p_chunk.len();

@@ -14,9 +14,9 @@
 //! `lammps/wet_law.h`, so both codes take the same branch for the same pair.
 //!
 //! A law is a zero-cost value implementing [`ContactLaw`]; the force loop in
-//! [`crate::force`] is generic over it, so the dry law carries no bridge bookkeeping.
+//! [`crate::engine::force`] is generic over it, so the dry law carries no bridge bookkeeping.
 
-use crate::params::{ContactParams, ParamError};
+use crate::engine::params::{ContactParams, ParamError};
 
 /// Largest number of particle species (bidisperse mixtures use two).
 pub const MAX_SPECIES: usize = 2;
@@ -205,7 +205,7 @@ impl Law {
             ));
         }
         for &d in diameters {
-            crate::params::check_min("d", d, 0.0, false, "d > 0")?;
+            crate::engine::params::check_min("d", d, 0.0, false, "d > 0")?;
         }
         let core = LawCore {
             k_n: p.k_n,
@@ -299,7 +299,7 @@ pub fn hysteresis_loop(law: &Law, n: usize) -> (Curve, Curve) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Convention;
+    use crate::engine::params::Convention;
     use std::f64::consts::PI;
 
     fn wet(conv: Convention) -> (ContactParams, Law) {

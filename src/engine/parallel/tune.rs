@@ -1,7 +1,7 @@
 //! How a sweep on several threads runs, chosen while running (`force::sweep`): on all the
 //! pool's threads or on one of them, and, on several, with which stores for what one
-//! worker hands on to another ([`crate::handoff`]) and, under
-//! [`crate::halo::HaloSetting::Auto`], with a halo or not ([`crate::halo`]).
+//! worker hands on to another ([`crate::engine::parallel::handoff`]) and, under
+//! [`crate::engine::parallel::halo::HaloSetting::Auto`], with a halo or not ([`crate::engine::parallel::halo`]).
 //!
 //! Neither can be fixed in advance. Which stores are faster depends on whether the two
 //! cores share a cache, which on a virtual machine may change for minutes at a time. And
@@ -15,11 +15,11 @@
 
 use std::time::Duration;
 
-use crate::halo::HaloSetting;
-use crate::handoff::{Handoff, Stores};
-use crate::params::ParamError;
+use crate::engine::parallel::halo::HaloSetting;
+use crate::engine::parallel::handoff::{Handoff, Stores};
+use crate::engine::params::ParamError;
 
-/// How many workers a sweep may run on (a setting of [`crate::system::System`]; results
+/// How many workers a sweep may run on (a setting of [`crate::engine::system::System`]; results
 /// are bitwise the same for all).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Workers {
@@ -55,7 +55,7 @@ impl std::fmt::Display for Workers {
 pub(crate) struct Plan {
     pub workers: usize,
     pub stores: Stores,
-    /// With a halo ([`crate::halo::Halo`]): the stores are then those of its ghosts.
+    /// With a halo ([`crate::engine::parallel::halo::Halo`]): the stores are then those of its ghosts.
     pub halo: bool,
 }
 
@@ -67,7 +67,7 @@ impl Plan {
     };
 }
 
-/// The settings a [`Tuner`] chooses plans under (those of [`crate::system::System`]);
+/// The settings a [`Tuner`] chooses plans under (those of [`crate::engine::system::System`]);
 /// `halo` is `Off` where a sweep could not have one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Settings {
@@ -301,7 +301,7 @@ pub struct Sweeps {
     pub all: u64,
     pub streamed: u64,
     pub single: u64,
-    /// With a halo ([`crate::halo::Halo`]).
+    /// With a halo ([`crate::engine::parallel::halo::Halo`]).
     pub halo: u64,
 }
 

@@ -94,9 +94,9 @@ mod sparse;
 
 use nalgebra::Matrix3;
 
-use crate::law::{Law, PairCoeffs};
-use crate::space::Vec3;
-use crate::system::{SimError, System};
+use crate::engine::law::{Law, PairCoeffs};
+use crate::engine::space::Vec3;
+use crate::engine::system::{SimError, System};
 
 pub use sparse::SolveError;
 

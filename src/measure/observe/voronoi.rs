@@ -12,8 +12,8 @@
 use glam::DVec3;
 use meshless_voronoi::{Dimensionality, Voronoi};
 
-use crate::params::ParamError;
-use crate::space::{LeBox, Vec3};
+use crate::engine::params::ParamError;
+use crate::engine::space::{LeBox, Vec3};
 
 /// Largest Lees–Edwards image shift `|gamma - round(gamma)| L` treated as zero strain.
 /// A residual shift `s` moves the images seen across the `y` faces by `s`, which changes

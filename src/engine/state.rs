@@ -1,8 +1,8 @@
 //! Particles as structure of arrays, and the bridge set keyed by particle ids (SPEC §1–2).
 
-use crate::law::MAX_SPECIES;
-use crate::params::{check_min, ParamError};
-use crate::space::{LeBox, Vec3};
+use crate::engine::law::MAX_SPECIES;
+use crate::engine::params::{check_min, ParamError};
+use crate::engine::space::{LeBox, Vec3};
 
 /// Diameter and mass of one particle species.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,7 +32,7 @@ pub struct State {
     /// Total contact force on each particle from the last evaluation that keeps them (an
     /// evaluation, a measured step, a Verlet step); an unmeasured Adams step hands each
     /// chunk's forces to the update without storing them all
-    /// ([`crate::system::System::forces_current`] is then false).
+    /// ([`crate::engine::system::System::forces_current`] is then false).
     pub force: Vec<Vec3>,
     /// Previous peculiar acceleration, for the Adams–Bashforth integrator.
     pub history: Vec<Vec3>,

@@ -26,11 +26,11 @@
 
 use std::ops::Range;
 
-use crate::neighbor::{NeighborList, Ring, CHUNK};
-use crate::params::ParamError;
+use crate::engine::neighbor::{NeighborList, Ring, CHUNK};
+use crate::engine::params::ParamError;
 
 /// Whether a sweep on several workers uses a halo (a setting of
-/// [`crate::system::System`]; results are bitwise the same either way).
+/// [`crate::engine::system::System`]; results are bitwise the same either way).
 ///
 /// A halo is the default where one can be laid out (rings, the AVX2 pass): paired in one
 /// process on two threads (`cargo run --release --example handoff_pairs`), it ran 1.05–1.10
@@ -40,7 +40,7 @@ use crate::params::ParamError;
 /// among the plans (`validation/PERFORMANCE.md`, twentieth round).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum HaloSetting {
-    /// With or without, whichever the [`crate::tune::Tuner`] finds faster.
+    /// With or without, whichever the [`crate::engine::parallel::tune::Tuner`] finds faster.
     Auto,
     /// Never.
     Off,
@@ -82,16 +82,16 @@ pub(crate) const AGAIN_PER_ENTRY: f64 = 1.0;
 /// Segments of `nl`'s chunks for a sweep of `workers` workers with a halo, with
 /// boundaries moved so that the workers' expected work is even. Each worker runs its
 /// segment's passes 1 (a chunk's cost its entries), completes all of its chunks
-/// ([`crate::par::COMPLETE_PER_ENTRY`] times the entries naming one of their particles
+/// ([`crate::engine::parallel::par::COMPLETE_PER_ENTRY`] times the entries naming one of their particles
 /// second) and computes again the entries between segments whose second particle is its
 /// own ([`AGAIN_PER_ENTRY`] each): the last segment, which holds the second particles of
 /// the entries across both of its boundaries (a half list's `j > i`), has the most of
-/// those. The boundaries move as in [`crate::par::balanced_segments`]
-/// ([`crate::par::moved_boundaries`]).
+/// those. The boundaries move as in [`crate::engine::parallel::par::balanced_segments`]
+/// ([`crate::engine::parallel::par::moved_boundaries`]).
 pub(crate) fn balanced_segments(nl: &NeighborList, workers: usize) -> Vec<Range<usize>> {
     let n = nl.built_for();
     let nch = n.div_ceil(CHUNK);
-    let even: Vec<Range<usize>> = crate::par::segments(nch, workers).collect();
+    let even: Vec<Range<usize>> = crate::engine::parallel::par::segments(nch, workers).collect();
     let t = even.len();
     if t < 2 {
         return even;
@@ -101,7 +101,7 @@ pub(crate) fn balanced_segments(nl: &NeighborList, workers: usize) -> Vec<Range<
     let own: Vec<f64> = entries
         .iter()
         .zip(&second)
-        .map(|(&e, &s)| e as f64 + crate::par::COMPLETE_PER_ENTRY * s as f64)
+        .map(|(&e, &s)| e as f64 + crate::engine::parallel::par::COMPLETE_PER_ENTRY * s as f64)
         .collect();
     // the entries between two chunks, by chunk pair (first's, second's): a chunk's
     // entries name a few chunks
@@ -118,7 +118,7 @@ pub(crate) fn balanced_segments(nl: &NeighborList, workers: usize) -> Vec<Range<
             }
         }
     }
-    crate::par::moved_boundaries(&even, |b| {
+    crate::engine::parallel::par::moved_boundaries(&even, |b| {
         let seg = |c: usize| b.partition_point(|&x| x <= c) - 1;
         let mut work = vec![0.0f64; t];
         for (a, to) in pairs.iter().enumerate() {
@@ -178,7 +178,7 @@ impl Halo {
             return None;
         }
         let n = nl.built_for();
-        let seg = crate::par::segment_of(segs);
+        let seg = crate::engine::parallel::par::segment_of(segs);
         let seg_of = |p: usize| seg[p / CHUNK];
         let (start, j) = (nl.start(), nl.j());
         // the ghosts: every particle named by an entry between segments, with its partner

@@ -1,5 +1,5 @@
 //! Runtime guards of the time integration, beyond the per-step checks of
-//! [`crate::integrate`] (non-finite state, more than `d/4` per step):
+//! [`crate::engine::integrate`] (non-finite state, more than `d/4` per step):
 //!
 //! * **overlap**: a pair overlapping by more than `max_overlap sigma_ij`. A stable run of
 //!   the linear law reaches large overlaps only through the capillary attraction or heavy
@@ -31,11 +31,11 @@
 
 use rayon::prelude::*;
 
-use crate::integrate::Integrator;
-use crate::law::PairCoeffs;
-use crate::params::ParamError;
-use crate::state::{BridgeSet, State};
-use crate::system::{SimError, System};
+use crate::engine::integrate::Integrator;
+use crate::engine::law::PairCoeffs;
+use crate::engine::params::ParamError;
+use crate::engine::state::{BridgeSet, State};
+use crate::engine::system::{SimError, System};
 
 /// Overlap limit (fraction of `sigma_ij`) beyond twice the zero-force overlap.
 pub const DEFAULT_MAX_OVERLAP: f64 = 0.35;
@@ -294,7 +294,7 @@ fn kinetic(st: &State) -> (f64, usize) {
 
 /// The likely cause of a trip, with the numbers of the preflight check at this `dt`.
 pub fn likely_cause(sys: &System, integ: Integrator, dt: f64) -> String {
-    let pf = crate::stability::preflight(&[sys.params], &sys.state.diameters(), integ, dt);
+    let pf = crate::engine::stability::preflight(&[sys.params], &sys.state.diameters(), integ, dt);
     let contact = if pf.dt_contact_max > 0.0 {
         format!(
             "contact limit of {} dt_max = {:.3e} (w = sqrt(2 k_n/m) = {:.3}, damping 2 xi_n/m = {:.3})",

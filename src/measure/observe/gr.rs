@@ -9,8 +9,8 @@
 
 use std::f64::consts::PI;
 
-use crate::params::ParamError;
-use crate::space::{LeBox, Vec3};
+use crate::engine::params::ParamError;
+use crate::engine::space::{LeBox, Vec3};
 
 /// A binned `g(r)`: bins `[r_lo[k], r_hi[k])` of equal width covering `[0, r_max)`.
 #[derive(Debug, Clone, PartialEq)]

@@ -44,12 +44,12 @@ use std::error::Error;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::engine::params::{ContactParams, Convention};
+use crate::engine::rng::Rng;
 use crate::io::atomic_write;
 use crate::io::table::{f, Table};
-use crate::observe::curves::{bulk_modulus, inflections, mean_stderr, phi_c};
-use crate::params::{ContactParams, Convention};
+use crate::measure::observe::curves::{bulk_modulus, inflections, mean_stderr, phi_c};
 use crate::protocol::run::{phi_c_bracketed, phi_c_stable, phi_tag, Unit};
-use crate::rng::Rng;
 
 type Res<T> = Result<T, Box<dyn Error>>;
 
@@ -1269,7 +1269,7 @@ pub fn claim_dry_g_no_inflection(c: &Ctx) -> Claim {
              reproduced: none in the full data and in ≥ 97.5 % of resamples; not reproduced: \
              some in the full data and in ≥ 97.5 % of resamples",
             g3(d.bandwidth),
-            crate::observe::curves::INFLECTION_SIGMAS
+            crate::measure::observe::curves::INFLECTION_SIGMAS
         ),
         &["G_phi"],
     );
@@ -3253,7 +3253,7 @@ pub fn paper_report(opts: &ReportOptions) -> Res<ReportSummary> {
 }
 
 /// Copy `run/figures/*.png|svg` into `dir`; when the run has none, draw them from its
-/// tables with [`crate::protocol::report::figures_into`] (needs a scene this version reads).
+/// tables with [`crate::report::figures::figures_into`] (needs a scene this version reads).
 fn copy_or_draw_figures(run: &Path, dir: &Path) -> Res<(Vec<PathBuf>, String)> {
     let src = run.join("figures");
     let mut out = Vec::new();
@@ -3278,7 +3278,7 @@ fn copy_or_draw_figures(run: &Path, dir: &Path) -> Res<(Vec<PathBuf>, String)> {
         let summary = Table::read(&run.join("summary.csv"))?;
         let phic = Table::read(&run.join("phi_c.csv"))?;
         let infl = Table::read(&run.join("inflections.csv"))?;
-        crate::protocol::report::figures_into(run, dir, &scene, &summary, &phic, &infl, true)
+        crate::report::figures::figures_into(run, dir, &scene, &summary, &phic, &infl, true)
     })();
     Ok(match drawn {
         Ok(v) => (

@@ -7,8 +7,8 @@
 //! run ends there; when `P <= 0` the configuration is abandoned (the half-step
 //! back-off of FIRE 2.0) and the bridges it would have formed or broken are discarded.
 
-use crate::space::Vec3;
-use crate::system::{EvalOpts, SimError, System};
+use crate::engine::space::Vec3;
+use crate::engine::system::{EvalOpts, SimError, System};
 
 /// FIRE 2.0 parameters, in units of the MD time step `dt`.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -18,10 +18,10 @@
 
 use rayon::prelude::*;
 
-use crate::force::{gather_pass, Measure};
-use crate::neighbor::CHUNK;
-use crate::space::Vec3;
-use crate::system::{EvalOpts, SimError, System};
+use crate::engine::force::{gather_pass, Measure};
+use crate::engine::neighbor::CHUNK;
+use crate::engine::space::Vec3;
+use crate::engine::system::{EvalOpts, SimError, System};
 
 /// Largest displacement per step (in `d`) before a run is declared unstable.
 pub const MAX_STEP_DISPLACEMENT: f64 = 0.25;
@@ -48,12 +48,12 @@ impl Integrator {
 }
 
 impl std::str::FromStr for Integrator {
-    type Err = crate::params::ParamError;
+    type Err = crate::engine::params::ParamError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "adams" => Ok(Integrator::Adams),
             "verlet" => Ok(Integrator::VelocityVerlet),
-            o => Err(crate::params::ParamError::new(
+            o => Err(crate::engine::params::ParamError::new(
                 "integrator",
                 o,
                 "one of \"adams\", \"verlet\"",
@@ -117,7 +117,7 @@ impl System {
         measure: bool,
     ) -> Result<Option<Measure>, SimError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(crate::params::ParamError::new("dt", dt, "dt > 0").into());
+            return Err(crate::engine::params::ParamError::new("dt", dt, "dt > 0").into());
         }
         let m = match integ {
             Integrator::Adams => self.step_adams(dt, drive, measure)?,
@@ -264,8 +264,8 @@ impl System {
 }
 
 /// Inverse masses per species.
-fn inv_masses(sys: &System) -> [f64; crate::law::MAX_SPECIES] {
-    let mut m = [1.0; crate::law::MAX_SPECIES];
+fn inv_masses(sys: &System) -> [f64; crate::engine::law::MAX_SPECIES] {
+    let mut m = [1.0; crate::engine::law::MAX_SPECIES];
     for (k, s) in sys.state.species_table.iter().enumerate() {
         m[k] = 1.0 / s.mass;
     }
@@ -299,7 +299,7 @@ fn adams_update<const SHEAR: bool>(sys: &mut System, k: &AdamsStep) -> f64 {
 
 /// The Adams update of one step (SPEC §1, paper Eqs. 1–2) on a run of particles.
 struct AdamsStep {
-    inv_m: [f64; crate::law::MAX_SPECIES],
+    inv_m: [f64; crate::engine::law::MAX_SPECIES],
     dt: f64,
     gd0: f64,
     gd1: f64,

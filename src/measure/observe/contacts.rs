@@ -10,7 +10,7 @@
 //! remaining ones (the k-core of the contact graph with k = 4). The result does not depend
 //! on the order of removal.
 
-use crate::force::Contact;
+use crate::engine::force::Contact;
 
 /// Fewest contacts of a non-rattler: `d + 1` in `d = 3` dimensions.
 pub const MIN_CONTACTS: usize = 4;

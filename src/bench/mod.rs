@@ -17,14 +17,15 @@
 //! the same moment.
 
 pub mod ceiling;
+pub mod stability_suite;
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::integrate::{Drive, Integrator};
-use crate::params::{check_min, ContactParams, ParamError};
+use crate::engine::integrate::{Drive, Integrator};
+use crate::engine::params::{check_min, ContactParams, ParamError};
+use crate::engine::system::{SimError, System};
 use crate::prepare::jammed_state;
-use crate::system::{SimError, System};
 
 /// One timed configuration: medians over the repeats.
 #[derive(Debug, Clone)]
@@ -55,13 +56,13 @@ pub struct BenchRow {
     /// ceiling for this very workload at that moment.
     pub copies_efficiency: Option<f64>,
     /// On several threads: the share of the timed sweeps whose hand-offs were streamed
-    /// ([`crate::handoff`]; under `auto`, as the tuner chose).
+    /// ([`crate::engine::parallel::handoff`]; under `auto`, as the tuner chose).
     pub streamed_share: Option<f64>,
     /// On several threads: the share of the timed sweeps run on one worker of the pool
-    /// ([`crate::tune::Workers`]; under `auto`, as the tuner chose).
+    /// ([`crate::engine::parallel::tune::Workers`]; under `auto`, as the tuner chose).
     pub single_share: Option<f64>,
     /// On several threads: the share of the timed sweeps run with a halo
-    /// ([`crate::halo`]; under `auto`, as the tuner chose).
+    /// ([`crate::engine::parallel::halo`]; under `auto`, as the tuner chose).
     pub halo_share: Option<f64>,
 }
 
@@ -122,13 +123,13 @@ pub struct BenchConfig {
     /// Verlet skin of the neighbour list.
     pub skin: f64,
     /// Implementation of the force loop's pass 1.
-    pub kernel: crate::simd::Kernel,
-    /// How the sweep's workers store what another reads next ([`crate::handoff`]).
-    pub handoff: crate::handoff::Handoff,
-    /// How many of the pool's threads a sweep may run on ([`crate::tune::Workers`]).
-    pub workers: crate::tune::Workers,
-    /// Whether a sweep on several workers may use a halo ([`crate::halo`]).
-    pub halo: crate::halo::HaloSetting,
+    pub kernel: crate::engine::simd::Kernel,
+    /// How the sweep's workers store what another reads next ([`crate::engine::parallel::handoff`]).
+    pub handoff: crate::engine::parallel::handoff::Handoff,
+    /// How many of the pool's threads a sweep may run on ([`crate::engine::parallel::tune::Workers`]).
+    pub workers: crate::engine::parallel::tune::Workers,
+    /// Whether a sweep on several workers may use a halo ([`crate::engine::parallel::halo`]).
+    pub halo: crate::engine::parallel::halo::HaloSetting,
     /// Time the thread counts in turn on one system, blocks of this many steps each
     /// (their order reversed every other block), instead of one after the other: each
     /// block's rates are then measured within a fraction of a second of one another, and
@@ -161,11 +162,11 @@ impl Default for BenchConfig {
             dt: 0.005,
             seed: 1,
             state: None,
-            skin: crate::system::DEFAULT_SKIN,
-            kernel: crate::simd::Kernel::Auto,
-            handoff: crate::handoff::Handoff::Auto,
-            workers: crate::tune::Workers::Auto,
-            halo: crate::halo::HaloSetting::On,
+            skin: crate::engine::system::DEFAULT_SKIN,
+            kernel: crate::engine::simd::Kernel::Auto,
+            handoff: crate::engine::parallel::handoff::Handoff::Auto,
+            workers: crate::engine::parallel::tune::Workers::Auto,
+            halo: crate::engine::parallel::halo::HaloSetting::On,
             interleave: None,
             reference: None,
             copies: false,
@@ -254,7 +255,7 @@ pub fn run(cfg: &BenchConfig) -> Result<Vec<BenchRow>, Box<dyn std::error::Error
     }
     let prepare = |mut sys: System| {
         if sys.nlist.skin != cfg.skin {
-            sys.nlist = crate::neighbor::NeighborList::new(cfg.skin);
+            sys.nlist = crate::engine::neighbor::NeighborList::new(cfg.skin);
         }
         sys.kernel = cfg.kernel;
         sys.handoff = cfg.handoff;
@@ -445,14 +446,18 @@ fn interleaved(
         .collect())
 }
 
-/// The timed sweeps' plans where the tuner chose them ([`crate::tune::Tuner::sweeps`]).
+/// The timed sweeps' plans where the tuner chose them ([`crate::engine::parallel::tune::Tuner::sweeps`]).
 #[derive(Debug, Clone, Copy, Default)]
-struct Tally(crate::tune::Sweeps);
+struct Tally(crate::engine::parallel::tune::Sweeps);
 
 impl Tally {
     /// [`BenchRow::streamed_share`] on `threads` threads under `handoff`.
-    fn streamed(self, handoff: crate::handoff::Handoff, threads: usize) -> Option<f64> {
-        use crate::handoff::Handoff;
+    fn streamed(
+        self,
+        handoff: crate::engine::parallel::handoff::Handoff,
+        threads: usize,
+    ) -> Option<f64> {
+        use crate::engine::parallel::handoff::Handoff;
         let s = self.0;
         match handoff {
             _ if threads < 2 => None,

@@ -3,7 +3,7 @@
 //!
 //! On several workers, pass 1 of a chunk near a segment's end writes pair forces that a
 //! completion on the other side of the boundary reads: the copies of its *far* entries
-//! ([`crate::neighbor::Ring`]), and, for a chunk completed by another pass's worker, its
+//! ([`crate::engine::neighbor::Ring`]), and, for a chunk completed by another pass's worker, its
 //! forces. Ordinary stores ([`Handoff::Cached`]) leave those lines in the writer's cache,
 //! from where the reader's core fetches them. That is cheap where the two cores share a
 //! cache. Where they do not (two sockets, or two virtual CPUs the host places on cores of
@@ -18,18 +18,18 @@
 //! memory: 4.4 ns a line against 1.1 from the shared cache.
 //!
 //! Which is faster depends on where the threads run, which may change during a run, so
-//! [`Handoff::Auto`] has the [`crate::tune::Tuner`] time the sweeps with each and keep the
+//! [`Handoff::Auto`] has the [`crate::engine::parallel::tune::Tuner`] time the sweeps with each and keep the
 //! faster, trying the other now and then. The values stored are the same either way: the results
 //! are bitwise identical whichever is chosen.
 
-use crate::params::ParamError;
-use crate::space::Vec3;
+use crate::engine::params::ParamError;
+use crate::engine::space::Vec3;
 
 /// How the sweep's workers store what another worker reads next (a setting of
-/// [`crate::system::System`]; results are bitwise the same for all).
+/// [`crate::engine::system::System`]; results are bitwise the same for all).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Handoff {
-    /// Whichever of the two the [`crate::tune::Tuner`] finds faster on the number of
+    /// Whichever of the two the [`crate::engine::parallel::tune::Tuner`] finds faster on the number of
     /// threads running.
     #[default]
     Auto,

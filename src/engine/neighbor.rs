@@ -3,7 +3,7 @@
 //! * The list is a *half* list: each pair once, as `i -> j` with slot `j > i`. A transposed
 //!   index (`rstart`, `rentry`) lists for each particle the entries in which it is `j`, so
 //!   forces are gathered per particle in a fixed order — the result does not depend on the
-//!   number of threads (see [`crate::force`]).
+//!   number of threads (see [`crate::engine::force`]).
 //! * Each entry stores the periodic image of `j` it refers to. Positions are wrapped only
 //!   at a rebuild, so images stay valid between rebuilds; the image offset is recomputed
 //!   from the current strain every evaluation (the Lees–Edwards shift moves continuously).
@@ -25,9 +25,9 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use rayon::prelude::*;
 
-use crate::halo::Halo;
-use crate::space::{Image, LeBox, Vec3};
-use crate::state::{BridgeIndex, BridgeSet, State};
+use crate::engine::parallel::halo::Halo;
+use crate::engine::space::{Image, LeBox, Vec3};
+use crate::engine::state::{BridgeIndex, BridgeSet, State};
 
 /// Particles per parallel work item; fixed so that reductions have a fixed order.
 pub const CHUNK: usize = 256;
@@ -161,12 +161,12 @@ pub struct Ring {
     far_start: Vec<u32>,
     far_slot: Vec<u32>,
     /// Per segment, the first chunk of its tail, whose passes 1 another worker may take
-    /// ([`crate::par::steal_tails`]): a tail chunk's entries have slots of their own past
+    /// ([`crate::engine::parallel::par::steal_tails`]): a tail chunk's entries have slots of their own past
     /// the far copies (so it writes no ring), and the entries it is second in are far.
     tails: Vec<usize>,
     /// Slots of the tails' entries.
     direct: usize,
-    /// Slots of the entries a halo's workers compute again ([`crate::halo::Halo`]), past
+    /// Slots of the entries a halo's workers compute again ([`crate::engine::parallel::halo::Halo`]), past
     /// the tails' (none without a halo).
     again: usize,
     /// The slot of each entry of the transposed index (`rentry`), position for position.
@@ -182,11 +182,11 @@ impl Ring {
     /// need not (N = 1e4 on two workers, a buffer of 0.59 slots per entry, 3–6 % faster;
     /// `validation/PERFORMANCE.md`, thirteenth round; 0.80 with the tails' slots).
     fn layout(nl: &NeighborList, segs: &[std::ops::Range<usize>]) -> Option<Ring> {
-        let tails = crate::par::steal_tails(segs);
+        let tails = crate::engine::parallel::par::steal_tails(segs);
         Ring::layout_with(nl, segs, &tails, (&nl.reads_start, &nl.reads), None)
     }
 
-    /// The layout of a sweep with a halo ([`crate::halo::Halo`]): no tails, the chunks
+    /// The layout of a sweep with a halo ([`crate::engine::parallel::halo::Halo`]): no tails, the chunks
     /// reading only their own segment's (`reads`, as [`NeighborList::chunk_reads`]), and
     /// the entries between segments (`again[e]`, their rank among those computed again,
     /// else `u32::MAX`) written by pass 1 to a slot of its ring that nothing reads, their
@@ -257,7 +257,7 @@ impl Ring {
         again: Option<&[u32]>,
     ) -> Ring {
         let between = |e: usize| again.is_some_and(|a| a[e] != u32::MAX);
-        let seg = crate::par::segment_of(segs);
+        let seg = crate::engine::parallel::par::segment_of(segs);
         let tail = |c: usize| c >= tails[seg[c]];
         let (nch, workers) = (seg.len(), segs.len());
         let chunk_len = |c: usize| nl.chunk_entries(c).len();
@@ -438,7 +438,7 @@ fn inner_chunks(
     reads_start: &[u32],
     reads: &[u32],
 ) -> Vec<bool> {
-    let seg = crate::par::segment_of(segs);
+    let seg = crate::engine::parallel::par::segment_of(segs);
     let mut inner = vec![true; seg.len()];
     for (r, &t) in segs.iter().zip(tails) {
         inner[t..r.end].fill(false);
@@ -458,7 +458,7 @@ fn inner_chunks(
 const RING_LAYOUTS: usize = 2;
 
 /// A sweep's layout for one number of workers: its segments of chunks
-/// ([`crate::par::balanced_segments`]), rings, and halo, laid out on first use.
+/// ([`crate::engine::parallel::par::balanced_segments`]), rings, and halo, laid out on first use.
 type Layout = (
     Arc<[std::ops::Range<usize>]>,
     Arc<OnceLock<Option<Arc<Ring>>>>,
@@ -631,7 +631,7 @@ impl NeighborList {
     pub fn halo(&self, workers: usize) -> Option<Arc<Halo>> {
         let (_, _, halo) = self.layout(workers);
         halo.get_or_init(|| {
-            let segs = crate::halo::balanced_segments(self, workers);
+            let segs = crate::engine::parallel::halo::balanced_segments(self, workers);
             Halo::layout(self, &segs).map(Arc::new)
         })
         .clone()
@@ -658,7 +658,7 @@ impl NeighborList {
             return l.clone();
         }
         let (entries, second) = self.chunk_counts();
-        let segs: Arc<[std::ops::Range<usize>]> = crate::par::balanced_segments(
+        let segs: Arc<[std::ops::Range<usize>]> = crate::engine::parallel::par::balanced_segments(
             &self.reads_start,
             &self.reads,
             &entries,
@@ -695,7 +695,7 @@ impl NeighborList {
     /// The squared displacement the last sweep left, if nothing else has happened since
     /// (taken: the hint serves one step). Set by [`NeighborList::set_displacement_hint`],
     /// dropped by a build and by [`NeighborList::drop_displacement_hint`], which
-    /// [`crate::system::System`] calls wherever positions may change outside a sweep.
+    /// [`crate::engine::system::System`] calls wherever positions may change outside a sweep.
     pub(crate) fn take_displacement_hint(&mut self) -> Option<f64> {
         self.hint.take()
     }
@@ -888,7 +888,7 @@ impl NeighborList {
                                     // every particle of this run is seen through one image;
                                     // within the cutoff (< L/2) it is the minimum image
                                     // (`LeBox::min_image`)
-                                    let img = crate::space::pack_image(nx, ny, nz);
+                                    let img = crate::engine::space::pack_image(nx, ny, nz);
                                     let xi = pos[i] - bx.image_offset_of(nx, ny, nz, gamma_ref);
                                     // each pair once, from its lower slot
                                     for j in first.max(i + 1)..last.max(i + 1) {
@@ -1063,7 +1063,7 @@ mod tests {
     /// segments' tails ([`Ring::tails`]; the first it finds, searching from its own), the
     /// worker to go next picked by `pick(step, workers with passes left)`. A pass 1 writes
     /// each entry's number to its slot and copies the far ones past the rings, then
-    /// completes the chunks whose readers are all done ([`crate::par::Progress`]'s rule):
+    /// completes the chunks whose readers are all done ([`crate::engine::parallel::par::Progress`]'s rule):
     /// their pass 2 reads each entry of the transposed index at its slot. Every read must
     /// find the entry it is for, and the padding slot must stay untouched. Returns the
     /// number of far entries and of passes run by another worker than their segment's.
@@ -1088,7 +1088,7 @@ mod tests {
         let t = next.len();
         assert_eq!(t, r.workers());
         let tails = r.tails();
-        let seg = crate::par::segment_of(r.segments());
+        let seg = crate::engine::parallel::par::segment_of(r.segments());
         // the segment worker w takes its next pass from, and whether from the front
         let source = |next: &[std::ops::Range<usize>], w: usize| {
             if !next[w].is_empty() {
@@ -1329,9 +1329,9 @@ mod tests {
         let nch = nl.built_for().div_ceil(CHUNK);
         let longest = (0..nch).map(|c| nl.chunk_entries(c).len()).max().unwrap();
         for workers in [1, 2, 3] {
-            let segs: Vec<_> = crate::par::segments(nch, workers).collect();
+            let segs: Vec<_> = crate::engine::parallel::par::segments(nch, workers).collect();
             let (reads_start, reads) = nl.chunk_reads();
-            let tails = crate::par::steal_tails(&segs);
+            let tails = crate::engine::parallel::par::steal_tails(&segs);
             let inner = inner_chunks(&segs, &tails, reads_start, reads);
             for len in [
                 longest,
@@ -1369,8 +1369,11 @@ mod tests {
                 assert_eq!(h.workers(), workers);
                 let segs = &h.segments()[..];
                 assert_eq!(h.ring().segments(), segs);
-                assert_eq!(segs, &crate::halo::balanced_segments(&nl, workers)[..]);
-                let seg = crate::par::segment_of(segs);
+                assert_eq!(
+                    segs,
+                    &crate::engine::parallel::halo::balanced_segments(&nl, workers)[..]
+                );
+                let seg = crate::engine::parallel::par::segment_of(segs);
                 let seg_of = |p: usize| seg[p / CHUNK];
                 // the ghosts' rows, each segment's copied by its worker
                 let mut particle = vec![u32::MAX; h.ghosts()];
@@ -1459,7 +1462,7 @@ mod tests {
         assert!(Arc::ptr_eq(&segs, &nl.segments(2)));
         assert_eq!(two.segments(), &segs[..]);
         let nch = nl.built_for().div_ceil(CHUNK);
-        let even: Vec<_> = crate::par::segments(nch, 2).collect();
+        let even: Vec<_> = crate::engine::parallel::par::segments(nch, 2).collect();
         assert_eq!((segs.len(), segs[0].start, segs[1].end), (2, 0, nch));
         assert_eq!(segs[0].end, segs[1].start);
         assert!(segs[0].end < even[0].end, "{segs:?} against {even:?}");

@@ -1,0 +1,4 @@
+//! Measurements.
+
+pub mod linear;
+pub mod observe;

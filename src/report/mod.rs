@@ -1,0 +1,5 @@
+//! Report.
+
+pub mod claims;
+pub mod figures;
+pub mod plot;
