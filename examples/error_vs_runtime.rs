@@ -22,15 +22,16 @@ use std::error::Error;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use wetjam::engine::integrate::Integrator;
+use wetjam::engine::scheme::Integrator;
 use wetjam::io::table::{f, Table};
 use wetjam::measure::linear::{shear_response, static_moduli, LinearOpts};
 use wetjam::measure::observe::contacts::contact_stats;
 use wetjam::protocol::compress::{compress, CompressSpec};
 use wetjam::protocol::oscillate::{oscillate, ShearSpec};
 use wetjam::protocol::quasistatic::{quasistatic, QuasiStaticSpec};
-use wetjam::protocol::run::{prepare, Unit};
+use wetjam::protocol::run::prepare;
 use wetjam::report::plot::{write_panels, Corner, Plot, Series};
+use wetjam::scene::Unit;
 use wetjam::scene::{Relaxation, Scene};
 use wetjam::{EvalOpts, System};
 

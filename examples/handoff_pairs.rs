@@ -17,10 +17,10 @@
 
 use std::time::Instant;
 use wetjam::bench::{BenchConfig, Case};
-use wetjam::engine::integrate::Drive;
 use wetjam::engine::parallel::halo::HaloSetting;
 use wetjam::engine::parallel::handoff::Handoff;
 use wetjam::engine::parallel::tune::Workers;
+use wetjam::engine::scheme::Drive;
 use wetjam::System;
 
 fn median(mut v: Vec<f64>) -> f64 {

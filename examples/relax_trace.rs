@@ -8,9 +8,10 @@
 //! `cargo run --release --example relax_trace -- SCENE GAMMA_S SEED PHI_TRACE [STEPS] [EVERY]`
 //! CSV on stdout; the compression branch's relaxation steps on stderr.
 
-use wetjam::engine::integrate::Drive;
-use wetjam::protocol::run::{prepare, Unit};
+use wetjam::engine::scheme::Drive;
+use wetjam::protocol::run::prepare;
 use wetjam::scene::Scene;
+use wetjam::scene::Unit;
 use wetjam::{EvalOpts, Vec3};
 
 fn find(p: &mut [usize], mut i: usize) -> usize {

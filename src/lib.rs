@@ -35,9 +35,9 @@ pub mod report;
 pub mod scene;
 
 pub use engine::force::Measure;
-pub use engine::integrate::{Drive, Integrator};
 pub use engine::law::{ContactLaw, Law};
 pub use engine::params::{ContactParams, Convention, ParamError};
+pub use engine::scheme::{Drive, Integrator};
 pub use engine::space::{LeBox, Vec3};
 pub use engine::state::{BridgeSet, Species, State};
 pub use engine::system::{EvalOpts, SimError, System};

@@ -6,8 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::engine::integrate::Integrator;
 use crate::engine::params::{check_min, ContactParams, Convention, ParamError};
+use crate::engine::scheme::Integrator;
 
 /// The embedded default scene: every table and figure at small N in a few minutes.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
@@ -201,7 +201,7 @@ fn md() -> RelaxSpec {
     RelaxSpec::One("md".into())
 }
 fn default_t_check_every() -> u64 {
-    crate::protocol::RELAX_CHECK_STEPS
+    RELAX_CHECK_STEPS
 }
 fn adams() -> String {
     "adams".into()
@@ -729,6 +729,38 @@ fn parse_relaxation(name: &str) -> Result<Relaxation, ParamError> {
             "one of \"md\", \"fire\"",
         )),
     }
+}
+
+/// MD steps between temperature tests by default (`protocol.t_check_every`; the LAMMPS
+/// inputs' `t_check_every` has the same default).
+pub const RELAX_CHECK_STEPS: u64 = 100;
+
+/// One independent run: a surface tension and a seed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unit {
+    pub gamma_s: f64,
+    pub seed: u64,
+}
+
+impl Unit {
+    pub fn tag(&self) -> String {
+        format!("gs{:e}_seed{}", self.gamma_s, self.seed)
+    }
+}
+
+pub fn phi_tag(phi: f64) -> String {
+    format!("phi{phi:.5}")
+}
+
+/// All units of a scene, `Gamma_s` outer, seeds inner.
+pub fn units(scene: &Scene) -> Vec<Unit> {
+    let mut v = Vec::new();
+    for &gamma_s in &scene.contact.gamma_s {
+        for &seed in &scene.system.seeds {
+            v.push(Unit { gamma_s, seed });
+        }
+    }
+    v
 }
 
 #[cfg(test)]

@@ -300,10 +300,10 @@ fn bitwise_across_threads_and_handoffs(
     let halo_here = |sys: &System| {
         let avx2 = sys.kernel.pass(n) == Pass::Avx2;
         assert!(
-            !avx2 || !far || sys.nlist.halo(2).is_some(),
+            !avx2 || !far || sys.halos.get(&sys.nlist, 2).is_some(),
             "N = {n}: no halo"
         );
-        avx2 && sys.nlist.halo(2).is_some()
+        avx2 && sys.halos.get(&sys.nlist, 2).is_some()
     };
     for (h, w, halo) in settings {
         let (b, mb) = run(2, h, w, halo);

@@ -6,7 +6,8 @@ mod common;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use common::{head_on_pair, pair_distance};
-use wetjam::engine::guard::{overlap_limit, GuardConfig};
+use wetjam::engine::guard::check::overlap_limit;
+use wetjam::engine::guard::GuardConfig;
 use wetjam::engine::stability::preflight;
 use wetjam::prepare::jammed_state;
 use wetjam::protocol::relax_md;

@@ -119,7 +119,7 @@ fn scene_errors_name_the_key() {
 #[test]
 fn save_and_reload_continue_bit_identically() {
     let scene = tiny();
-    let u = wetjam::protocol::run::Unit {
+    let u = wetjam::scene::Unit {
         gamma_s: 3e-3,
         seed: 5,
     };

@@ -7,8 +7,9 @@
 use std::path::{Path, PathBuf};
 
 use wetjam::io::table::Table;
-use wetjam::protocol::run::{phi_tag, run, units, RunOptions, Unit};
+use wetjam::protocol::run::{run, RunOptions};
 use wetjam::scene::Scene;
+use wetjam::scene::{phi_tag, units, Unit};
 
 /// Dry and wet units compressed in steps of `dphi = 0.01` between targets `0.02` apart: an
 /// affine step uses up a small part of the neighbour list's skin, so the list of the state

@@ -28,7 +28,7 @@
 
 use std::time::Instant;
 
-use super::median;
+use crate::engine::parallel::tune::median;
 
 /// The ceiling measured by one loop.
 #[derive(Debug, Clone)]

@@ -22,10 +22,11 @@ pub mod stability_suite;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use crate::engine::integrate::{Drive, Integrator};
+use crate::engine::parallel::tune::median;
 use crate::engine::params::{check_min, ContactParams, ParamError};
+use crate::engine::scheme::{Drive, Integrator};
 use crate::engine::system::{SimError, System};
-use crate::prepare::jammed_state;
+use crate::protocol::prepare::jammed_state;
 
 /// One timed configuration: medians over the repeats.
 #[derive(Debug, Clone)]
@@ -185,17 +186,6 @@ pub const BENCH_MAX_ITER: u64 = 5_000;
 pub fn bench_state(n: usize, phi: f64, seed: u64) -> Result<System, SimError> {
     check_min("n", n as f64, 100.0, true, "n >= 100")?;
     jammed_state(n, phi, seed, BENCH_F_TOL, BENCH_MAX_ITER)
-}
-
-/// The median of `v` (the mean of the middle two of an even count); `v` not empty.
-pub(crate) fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    let k = v.len();
-    if k % 2 == 1 {
-        v[k / 2]
-    } else {
-        0.5 * (v[k / 2 - 1] + v[k / 2])
-    }
 }
 
 /// Peak resident set size of this process in KiB (`VmHWM` of `/proc/self/status`), where
@@ -698,11 +688,5 @@ mod tests {
         })
         .unwrap();
         assert!(plain.iter().all(|r| r.copies_efficiency.is_none()));
-    }
-
-    #[test]
-    fn median_of_odd_and_even_counts() {
-        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
     }
 }

@@ -28,10 +28,10 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 use crate::engine::guard::{pair_potential, tail_integral};
-use crate::engine::integrate::{Drive, Integrator};
 use crate::engine::law::Law;
 use crate::engine::params::ContactParams;
 use crate::engine::rng::Rng;
+use crate::engine::scheme::{Drive, Integrator};
 use crate::engine::space::{LeBox, Vec3};
 use crate::engine::state::{Species, State};
 use crate::engine::system::{EvalOpts, SimError, System};
@@ -390,7 +390,7 @@ fn run_steps(case: &Case, start: &System, integ: Integrator, dt: f64, min_steps:
                   err: &mut f64|
      -> Result<(), SimError> {
         sys.ensure_neighbors()?;
-        let scan = crate::engine::guard::scan_pairs(sys);
+        let scan = crate::engine::guard::check::scan_pairs(sys);
         rec.max_overlap = rec.max_overlap.max(scan.max_rel_overlap);
         rec.ke_growth = rec.ke_growth.max(kinetic(sys) / ke0);
         if let Some(m) = meter.as_mut() {

@@ -45,7 +45,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize};
 
 use crate::engine::law::ContactLaw;
 use crate::engine::neighbor::{displacement, NeighborList, CHUNK};
-use crate::engine::parallel::halo::Halo;
+use crate::engine::parallel::halo::{Halo, Halos};
 use crate::engine::parallel::handoff::Stores;
 use crate::engine::parallel::par::{Padded, Parts, Progress, Rows, Spare};
 use crate::engine::parallel::tune::Plan;
@@ -339,7 +339,7 @@ fn prepare_pass1<L: ContactLaw>(
 /// ([`crate::engine::parallel::handoff`]), the same values either way.
 ///
 /// With the plan's `halo` (on several workers, with the AVX2 pass, where rings are laid
-/// out: [`halo_applies`], [`NeighborList::halo`]), the segments are the halo's, each worker
+/// out: [`halo_applies`], [`Halos::get`]), the segments are the halo's, each worker
 /// first copies its segment's ghosts (with the plan's stores) and waits for the others',
 /// its passes 1 read ghosts for the entries between segments, and after each pass 1 it
 /// computes again the entries between segments whose second particle is in that chunk
@@ -358,6 +358,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     species: &[u8],
     bx: LeBox,
     nl: &NeighborList,
+    halos: &Halos,
     kernel: Kernel,
     plan: Plan,
     force: &mut [Vec3],
@@ -383,7 +384,7 @@ pub(crate) fn sweep<L: ContactLaw, A: Copy + Send + Sync, const DAMP: bool, cons
     // forces in rings (and passes taken only from the segments' tails) for lists long
     // enough
     let halo = (plan.halo && halo_applies(pass, workers))
-        .then(|| nl.halo(workers))
+        .then(|| halos.get(nl, workers))
         .flatten();
     let halo = halo.as_deref();
     let shared_ring = if halo.is_none() {

@@ -20,6 +20,7 @@ use rayon::prelude::*;
 
 use crate::engine::force::{gather_pass, Measure};
 use crate::engine::neighbor::CHUNK;
+use crate::engine::scheme::{Drive, Integrator};
 use crate::engine::space::Vec3;
 use crate::engine::system::{EvalOpts, SimError, System};
 
@@ -28,76 +29,6 @@ pub const MAX_STEP_DISPLACEMENT: f64 = 0.25;
 
 /// Particles per parallel work item of the update loops.
 const UPDATE_CHUNK: usize = 1024;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Integrator {
-    /// Adams–Bashforth (momenta) / Adams–Moulton (positions), order 2: the paper's scheme.
-    #[default]
-    Adams,
-    /// Velocity Verlet with half-step damping, as LAMMPS `fix nve`.
-    VelocityVerlet,
-}
-
-impl Integrator {
-    pub fn name(self) -> &'static str {
-        match self {
-            Integrator::Adams => "adams",
-            Integrator::VelocityVerlet => "verlet",
-        }
-    }
-}
-
-impl std::str::FromStr for Integrator {
-    type Err = crate::engine::params::ParamError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "adams" => Ok(Integrator::Adams),
-            "verlet" => Ok(Integrator::VelocityVerlet),
-            o => Err(crate::engine::params::ParamError::new(
-                "integrator",
-                o,
-                "one of \"adams\", \"verlet\"",
-            )),
-        }
-    }
-}
-
-/// The imposed strain `gamma(t)`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Drive {
-    /// No shear: `gammadot = 0`, strain left as it is.
-    Fixed,
-    /// `gamma(t) = gamma_0 sin(omega (t - t0))` (SPEC §3.3).
-    Oscillatory { gamma_0: f64, omega: f64, t0: f64 },
-    /// `gamma(t) = gamma_start + rate (t - t0)`.
-    Steady {
-        rate: f64,
-        gamma_start: f64,
-        t0: f64,
-    },
-}
-
-impl Drive {
-    /// `(gamma, gammadot)` at time `t`; `None` leaves the strain unchanged.
-    pub fn at(&self, t: f64) -> Option<(f64, f64)> {
-        match *self {
-            Drive::Fixed => None,
-            Drive::Oscillatory { gamma_0, omega, t0 } => {
-                let ph = omega * (t - t0);
-                Some((gamma_0 * ph.sin(), gamma_0 * omega * ph.cos()))
-            }
-            Drive::Steady {
-                rate,
-                gamma_start,
-                t0,
-            } => Some((gamma_start + rate * (t - t0), rate)),
-        }
-    }
-
-    fn gammadot(&self, t: f64, current: f64) -> f64 {
-        self.at(t).map_or(current, |(_, gd)| gd)
-    }
-}
 
 impl System {
     fn apply_drive(&mut self, drive: &Drive) {

@@ -9,6 +9,7 @@ pub mod neighbor;
 pub mod parallel;
 pub mod params;
 pub mod rng;
+pub mod scheme;
 pub mod simd;
 pub mod space;
 pub mod stability;

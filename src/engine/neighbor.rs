@@ -21,11 +21,11 @@
 //! * For the force loop's sweep, the list lays out on first use where each entry's pair
 //!   force is kept: rings of slots reused layer after layer ([`Ring`]).
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
 use rayon::prelude::*;
 
-use crate::engine::parallel::halo::Halo;
 use crate::engine::space::{Image, LeBox, Vec3};
 use crate::engine::state::{BridgeIndex, BridgeSet, State};
 
@@ -85,6 +85,15 @@ pub struct NeighborList {
     pub build_seconds: f64,
     /// The pair-force rings of a sweep, laid out on first use after a build.
     ring: RingCache,
+    /// This build's id ([`NeighborList::build_id`]).
+    build_id: u64,
+}
+
+/// The last build id handed out, over all lists of the process.
+static BUILD_IDS: AtomicU64 = AtomicU64::new(0);
+
+fn next_build_id() -> u64 {
+    BUILD_IDS.fetch_add(1, Ordering::Relaxed) + 1
 }
 
 /// A cell index `raw` in `-nc..2 nc` wrapped into `0..nc`, with the image it lies in
@@ -458,11 +467,11 @@ fn inner_chunks(
 const RING_LAYOUTS: usize = 2;
 
 /// A sweep's layout for one number of workers: its segments of chunks
-/// ([`crate::engine::parallel::par::balanced_segments`]), rings, and halo, laid out on first use.
+/// ([`crate::engine::parallel::par::balanced_segments`]) and rings, laid out on first use
+/// (a halo's layout is kept beside the list: [`crate::engine::parallel::halo::Halos`]).
 type Layout = (
     Arc<[std::ops::Range<usize>]>,
     Arc<OnceLock<Option<Arc<Ring>>>>,
-    Arc<OnceLock<Option<Arc<Halo>>>>,
 );
 
 /// The layouts of the last numbers of workers [`NeighborList::ring`] or
@@ -519,6 +528,7 @@ impl NeighborList {
             builds: 0,
             build_seconds: 0.0,
             ring: RingCache::default(),
+            build_id: next_build_id(),
         }
     }
 
@@ -611,7 +621,7 @@ impl NeighborList {
     /// numbers are kept); `None` when the list is too small
     /// for rings to be much shorter than one force per entry.
     pub fn ring(&self, workers: usize) -> Option<Arc<Ring>> {
-        let (segs, ring, _) = self.layout(workers);
+        let (segs, ring) = self.layout(workers);
         ring.get_or_init(|| Ring::layout(self, &segs).map(Arc::new))
             .clone()
     }
@@ -625,16 +635,11 @@ impl NeighborList {
         self.layout(workers).0
     }
 
-    /// The halo of a sweep of `workers` workers ([`Halo`]), over segments balanced for it
-    /// (`halo::balanced_segments`), laid out on the first call for that number
-    /// after a build; `None` on one worker or where there would be no rings.
-    pub fn halo(&self, workers: usize) -> Option<Arc<Halo>> {
-        let (_, _, halo) = self.layout(workers);
-        halo.get_or_init(|| {
-            let segs = crate::engine::parallel::halo::balanced_segments(self, workers);
-            Halo::layout(self, &segs).map(Arc::new)
-        })
-        .clone()
+    /// An id of this build, unique among all builds of all lists of the process (a copy of
+    /// the list has its original's): what layouts derived from a build and kept outside
+    /// the list are keyed by ([`crate::engine::parallel::halo::Halos`]).
+    pub fn build_id(&self) -> u64 {
+        self.build_id
     }
 
     /// Per chunk, its entries (its pass 1's) and the entries naming one of its particles
@@ -666,9 +671,8 @@ impl NeighborList {
             workers,
         )
         .into();
-        // the rings and the halo laid out when first asked for (a sweep takes one of
-        // the two)
-        let l = (segs, Arc::default(), Arc::default());
+        // the rings laid out when first asked for
+        let l = (segs, Arc::default());
         if cache.len() == RING_LAYOUTS {
             cache.remove(0);
         }
@@ -1043,6 +1047,7 @@ impl NeighborList {
         self.hint = None;
         self.n_built = n;
         self.ring = RingCache::default();
+        self.build_id = next_build_id();
         self.valid = true;
         self.builds += 1;
         self.build_seconds += t0.elapsed().as_secs_f64();
@@ -1057,6 +1062,7 @@ impl NeighborList {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::engine::parallel::halo::{Halo, Halos};
 
     /// Replays a sweep of `r.workers()` workers with entry numbers for forces: each worker
     /// runs the passes 1 of its segment in order, then takes them from the back of other
@@ -1363,9 +1369,10 @@ mod tests {
         for (n, phi, gamma) in [(10000, 0.66, 0.37), (20000, 0.5, -0.2)] {
             let nl = list(n, phi, gamma, 7);
             let nch = n.div_ceil(CHUNK);
-            assert!(nl.halo(1).is_none());
+            let halos = Halos::default();
+            assert!(halos.get(&nl, 1).is_none());
             for workers in [2, 3] {
-                let h = nl.halo(workers).expect("a halo");
+                let h = halos.get(&nl, workers).expect("a halo");
                 assert_eq!(h.workers(), workers);
                 let segs = &h.segments()[..];
                 assert_eq!(h.ring().segments(), segs);

@@ -26,8 +26,8 @@
 //! `phi = 0.70–0.85`, where the pair limits accepted time steps 1.5–3.3 times the measured
 //! ones; [`PACKING_MODE_FACTOR`] `= 6` covers them with a margin.
 
-use crate::engine::integrate::Integrator;
 use crate::engine::params::ContactParams;
+use crate::engine::scheme::Integrator;
 
 /// `l_t dt` above which a run is refused: the tail's growth over one step exceeds `e`.
 pub const TAIL_REFUSE: f64 = 1.0;

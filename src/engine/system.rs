@@ -151,6 +151,8 @@ pub struct System {
     /// The choices of [`crate::engine::parallel::handoff::Handoff::Auto`], [`crate::engine::parallel::tune::Workers::Auto`]
     /// and [`crate::engine::parallel::halo::HaloSetting::Auto`], from the sweeps' times.
     pub tuner: crate::engine::parallel::tune::Tuner,
+    /// The halos laid out for the list's current build.
+    pub halos: crate::engine::parallel::halo::Halos,
 }
 
 impl System {
@@ -183,6 +185,7 @@ impl System {
             workers: crate::engine::parallel::tune::Workers::Auto,
             halo: crate::engine::parallel::halo::HaloSetting::On,
             tuner: crate::engine::parallel::tune::Tuner::default(),
+            halos: Default::default(),
         })
     }
 
@@ -346,13 +349,14 @@ impl System {
         };
         let (pos, vel, force, hist) = (&mut st.pos, &mut st.vel, &mut st.force, &mut st.history);
         let (bx, nl, kernel, pf) = (st.bx, &self.nlist, self.kernel, &mut self.pair_f);
+        let halos = &self.halos;
         // on how many workers, the stores of what one hands on to another, and with a halo
         // or not (where one can be laid out): timed for the tuner
         let threads = rayon::current_num_threads();
         let halo_possible = self.law.single_species()
             && crate::engine::force::halo_applies(kernel.pass(pos.len()), threads)
             && self.halo != crate::engine::parallel::halo::HaloSetting::Off
-            && nl.halo(threads).is_some();
+            && self.halos.get(nl, threads).is_some();
         let settings = crate::engine::parallel::tune::Settings {
             handoff: self.handoff,
             workers: self.workers,
@@ -368,20 +372,20 @@ impl System {
             ($l:expr) => {
                 match (damp, shear) {
                     (false, false) => sweep::<_, _, false, false>(
-                        $l, pos, vel, species, bx, nl, kernel, plan, force, &mut flags, pf, hist,
-                        upd,
+                        $l, pos, vel, species, bx, nl, halos, kernel, plan, force, &mut flags, pf,
+                        hist, upd,
                     ),
                     (false, true) => sweep::<_, _, false, true>(
-                        $l, pos, vel, species, bx, nl, kernel, plan, force, &mut flags, pf, hist,
-                        upd,
+                        $l, pos, vel, species, bx, nl, halos, kernel, plan, force, &mut flags, pf,
+                        hist, upd,
                     ),
                     (true, false) => sweep::<_, _, true, false>(
-                        $l, pos, vel, species, bx, nl, kernel, plan, force, &mut flags, pf, hist,
-                        upd,
+                        $l, pos, vel, species, bx, nl, halos, kernel, plan, force, &mut flags, pf,
+                        hist, upd,
                     ),
                     (true, true) => sweep::<_, _, true, true>(
-                        $l, pos, vel, species, bx, nl, kernel, plan, force, &mut flags, pf, hist,
-                        upd,
+                        $l, pos, vel, species, bx, nl, halos, kernel, plan, force, &mut flags, pf,
+                        hist, upd,
                     ),
                 }
             };

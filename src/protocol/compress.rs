@@ -3,7 +3,7 @@
 //! exactly: the last step before a target is shortened to land on it).
 
 use crate::engine::force::Measure;
-use crate::engine::integrate::Integrator;
+use crate::engine::scheme::Integrator;
 use crate::engine::system::{EvalOpts, SimError, System};
 use crate::scene::Relaxation;
 

@@ -8,7 +8,7 @@ pub mod quasistatic;
 pub mod run;
 
 use crate::engine::fire::{minimize, FireParams};
-use crate::engine::integrate::{Drive, Integrator};
+use crate::engine::scheme::{Drive, Integrator};
 use crate::engine::system::{SimError, System};
 
 /// How a relaxation ended.
@@ -21,10 +21,6 @@ pub struct RelaxReport {
     /// Kinetic temperature at the end (0 after FIRE).
     pub temperature: f64,
 }
-
-/// MD steps between temperature tests by default (`protocol.t_check_every`; the LAMMPS
-/// inputs' `t_check_every` has the same default).
-pub const RELAX_CHECK_STEPS: u64 = 100;
 
 /// Relax with the equations of motion at `gammadot = 0` until `T < t_th` (SPEC §3.2),
 /// testing every `check_every` steps (so at least that many steps are taken: right after

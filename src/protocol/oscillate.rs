@@ -2,7 +2,7 @@
 //! Lees–Edwards + SLLOD; the storage and loss moduli from the Fourier projection of
 //! `sigma_xy` over the last cycle, and `P` after it.
 
-use crate::engine::integrate::{Drive, Integrator};
+use crate::engine::scheme::{Drive, Integrator};
 use crate::engine::state::BridgeSet;
 use crate::engine::system::{EvalOpts, SimError, System};
 use crate::measure::observe::modulus::fourier_moduli;

@@ -35,7 +35,7 @@ use crate::protocol::compress::{compress, BranchPoint, CompressSpec};
 use crate::protocol::oscillate::{oscillate, ShearSpec};
 use crate::protocol::prepare::{random_mixture, remove_overlaps};
 use crate::protocol::quasistatic::{quasistatic, relax, QuasiStaticSpec};
-use crate::scene::Scene;
+use crate::scene::{phi_tag, units, Scene, Unit};
 
 type Res<T> = Result<T, Box<dyn Error>>;
 
@@ -49,34 +49,6 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Run even when the preflight check refuses the time step.
     pub force_dt: bool,
-}
-
-/// One independent run: a surface tension and a seed.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Unit {
-    pub gamma_s: f64,
-    pub seed: u64,
-}
-
-impl Unit {
-    pub fn tag(&self) -> String {
-        format!("gs{:e}_seed{}", self.gamma_s, self.seed)
-    }
-}
-
-pub fn phi_tag(phi: f64) -> String {
-    format!("phi{phi:.5}")
-}
-
-/// All units of a scene, `Gamma_s` outer, seeds inner.
-pub fn units(scene: &Scene) -> Vec<Unit> {
-    let mut v = Vec::new();
-    for &gamma_s in &scene.contact.gamma_s {
-        for &seed in &scene.system.seeds {
-            v.push(Unit { gamma_s, seed });
-        }
-    }
-    v
 }
 
 /// The columns of `summary.csv`.
@@ -774,34 +746,6 @@ pub fn seed_means(summary: &Table) -> Res<Table> {
 /// One unit and its summary rows in `phi` order.
 type UnitRows = (Unit, Vec<Vec<String>>);
 
-/// The lowest `phi` from which `G > g_th` holds at every higher `phi` of the sweep: the
-/// SPEC §3.4 definition made robust to the noisy `G` of unjammed states, whose stress
-/// fluctuations divided by a small `gamma_0` can exceed `g_th` by chance.
-pub fn phi_c_stable(phi: &[f64], g: &[f64], g_th: f64) -> Option<f64> {
-    let mut best = None;
-    for k in (0..phi.len()).rev() {
-        if g[k] > g_th {
-            best = Some(phi[k]);
-        } else {
-            break;
-        }
-    }
-    best
-}
-
-/// Is `phi_c` (from [`phi_c_stable`]) bracketed by the sweep, i.e. was some scanned `phi`
-/// below it unjammed (`"true"`)? `"false"` when it is the lowest scanned `phi`: the state
-/// was already rigid there and the true `phi_c` is at or below it (an upper bound); empty
-/// when there is no `phi_c`.
-pub fn phi_c_bracketed(phi: &[f64], phi_c: Option<f64>) -> &'static str {
-    let lowest = phi.iter().copied().fold(f64::INFINITY, f64::min);
-    match phi_c {
-        Some(pc) if pc > lowest => "true",
-        Some(_) => "false",
-        None => "",
-    }
-}
-
 /// Join all units' rows into `summary.csv` (with `B`), `phi_c.csv`, `inflections.csv`
 /// and the figures. Fails, naming them, if some units are unfinished.
 pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
@@ -950,26 +894,26 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
         for (u, rows) in group {
             let g: Vec<f64> = rows.iter().map(|r| val(r, "G")).collect();
             let pc = observe::curves::phi_c(&phis, &g, o.g_th);
-            let ps = phi_c_stable(&phis, &g, o.g_th);
+            let ps = observe::curves::phi_c_stable(&phis, &g, o.g_th);
             phic.push(vec![
                 gs.clone(),
                 u.seed.to_string(),
                 pc.map_or("".into(), f),
                 ps.map_or("".into(), f),
-                phi_c_bracketed(&phis, ps).into(),
+                observe::curves::phi_c_bracketed(&phis, ps).into(),
                 f(o.g_th),
                 "done".into(),
             ]);
         }
         let g = mean_of("G");
         let pc = observe::curves::phi_c(&phis, &g, o.g_th);
-        let ps = phi_c_stable(&phis, &g, o.g_th);
+        let ps = observe::curves::phi_c_stable(&phis, &g, o.g_th);
         phic.push(vec![
             gs.clone(),
             "mean".into(),
             pc.map_or("".into(), f),
             ps.map_or("".into(), f),
-            phi_c_bracketed(&phis, ps).into(),
+            observe::curves::phi_c_bracketed(&phis, ps).into(),
             f(o.g_th),
             format!("mean of {}", group.len()),
         ]);
@@ -1006,28 +950,4 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
         crate::report::figures::figures(out, scene, &summary, &phic, &infl, quiet)?;
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn phi_c_is_bracketed_only_when_a_lower_scanned_phi_was_unjammed() {
-        let phi = [0.50, 0.52, 0.54, 0.56];
-        let g_th = 1e-3;
-        // unjammed at 0.50 and 0.52: phi_c = 0.54, bracketed
-        let g = [1e-5, 2e-4, 5e-3, 1e-2];
-        let pc = phi_c_stable(&phi, &g, g_th);
-        assert_eq!(pc, Some(0.54));
-        assert_eq!(phi_c_bracketed(&phi, pc), "true");
-        // rigid from the first scanned phi: phi_c <= 0.50, an upper bound
-        let g = [3e-3, 4e-3, 5e-3, 1e-2];
-        let pc = phi_c_stable(&phi, &g, g_th);
-        assert_eq!(pc, Some(0.50));
-        assert_eq!(phi_c_bracketed(&phi, pc), "false");
-        // never rigid at the top: no phi_c
-        let g = [3e-3, 4e-3, 5e-3, 1e-4];
-        assert_eq!(phi_c_bracketed(&phi, phi_c_stable(&phi, &g, g_th)), "");
-    }
 }

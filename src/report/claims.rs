@@ -48,8 +48,10 @@ use crate::engine::params::{ContactParams, Convention};
 use crate::engine::rng::Rng;
 use crate::io::atomic_write;
 use crate::io::table::{f, Table};
-use crate::measure::observe::curves::{bulk_modulus, inflections, mean_stderr, phi_c};
-use crate::protocol::run::{phi_c_bracketed, phi_c_stable, phi_tag, Unit};
+use crate::measure::observe::curves::{
+    bulk_modulus, inflections, mean_stderr, phi_c, phi_c_bracketed, phi_c_stable,
+};
+use crate::scene::{phi_tag, Unit};
 
 type Res<T> = Result<T, Box<dyn Error>>;
 

@@ -22,12 +22,11 @@ use std::path::{Path, PathBuf};
 use crate::engine::law::Law;
 use crate::io::table::Table;
 use crate::measure::observe::curves::mean_stderr;
-use crate::protocol::run::{phi_tag, units, Unit};
 use crate::report::plot::{
     force_curve_plot, write_panels, write_plot, Band, Corner, Inset, Marker, Plot, PowerLaw, Rgb,
     Series, SeriesStyle,
 };
-use crate::scene::Scene;
+use crate::scene::{phi_tag, units, Scene, Unit};
 
 type Res<T> = Result<T, Box<dyn Error>>;
 

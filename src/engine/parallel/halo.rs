@@ -25,6 +25,7 @@
 //! every force is the same bits as without a halo, on any number of workers.
 
 use std::ops::Range;
+use std::sync::{Arc, Mutex};
 
 use crate::engine::neighbor::{NeighborList, Ring, CHUNK};
 use crate::engine::params::ParamError;
@@ -131,6 +132,47 @@ pub(crate) fn balanced_segments(nl: &NeighborList, workers: usize) -> Vec<Range<
         }
         work.into_iter().fold(0.0, f64::max)
     })
+}
+
+/// Halos laid out for a list's current build, kept beside the list (by the system) for
+/// the last numbers of workers asked for (a benchmark alternating thread pools; a run
+/// uses one), dropped when the list is built again ([`NeighborList::build_id`]).
+#[derive(Debug, Default)]
+pub struct Halos(Mutex<HaloCache>);
+
+/// The build the halos are laid out for and, per number of workers, its halo, the first
+/// laid out first.
+type HaloCache = (u64, Vec<(usize, Option<Arc<Halo>>)>);
+
+/// Numbers of workers whose halos are kept per build.
+const HALO_LAYOUTS: usize = 2;
+
+impl Clone for Halos {
+    fn clone(&self) -> Self {
+        Halos(Mutex::new(self.0.lock().expect("halo cache").clone()))
+    }
+}
+
+impl Halos {
+    /// The halo of a sweep of `nl` on `workers` workers ([`Halo`]), over segments balanced
+    /// for it ([`balanced_segments`]), laid out on the first call for that number after a
+    /// build; `None` on one worker or where there would be no rings.
+    pub fn get(&self, nl: &NeighborList, workers: usize) -> Option<Arc<Halo>> {
+        let mut cache = self.0.lock().expect("halo cache");
+        if cache.0 != nl.build_id() {
+            *cache = (nl.build_id(), Vec::new());
+        }
+        if let Some((_, h)) = cache.1.iter().find(|(w, _)| *w == workers) {
+            return h.clone();
+        }
+        let segs = balanced_segments(nl, workers);
+        let h = Halo::layout(nl, &segs).map(Arc::new);
+        if cache.1.len() == HALO_LAYOUTS {
+            cache.1.remove(0);
+        }
+        cache.1.push((workers, h.clone()));
+        h
+    }
 }
 
 /// The halo of one list's sweep for its segments of chunks (one per worker).

@@ -231,7 +231,7 @@ impl Arm {
         let time: Vec<Option<f64>> = self
             .recent
             .iter()
-            .map(|r| (!r.is_empty()).then(|| crate::bench::median(r.clone())))
+            .map(|r| (!r.is_empty()).then(|| median(r.clone())))
             .collect();
         // the fastest timed (the earliest of equals)
         let mut fastest = 0;
@@ -396,9 +396,27 @@ impl Tuner {
     }
 }
 
+/// The median of `v` (the mean of the middle two of an even count); `v` not empty. The
+/// tuner's measurement of a plan; also the benchmark's statistic.
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let k = v.len();
+    if k % 2 == 1 {
+        v[k / 2]
+    } else {
+        0.5 * (v[k / 2 - 1] + v[k / 2])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
+    }
 
     /// The settings `handoff`, `workers`, without a halo.
     fn set(handoff: Handoff, workers: Workers) -> Settings {

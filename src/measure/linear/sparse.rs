@@ -5,7 +5,7 @@ use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{c64, Mat, Side};
 
-use super::{Affine, BlockMatrix};
+use super::network::{Affine, BlockMatrix};
 use crate::engine::space::Vec3;
 
 /// A failed factorisation or an inaccurate solution.

@@ -22,6 +22,34 @@ pub fn phi_c(phi: &[f64], g: &[f64], g_th: f64) -> Option<f64> {
         .reduce(f64::min)
 }
 
+/// The lowest `phi` from which `G > g_th` holds at every higher `phi` of the sweep: the
+/// SPEC §3.4 definition made robust to the noisy `G` of unjammed states, whose stress
+/// fluctuations divided by a small `gamma_0` can exceed `g_th` by chance.
+pub fn phi_c_stable(phi: &[f64], g: &[f64], g_th: f64) -> Option<f64> {
+    let mut best = None;
+    for k in (0..phi.len()).rev() {
+        if g[k] > g_th {
+            best = Some(phi[k]);
+        } else {
+            break;
+        }
+    }
+    best
+}
+
+/// Is `phi_c` (from [`phi_c_stable`]) bracketed by the sweep, i.e. was some scanned `phi`
+/// below it unjammed (`"true"`)? `"false"` when it is the lowest scanned `phi`: the state
+/// was already rigid there and the true `phi_c` is at or below it (an upper bound); empty
+/// when there is no `phi_c`.
+pub fn phi_c_bracketed(phi: &[f64], phi_c: Option<f64>) -> &'static str {
+    let lowest = phi.iter().copied().fold(f64::INFINITY, f64::min);
+    match phi_c {
+        Some(pc) if pc > lowest => "true",
+        Some(_) => "false",
+        None => "",
+    }
+}
+
 fn check_grid(phi: &[f64], y: &[f64], y_name: &'static str) -> Result<(), ParamError> {
     if y.len() != phi.len() {
         return Err(ParamError::new(
@@ -260,4 +288,28 @@ pub fn mean_stderr(values: &[f64]) -> (f64, f64) {
     }
     let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
     (mean, (var / n).sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn phi_c_is_bracketed_only_when_a_lower_scanned_phi_was_unjammed() {
+        let phi = [0.50, 0.52, 0.54, 0.56];
+        let g_th = 1e-3;
+        // unjammed at 0.50 and 0.52: phi_c = 0.54, bracketed
+        let g = [1e-5, 2e-4, 5e-3, 1e-2];
+        let pc = phi_c_stable(&phi, &g, g_th);
+        assert_eq!(pc, Some(0.54));
+        assert_eq!(phi_c_bracketed(&phi, pc), "true");
+        // rigid from the first scanned phi: phi_c <= 0.50, an upper bound
+        let g = [3e-3, 4e-3, 5e-3, 1e-2];
+        let pc = phi_c_stable(&phi, &g, g_th);
+        assert_eq!(pc, Some(0.50));
+        assert_eq!(phi_c_bracketed(&phi, pc), "false");
+        // never rigid at the top: no phi_c
+        let g = [3e-3, 4e-3, 5e-3, 1e-4];
+        assert_eq!(phi_c_bracketed(&phi, phi_c_stable(&phi, &g, g_th)), "");
+    }
 }
