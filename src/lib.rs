@@ -4,27 +4,26 @@
 //! bridge force (Yoshii & Otsuki), in a periodic box under Lees–Edwards/SLLOD shear.
 //! Reduced units throughout: `d = m = k_n = 1` (see `SPEC.md` §1–2 of the project docs).
 //!
-//! Module map, in the order of the pipeline:
-//! * [`params`] — contact parameters and their validation;
-//! * [`law`] — the contact law (the file a physicist opens first);
-//! * [`space`] — the Lees–Edwards box; [`state`] — particles and the bridge set;
-//! * [`neighbor`] — cell + Verlet lists carrying bridge flags; [`force`] — the force loop;
-//!   [`simd`] — its pass 1 eight (AVX-512) or four (AVX2) entries at a time, bitwise equal to
-//!   the scalar one;
-//!   `par` — what the threads of one sweep over the chunks share; [`handoff`] — how they
-//!   store what the other reads next (cached or streamed); [`halo`] — or how they share
-//!   nothing but copies of the particles at their segments' boundaries; [`tune`] — those,
-//!   and on how many of the pool's threads a sweep runs, chosen while running;
-//! * [`system`] — particles + law + list; [`integrate`] — Adams and Verlet, SLLOD;
-//!   [`fire`] — FIRE 2.0 minimisation;
-//! * [`scene`] — scene files; [`stability`] — the preflight check of the time step;
-//!   [`guard`] — runtime guards (overlap, energy) and the last good state;
-//!   [`stability_suite`] — largest safe `dt` per case and integrator vs the preflight;
-//! * [`protocol`] — prepare, compress, oscillate, the whole run and its figures, and the
-//!   paper's statements tested against a finished run ([`protocol::claims`]);
-//! * [`linear`] — moduli by linear response of the contact and bridge network;
-//! * [`observe`] — observables; [`io`] — saved states, LAMMPS files, tables; [`figures`];
-//! * [`mod@bench`] — the engine benchmark and the machine's 2-thread ceiling.
+//! Module map, from the bottom layer up (each names only those above it in this list;
+//! `ARCHITECTURE.md` and `tests/layers.rs`):
+//! * [`engine`] — the physics and the time stepping: parameters, the contact law, the
+//!   Lees–Edwards box, particles and bridges, neighbour list, force loop and its SIMD pass,
+//!   the system, integrators, FIRE, guards and the preflight check;
+//!   [`engine::parallel`] — the machinery of a parallel sweep (shared arrays, hand-offs,
+//!   halo, the tuner);
+//! * [`measure`] — what is measured on a state: [`measure::observe`] (contacts, `g(r)`,
+//!   Voronoi, moduli from a cycle, `phi_c` and inflections) and [`measure::linear`]
+//!   (moduli by linear response);
+//! * [`io`] — files: saved states, LAMMPS data/dump/bridges, CSV tables, atomic writes;
+//! * [`scene`] — scene files (TOML) and the units of a run;
+//! * [`report`] — a run's tables turned into the paper's figures and the paper's claims
+//!   tested against them;
+//! * [`protocol`] — prepare, compress, oscillate, quasi-static `G`, and the whole run of a
+//!   scene ([`protocol::run`]);
+//! * [`mod@bench`] — the engine measured: benchmark, the machine's 2-thread ceiling,
+//!   the largest stable time step per case.
+//!
+//! The binary's `cli.rs` sits above them all.
 
 pub mod bench;
 pub mod engine;

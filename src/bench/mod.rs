@@ -15,6 +15,10 @@
 //! at once, one thread each, in each round of blocks, so that the efficiency of threads
 //! sharing one system is set beside that of runs sharing nothing, on the same machine at
 //! the same moment.
+//!
+//! Beside it, the other measurements of the engine itself rather than of the physics:
+//! [`ceiling`] — this machine's 2-thread ceiling; [`stability_suite`] — the largest safe
+//! `dt` per case and integrator against the preflight check.
 
 pub mod ceiling;
 pub mod stability_suite;

@@ -155,7 +155,7 @@ impl Clone for Halos {
 
 impl Halos {
     /// The halo of a sweep of `nl` on `workers` workers ([`Halo`]), over segments balanced
-    /// for it ([`balanced_segments`]), laid out on the first call for that number after a
+    /// for it (`balanced_segments`), laid out on the first call for that number after a
     /// build; `None` on one worker or where there would be no rings.
     pub fn get(&self, nl: &NeighborList, workers: usize) -> Option<Arc<Halo>> {
         let mut cache = self.0.lock().expect("halo cache");

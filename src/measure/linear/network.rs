@@ -249,7 +249,7 @@ pub fn hessian_of(net: &Network) -> BlockMatrix {
 }
 
 /// Hessian `d^2 E / du du` of the current configuration of `sys` with its bridge flags
-/// fixed, by slot, all particles included (no rattler removal; see [`static_moduli`]).
+/// fixed, by slot, all particles included (no rattler removal; see [`crate::measure::linear::static_moduli`]).
 pub fn hessian(sys: &mut System) -> Result<BlockMatrix, SimError> {
     Ok(hessian_of(&Network::from_system(sys)?))
 }
