@@ -1,16 +1,18 @@
-//! The engine: the physics and its time stepping, from the contact law up to a system
-//! that steps. Bottom up:
-//! * [`params`] — contact parameters and their validation; [`rng`] — the random numbers;
-//! * [`law`] — the contact law (the file a physicist opens first);
-//! * [`space`] — the Lees–Edwards box; [`state`] — particles and the bridge set;
-//! * [`neighbor`] — cell + Verlet lists carrying bridge flags, and the rings of pair forces;
-//! * [`parallel`] — what the threads of a sweep share, hand on and copy, and the tuner;
-//! * [`simd`] — the force loop's pass 1 eight (AVX-512) or four (AVX2) entries at a time,
-//!   bitwise equal to the scalar one; [`force`] — the force loop and the one-sweep step;
-//! * [`guard`] — the runtime guards' settings and memory ([`guard::check`]: the checks);
-//! * [`system`] — particles + law + list; [`scheme`] — the integrator and the drive a run
-//!   asks for; [`integrate`] — Adams and Verlet steps, SLLOD; [`fire`] — FIRE 2.0;
-//! * [`stability`] — the preflight check of the time step.
+//! The engine: the physics and its time stepping, one line per module, bottom up.
+//! * [`params`] — contact parameters and their validation; [`rng`] — random numbers.
+//! * [`law`] — the contact law (the file a physicist opens first).
+//! * [`space`] — the Lees–Edwards box; [`state`] — particles and the bridge set.
+//! * [`scheme`] — the integrator and the drive a run asks for, as plain values.
+//! * [`stability`] — the preflight check of the time step against each scheme.
+//! * [`neighbor`] — cell + Verlet lists carrying bridge flags, and the pair-force rings.
+//! * [`parallel`] — what the threads of a sweep share, hand on and copy; the tuner.
+//! * [`simd`] — pass 1 of the force loop 8 (AVX-512) or 4 (AVX2) entries at a time.
+//! * [`force`] — the force loop and the one-sweep step, generic over the law.
+//! * [`guard`] — the runtime guards' settings and memory, held by the system.
+//! * [`system`] — particles + law + list + settings: forces, stress, bridges.
+//! * [`guard::check`] — the guards' checks of a system (overlap, energy, likely cause).
+//! * [`integrate`] — Adams and velocity-Verlet steps with SLLOD.
+//! * [`fire`] — FIRE 2.0 minimisation.
 
 pub mod fire;
 pub mod force;
