@@ -1,17 +1,15 @@
 //! The paper's protocol (SPEC §3): prepare, compress with relaxation, oscillatory shear
 //! (or its quasi-static limit), and the whole run of a scene.
 
-pub mod claims;
 pub mod compress;
 pub mod oscillate;
 pub mod prepare;
 pub mod quasistatic;
-pub mod report;
 pub mod run;
 
-use crate::fire::{minimize, FireParams};
-use crate::integrate::{Drive, Integrator};
-use crate::system::{SimError, System};
+use crate::engine::fire::{minimize, FireParams};
+use crate::engine::scheme::{Drive, Integrator};
+use crate::engine::system::{SimError, System};
 
 /// How a relaxation ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,10 +21,6 @@ pub struct RelaxReport {
     /// Kinetic temperature at the end (0 after FIRE).
     pub temperature: f64,
 }
-
-/// MD steps between temperature tests by default (`protocol.t_check_every`; the LAMMPS
-/// inputs' `t_check_every` has the same default).
-pub const RELAX_CHECK_STEPS: u64 = 100;
 
 /// Relax with the equations of motion at `gammadot = 0` until `T < t_th` (SPEC §3.2),
 /// testing every `check_every` steps (so at least that many steps are taken: right after
