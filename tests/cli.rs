@@ -9,8 +9,8 @@ fn wetjam(args: &[&str]) -> (bool, String) {
         .args(args)
         .output()
         .expect("run wetjam");
-    let text = String::from_utf8_lossy(&out.stdout).to_string()
-        + &String::from_utf8_lossy(&out.stderr);
+    let text =
+        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
     (out.status.success(), text)
 }
 
