@@ -36,7 +36,8 @@ figures = false
 configs = false
 "#;
 
-fn branch(extra: &[&str], tag: &str) -> (Table, Table) {
+/// Run `SCENE` with `extra` overrides into a fresh temporary folder, returned.
+fn run_in_temp(extra: &[&str], tag: &str) -> std::path::PathBuf {
     let out = std::env::temp_dir().join(format!("wetjam-test-{}-{tag}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let set: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
@@ -49,6 +50,11 @@ fn branch(extra: &[&str], tag: &str) -> (Table, Table) {
         force_dt: false,
     };
     run(&scene, &opts).unwrap();
+    out
+}
+
+fn branch(extra: &[&str], tag: &str) -> (Table, Table) {
+    let out = run_in_temp(extra, tag);
     let b = Table::read(&out.join("units/gs0e0_seed1/compression.csv")).unwrap();
     let s = Table::read(&out.join("summary.csv")).unwrap();
     let _ = std::fs::remove_dir_all(&out);
@@ -98,25 +104,14 @@ fn fire_after_finishes_what_md_did_not() {
 
 #[test]
 fn relaxation_per_gamma_s_and_its_fire_step_are_recorded() {
-    let out = std::env::temp_dir().join(format!("wetjam-test-{}-per-gs", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
-    let set: Vec<String> = [
-        "contact.gamma_s=[0.0, 3e-3]",
-        "protocol.relaxation=[\"md\", \"fire\"]",
-        "protocol.fire_dt=0.05",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    let scene = Scene::from_toml_with(SCENE, "per-gs", &set).unwrap();
-    let opts = RunOptions {
-        out: out.clone(),
-        resume: false,
-        shard: None,
-        quiet: true,
-        force_dt: false,
-    };
-    run(&scene, &opts).unwrap();
+    let out = run_in_temp(
+        &[
+            "contact.gamma_s=[0.0, 3e-3]",
+            "protocol.relaxation=[\"md\", \"fire\"]",
+            "protocol.fire_dt=0.05",
+        ],
+        "per-gs",
+    );
     let mut units: Vec<_> = std::fs::read_dir(out.join("units"))
         .unwrap()
         .map(|e| e.unwrap().path())
