@@ -5,7 +5,7 @@
 # claim-by-claim report (`wetjam paper-report`).
 #
 #   scripts/reproduce-paper.sh                 N = 3000, 6 Gamma_s x 5 seeds -> validation/paper/
-#   scripts/reproduce-paper.sh --quick         N = 256, 3 seeds (~10 min)    -> validation/paper-quick/
+#   scripts/reproduce-paper.sh --quick         N = 1000, 3 seeds (~10 min)   -> validation/paper-quick/
 #   scripts/reproduce-paper.sh --smoke DIR     N = 128, 2 Gamma_s, 2 seeds, 6 phi -> DIR (for CI)
 #   scripts/reproduce-paper.sh --resume        continue an interrupted run (finished states are kept,
 #                                              an interrupted compression continues from its last state)
@@ -41,7 +41,7 @@ case "$jobs" in ''|*[!0-9]*|0) echo "reproduce-paper: --jobs must be a positive 
 
 case "$mode" in
   full)  over=() ; : "${report:=validation/paper}" ;;
-  quick) over=(--set system.n=256 --set 'system.seeds=[1, 2, 3]') ; : "${report:=validation/paper-quick}" ;;
+  quick) over=(--set system.n=1000 --set 'system.seeds=[1, 2, 3]') ; : "${report:=validation/paper-quick}" ;;
   smoke) over=(--set system.n=128 --set 'system.seeds=[1, 2]' --set 'contact.gamma_s=[0.0, 3e-3]'
                --set 'protocol.dt=0.005' --set 'protocol.phi=[0.50, 0.56, 0.60, 0.64, 0.67, 0.70]'
                --set protocol.dphi=5e-3 --set observe.gr_bins=250) ;;
