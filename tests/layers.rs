@@ -828,13 +828,34 @@ fn checks_fail_on_a_crate_that_breaks_them() {
     );
 }
 
-/// `cargo test --test layers -- --ignored --nocapture` prints the graph.
+/// Every source file is a node of the graph, so none escapes the checks above (a file no
+/// `mod` reaches, or one the scanner resolves wrongly, would). With `WETJAM_PRINT_GRAPH=1`
+/// (`cargo test --test layers every_file -- --nocapture`) it also prints the graph.
 #[test]
-#[ignore]
-fn print_graph() {
+fn every_file_is_in_the_graph() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let g = graph();
-    for (m, tos) in &g.edges {
-        let t: Vec<String> = tos.iter().map(Module::name).collect();
-        println!("{} -> {}", m.name(), t.join(" "));
+    let seen: BTreeSet<&PathBuf> = g.files.values().collect();
+    let mut stack = vec![src.clone()];
+    let mut missing = Vec::new();
+    while let Some(dir) = stack.pop() {
+        for e in fs::read_dir(&dir).expect("read src/") {
+            let p = e.expect("dir entry").path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
+                let rel = p.strip_prefix(&src).expect("under src/").to_path_buf();
+                if !seen.contains(&rel) {
+                    missing.push(rel.display().to_string());
+                }
+            }
+        }
+    }
+    assert!(missing.is_empty(), "files outside the graph: {missing:?}");
+    if std::env::var_os("WETJAM_PRINT_GRAPH").is_some() {
+        for (m, tos) in &g.edges {
+            let t: Vec<String> = tos.iter().map(Module::name).collect();
+            println!("{} -> {}", m.name(), t.join(" "));
+        }
     }
 }
