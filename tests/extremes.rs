@@ -409,13 +409,7 @@ figures = false
 "#;
     let scene = wetjam::scene::Scene::from_toml(text, "unstable.toml").unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let mut opts = wetjam::protocol::run::RunOptions {
-        out: dir.path().join("out"),
-        resume: false,
-        shard: None,
-        quiet: true,
-        force_dt: false,
-    };
+    let mut opts = wetjam::protocol::run::RunOptions::quiet(dir.path().join("out"));
     // refused by the preflight, with a suggestion
     let e = wetjam::protocol::run::run(&scene, &opts)
         .unwrap_err()

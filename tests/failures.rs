@@ -46,13 +46,7 @@ fn a_failed_unit_is_marked_and_the_others_finish() {
         std::env::temp_dir().join(format!("wetjam-test-{}-failures", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let scene = Scene::from_toml(SCENE, "failures").unwrap();
-    let opts = RunOptions {
-        out: out.clone(),
-        resume: false,
-        shard: None,
-        quiet: true,
-        force_dt: false,
-    };
+    let opts = RunOptions::quiet(&out);
     let err = run(&scene, &opts).unwrap_err().to_string();
     assert!(err.contains("1 of 2 units failed"), "{err}");
     assert!(err.contains("gs3e-2_seed1"), "{err}");

@@ -47,13 +47,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn opts(out: &Path) -> RunOptions {
-    RunOptions {
-        out: out.to_path_buf(),
-        resume: false,
-        shard: None,
-        quiet: true,
-        force_dt: false,
-    }
+    RunOptions::quiet(out)
 }
 
 /// A table without its timing column, for exact comparison.

@@ -42,14 +42,7 @@ fn run_in_temp(extra: &[&str], tag: &str) -> std::path::PathBuf {
     let _ = std::fs::remove_dir_all(&out);
     let set: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
     let scene = Scene::from_toml_with(SCENE, tag, &set).unwrap();
-    let opts = RunOptions {
-        out: out.clone(),
-        resume: false,
-        shard: None,
-        quiet: true,
-        force_dt: false,
-    };
-    run(&scene, &opts).unwrap();
+    run(&scene, &RunOptions::quiet(&out)).unwrap();
     out
 }
 

@@ -49,11 +49,8 @@ fn tmp(name: &str) -> PathBuf {
 
 fn opts(out: &Path, resume: bool) -> RunOptions {
     RunOptions {
-        out: out.to_path_buf(),
         resume,
-        shard: None,
-        quiet: true,
-        force_dt: false,
+        ..RunOptions::quiet(out)
     }
 }
 

@@ -51,6 +51,20 @@ pub struct RunOptions {
     pub force_dt: bool,
 }
 
+impl RunOptions {
+    /// A whole run into `out`, from scratch, without progress bars (as a library call or a
+    /// test wants it); set the other fields on the value for resume, shards or `force_dt`.
+    pub fn quiet(out: impl Into<PathBuf>) -> Self {
+        Self {
+            out: out.into(),
+            resume: false,
+            shard: None,
+            quiet: true,
+            force_dt: false,
+        }
+    }
+}
+
 /// The columns of `summary.csv`.
 pub const SUMMARY_COLUMNS: &[&str] = &[
     "gamma_s",
