@@ -169,3 +169,99 @@ fn resume_after_an_interrupted_compression_is_bit_identical() {
         std::fs::remove_dir_all(&whole).unwrap();
     });
 }
+
+/// A row without its timing column.
+fn row_without_timing(dir: &Path, u: &Unit, phi: f64) -> Table {
+    let path = dir
+        .join("units")
+        .join(u.tag())
+        .join("rows")
+        .join(format!("{}.csv", phi_tag(phi)));
+    without_timing(&path)
+}
+
+/// A finished run continued with `--resume` on a grid that adds a point between two saved
+/// states: the added state is the one an uninterrupted run on the refined grid saves, byte
+/// for byte; the earlier states, rows and branch are untouched; the joined tables hold every
+/// point. A scene that drops a point or changes anything else is refused.
+#[test]
+fn resume_on_a_refined_grid_adds_the_points_an_uninterrupted_run_saves() {
+    let fine = Scene::from_toml(SCENE, "resume.toml").unwrap();
+    let coarse_text = SCENE.replace(
+        "phi = [0.60, 0.62, 0.64, 0.66]",
+        "phi = [0.60, 0.64, 0.66]",
+    );
+    let coarse = Scene::from_toml(&coarse_text, "resume.toml").unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let whole = tmp("refine-whole");
+        run(&fine, &opts(&whole, false)).unwrap();
+        let dir = tmp("refine");
+        run(&coarse, &opts(&dir, false)).unwrap();
+        let before = tmp("refine-before");
+        copy_dir(&dir, &before);
+
+        // not without --resume, nor a scene that drops a point or changes a parameter
+        let err = run(&fine, &opts(&dir, false)).unwrap_err().to_string();
+        assert!(err.contains("--resume"), "{err}");
+        let dropped = Scene::from_toml(
+            &SCENE.replace("phi = [0.60, 0.62, 0.64, 0.66]", "phi = [0.60, 0.62, 0.66]"),
+            "resume.toml",
+        )
+        .unwrap();
+        let err = run(&dropped, &opts(&dir, true)).unwrap_err().to_string();
+        assert!(err.contains("different scene"), "{err}");
+        let other = Scene::from_toml(&SCENE.replace("dphi = 0.01", "dphi = 0.005"), "x")
+            .unwrap();
+        let err = run(&other, &opts(&dir, true)).unwrap_err().to_string();
+        assert!(err.contains("different scene"), "{err}");
+
+        run(&fine, &opts(&dir, true)).unwrap();
+        assert_eq!(Scene::from_file(&dir.join("scene.toml")).unwrap(), fine);
+        for u in units(&fine) {
+            let state = |d: &Path, phi| std::fs::read(state_path(d, &u, phi)).unwrap();
+            assert!(
+                state(&dir, 0.62) == state(&whole, 0.62),
+                "added state 0.62 of {} differs from the uninterrupted run's",
+                u.tag()
+            );
+            assert_eq!(
+                row_without_timing(&dir, &u, 0.62),
+                row_without_timing(&whole, &u, 0.62),
+                "row 0.62 of {}",
+                u.tag()
+            );
+            for phi in [0.60, 0.64, 0.66] {
+                assert!(state(&dir, phi) == state(&before, phi), "state {phi} rewritten");
+                let row = |d: &Path| {
+                    let p = d.join("units").join(u.tag()).join("rows");
+                    std::fs::read(p.join(format!("{}.csv", phi_tag(phi)))).unwrap()
+                };
+                assert!(row(&dir) == row(&before), "row {phi} of {} rewritten", u.tag());
+            }
+            let branch = |d: &Path| {
+                std::fs::read(d.join("units").join(u.tag()).join("compression.csv")).unwrap()
+            };
+            assert!(branch(&dir) == branch(&before), "branch of {} rewritten", u.tag());
+        }
+        let summary = Table::read(&dir.join("summary.csv")).unwrap();
+        let c = summary.col("phi").unwrap();
+        let at_062 = summary
+            .rows
+            .iter()
+            .filter(|r| (r[c].parse::<f64>().unwrap() - 0.62).abs() < 1e-12)
+            .count();
+        assert_eq!(summary.rows.len(), 4 * units(&fine).len());
+        assert_eq!(at_062, units(&fine).len());
+        // a second resume has nothing left to do
+        let summary_bytes = std::fs::read(dir.join("summary.csv")).unwrap();
+        run(&fine, &opts(&dir, true)).unwrap();
+        assert!(std::fs::read(dir.join("summary.csv")).unwrap() == summary_bytes);
+        for d in [whole, dir, before] {
+            std::fs::remove_dir_all(d).unwrap();
+        }
+    });
+}

@@ -18,6 +18,8 @@
 //! ```
 //! Every file is written atomically; `--resume` skips every finished state, and a killed
 //! compression continues from its last saved state (bit-identically: saves are checkpoints).
+//! A scene that only adds `phi` points continues a run with `--resume`: each added point
+//! below a saved state is reached again from the saved state below it.
 //! `--shard i/n` runs units `k` with `k mod n = i - 1`; `wetjam merge` joins the shards.
 
 use std::collections::BTreeMap;
@@ -194,11 +196,27 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
             .into());
         }
         if &old != scene {
-            return Err(format!(
-                "{} holds a run of a different scene; choose another --out",
-                opts.out.display()
-            )
-            .into());
+            match added_phi(&old, scene) {
+                Some(added) if opts.resume => {
+                    if !opts.quiet {
+                        eprintln!(
+                            "resume: the scene adds phi = {:?} to the run in {}; each unit \
+                             compresses again from its saved state below each added point",
+                            added,
+                            opts.out.display()
+                        );
+                    }
+                    atomic_write(&scene_path, scene_text.as_bytes())?;
+                }
+                _ => {
+                    return Err(format!(
+                        "{} holds a run of a different scene; choose another --out (a scene \
+                         that only adds phi points continues it with --resume)",
+                        opts.out.display()
+                    )
+                    .into())
+                }
+            }
         }
     } else {
         atomic_write(&scene_path, scene_text.as_bytes())?;
@@ -344,13 +362,90 @@ fn branch_row(p: &BranchPoint, seconds: f64) -> Vec<String> {
     ]
 }
 
+/// The `phi` that `new` adds to `old`, when that is their only difference (a refined grid
+/// continues a run: `--resume`); `None` when they differ otherwise or `new` drops a point.
+pub fn added_phi(old: &Scene, new: &Scene) -> Option<Vec<f64>> {
+    let mut same = old.clone();
+    same.protocol.phi = new.protocol.phi.clone();
+    if &same != new {
+        return None;
+    }
+    let tags =
+        |s: &Scene| -> Vec<String> { s.protocol.phi.values().into_iter().map(phi_tag).collect() };
+    let (was, now) = (tags(old), tags(new));
+    if !was.iter().all(|t| now.contains(t)) {
+        return None;
+    }
+    Some(
+        new.protocol
+            .phi
+            .values()
+            .into_iter()
+            .filter(|&p| !was.contains(&phi_tag(p)))
+            .collect(),
+    )
+}
+
+/// The compression and measurements of one unit.
 fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()> {
-    if paths.done(u).exists() {
+    let targets = scene.protocol.phi.values();
+    let done_before = std::fs::read_to_string(paths.done(u)).ok();
+    if done_before.is_some() && targets.iter().all(|&phi| paths.row(u, phi).exists()) {
         return Ok(());
     }
-    let targets = scene.protocol.phi.values();
+    // a finished unit continued on a refined grid adds its time to the earlier one
+    let seconds_before: f64 = done_before
+        .as_deref()
+        .and_then(|s| s.lines().next()?.trim_end_matches(" s").parse().ok())
+        .unwrap_or(0.0);
     let skin = scene.system.skin;
     let t_unit = Instant::now();
+    let spec = compress_spec(scene, u.gamma_s)?;
+
+    // points added below the last saved state (a refined grid): each is reached by
+    // compressing again from the saved state just below it, the path an uninterrupted run
+    // on the refined grid takes (a saved state is a checkpoint: reloading it continues
+    // bit-identically). The branch table stays the earlier run's.
+    let last_saved = targets
+        .iter()
+        .copied()
+        .rfind(|&phi| paths.state(u, phi).exists());
+    let interior: Vec<f64> = targets
+        .iter()
+        .copied()
+        .filter(|&phi| last_saved.is_some_and(|l| phi < l) && !paths.state(u, phi).exists())
+        .collect();
+    for &phi in &interior {
+        let below = targets
+            .iter()
+            .copied()
+            .rfind(|&p| p < phi && paths.state(u, p).exists());
+        let mut sys = match below {
+            Some(p) => state_file::load(&paths.state(u, p), skin)?.system,
+            None => prepare(scene, u)?,
+        };
+        arm(scene, &mut sys);
+        if !opts.quiet {
+            let from = below.map_or("the preparation".to_string(), |p| format!("phi = {p}"));
+            eprintln!("refine {}: phi = {phi} from {from}", u.tag());
+        }
+        let path = paths.state(u, phi);
+        let done = compress(
+            &mut sys,
+            &spec,
+            &[phi],
+            |_| {},
+            |sys, _| {
+                state_file::save(sys, u.seed, &path)?;
+                if scene.observe.configs {
+                    lammps::export(sys, &path.with_extension(""))?;
+                }
+                Ok(())
+            },
+        );
+        let state_dir = paths.out.join("states").join(u.tag());
+        done.map_err(|e| with_checkpoint(&sys, u.seed, &state_dir, e))?;
+    }
 
     // compression: continue from the last saved state, if any
     let missing: Vec<f64> = targets
@@ -380,7 +475,6 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             branch_table()
         };
         let branch = std::cell::RefCell::new(branch);
-        let spec = compress_spec(scene, u.gamma_s)?;
         let phi_start = sys.state.phi();
         let phi_end = *targets.last().expect("validated: at least one phi");
         let nsteps = ((phi_end - phi_start) / spec.dphi).ceil().max(1.0) as u64;
@@ -433,7 +527,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
     }
     atomic_write(
         &paths.done(u),
-        format!("{:.3} s\n", t_unit.elapsed().as_secs_f64()).as_bytes(),
+        format!("{:.3} s\n", seconds_before + t_unit.elapsed().as_secs_f64()).as_bytes(),
     )?;
     Ok(())
 }
