@@ -8,7 +8,9 @@
 #   scripts/reproduce-paper.sh --quick         N = 1000, 3 seeds (~10 min)   -> validation/paper-quick/
 #   scripts/reproduce-paper.sh --smoke DIR     N = 128, 2 Gamma_s, 2 seeds, 6 phi -> DIR (for CI)
 #   scripts/reproduce-paper.sh --resume        continue an interrupted run (finished states are kept,
-#                                              an interrupted compression continues from its last state)
+#                                              an interrupted compression continues from its last state;
+#                                              phi points added to the scene are computed from the
+#                                              saved state below each)
 # Options: --jobs K (default: the number of cores), --out RUN_DIR (the simulation folder;
 # default runs/<mode>), --report DIR, --set KEY=VALUE (scene overrides, repeatable).
 # A unit that fails (a relaxation that does not converge, a guard) is reported, marked in
@@ -66,14 +68,18 @@ n_units=$("$W" scene "$scene" --set output.dir=x | awk -F'[][]' '
 echo "reproduce-paper: $mode: $n_units units on $jobs cores into $out (scene $scene)"
 
 start=$(date +%s)
+finished() {
+  echo $(( $(find "$out/units" -maxdepth 2 \( -name done -o -name failed \) 2>/dev/null | wc -l) ))
+}
+fin0=$(finished)   # units an earlier run finished (--resume): the ETA counts this run's only
 progress() {
   while sleep 30; do
     done_n=$(find "$out/units" -maxdepth 2 -name done 2>/dev/null | wc -l)
     fail_n=$(find "$out/units" -maxdepth 2 -name failed 2>/dev/null | wc -l)
     el=$(( $(date +%s) - start ))
     fin=$((done_n + fail_n))
-    if [ "$fin" -gt 0 ] && [ "$fin" -lt "$n_units" ]; then
-      eta="$(( el * (n_units - fin) / fin / 60 )) min"
+    if [ "$fin" -gt "$fin0" ] && [ "$fin" -lt "$n_units" ]; then
+      eta="$(( el * (n_units - fin) / (fin - fin0) / 60 )) min"
     else
       eta="-"
     fi
