@@ -167,6 +167,20 @@ pub struct MdArgs {
 #[derive(Args)]
 pub struct ShearArgs {
     state: PathBuf,
+    /// oscillatory (time-stepped, the paper's) | quasistatic (`± --qs-strain` steps relaxed
+    /// with FIRE, with the one-sided slopes and the static linear-response `G` of the relaxed
+    /// state beside it)
+    #[arg(long, default_value = "oscillatory")]
+    method: String,
+    /// Strain step of each side (quasistatic).
+    #[arg(long = "qs-strain", default_value_t = 1e-5)]
+    qs_strain: f64,
+    /// FIRE force tolerance (quasistatic).
+    #[arg(long = "qs-f-tol", default_value_t = 1e-10)]
+    qs_f_tol: f64,
+    /// FIRE base step (quasistatic).
+    #[arg(long = "qs-fire-dt", default_value_t = 0.05)]
+    qs_fire_dt: f64,
     #[arg(long = "gamma-0", default_value_t = 1e-5)]
     gamma_0: f64,
     #[arg(long, default_value_t = 0.02)]
@@ -452,7 +466,60 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 .run(integ, a.dt, &wetjam::Drive::Fixed, a.steps)?;
             state_file::save(&mut saved.system, saved.seed, &a.out)?;
         }
+        Command::Shear(a) if a.method == "quasistatic" => {
+            let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
+            let spec = wetjam::protocol::quasistatic::QuasiStaticSpec {
+                strain: a.qs_strain,
+                f_tol: a.qs_f_tol,
+                fire_dt: a.qs_fire_dt,
+                max_iter: 20_000_000,
+            };
+            let r = wetjam::protocol::quasistatic::quasistatic(&mut saved.system, &spec)?;
+            let lin = wetjam::measure::linear::static_moduli(
+                &mut saved.system,
+                &wetjam::measure::linear::LinearOpts::default(),
+            );
+            let (g_lin, pd) = match &lin {
+                Ok(m) => (m.g, m.positive_definite.to_string()),
+                Err(wetjam::measure::linear::LinearError::Degenerate(_)) => (0.0, String::new()),
+                Err(e) => return Err(e.to_string().into()),
+            };
+            let (g_minus, g_plus) = r.one_sided();
+            let mut w = csv::Writer::from_writer(std::io::stdout());
+            w.write_record([
+                "G",
+                "G_minus",
+                "G_plus",
+                "asymmetry",
+                "G_linear",
+                "positive_definite",
+                "P",
+                "bridges_formed",
+                "bridges_broken",
+                "iterations",
+            ])?;
+            w.write_record([
+                format!("{:e}", r.g),
+                format!("{g_minus:e}"),
+                format!("{g_plus:e}"),
+                format!("{:e}", r.asymmetry()),
+                format!("{g_lin:e}"),
+                pd,
+                format!("{:e}", r.pressure),
+                r.formed.iter().sum::<usize>().to_string(),
+                r.broken.iter().sum::<usize>().to_string(),
+                r.total_iterations().to_string(),
+            ])?;
+            w.flush()?;
+        }
         Command::Shear(a) => {
+            if a.method != "oscillatory" {
+                return Err(format!(
+                    "shear --method: `{}` is not one of oscillatory, quasistatic",
+                    a.method
+                )
+                .into());
+            }
             let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
             let spec = wetjam::protocol::oscillate::ShearSpec {
                 gamma_0: a.gamma_0,

@@ -157,8 +157,44 @@ fn jammed_quasistatic_modulus_matches_the_static_linear_response() {
             r.g,
             lin.g
         );
+        // both one-sided slopes are the linear G too, to O(delta) (no event on either side)
+        let (gm, gp) = r.one_sided();
+        for g1 in [gm, gp] {
+            assert!(
+                (g1 - lin.g).abs() < 1e-3 * lin.g,
+                "{name}: one-sided {g1} vs {}",
+                lin.g
+            );
+        }
+        assert!(r.asymmetry() < 1e-3, "{name}: asymmetry {}", r.asymmetry());
         if name == "wet" {
             assert!(tense > 0, "the wet state has pairs in tension");
         }
     }
+}
+
+#[test]
+fn a_stress_drop_on_one_side_shows_in_the_one_sided_slopes() {
+    // sigma(-delta), sigma(0), sigma(+delta) of a state with G = 0.05 whose +delta step
+    // released 3e-6 of stress (a rearrangement): the central difference is negative, the
+    // elastic side keeps 0.05
+    let delta = 1e-5;
+    let r = wetjam::protocol::quasistatic::QuasiStaticResult {
+        strain: delta,
+        g: (0.05 * delta - 3e-6 + 0.05 * delta) / (2.0 * delta),
+        sigma: [1e-3 - 0.05 * delta, 1e-3, 1e-3 + 0.05 * delta - 3e-6],
+        pressure: 1e-2,
+        formed: [0, 0],
+        broken: [0, 0],
+        formed_ref: 0,
+        broken_ref: 0,
+        iterations: [0, 0, 0],
+    };
+    let (gm, gp) = r.one_sided();
+    assert!(
+        (gm - 0.05).abs() < 1e-12 && (gp - (0.05 - 0.3)).abs() < 1e-12,
+        "{gm} {gp}"
+    );
+    assert!(r.g < 0.0);
+    assert!((r.asymmetry() - 1.0).abs() < 1e-9, "{}", r.asymmetry()); // 0.3 / (0.25 + 0.05)
 }

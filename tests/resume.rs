@@ -187,10 +187,7 @@ fn row_without_timing(dir: &Path, u: &Unit, phi: f64) -> Table {
 #[test]
 fn resume_on_a_refined_grid_adds_the_points_an_uninterrupted_run_saves() {
     let fine = Scene::from_toml(SCENE, "resume.toml").unwrap();
-    let coarse_text = SCENE.replace(
-        "phi = [0.60, 0.62, 0.64, 0.66]",
-        "phi = [0.60, 0.64, 0.66]",
-    );
+    let coarse_text = SCENE.replace("phi = [0.60, 0.62, 0.64, 0.66]", "phi = [0.60, 0.64, 0.66]");
     let coarse = Scene::from_toml(&coarse_text, "resume.toml").unwrap();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -214,8 +211,7 @@ fn resume_on_a_refined_grid_adds_the_points_an_uninterrupted_run_saves() {
         .unwrap();
         let err = run(&dropped, &opts(&dir, true)).unwrap_err().to_string();
         assert!(err.contains("different scene"), "{err}");
-        let other = Scene::from_toml(&SCENE.replace("dphi = 0.01", "dphi = 0.005"), "x")
-            .unwrap();
+        let other = Scene::from_toml(&SCENE.replace("dphi = 0.01", "dphi = 0.005"), "x").unwrap();
         let err = run(&other, &opts(&dir, true)).unwrap_err().to_string();
         assert!(err.contains("different scene"), "{err}");
 
@@ -235,17 +231,28 @@ fn resume_on_a_refined_grid_adds_the_points_an_uninterrupted_run_saves() {
                 u.tag()
             );
             for phi in [0.60, 0.64, 0.66] {
-                assert!(state(&dir, phi) == state(&before, phi), "state {phi} rewritten");
+                assert!(
+                    state(&dir, phi) == state(&before, phi),
+                    "state {phi} rewritten"
+                );
                 let row = |d: &Path| {
                     let p = d.join("units").join(u.tag()).join("rows");
                     std::fs::read(p.join(format!("{}.csv", phi_tag(phi)))).unwrap()
                 };
-                assert!(row(&dir) == row(&before), "row {phi} of {} rewritten", u.tag());
+                assert!(
+                    row(&dir) == row(&before),
+                    "row {phi} of {} rewritten",
+                    u.tag()
+                );
             }
             let branch = |d: &Path| {
                 std::fs::read(d.join("units").join(u.tag()).join("compression.csv")).unwrap()
             };
-            assert!(branch(&dir) == branch(&before), "branch of {} rewritten", u.tag());
+            assert!(
+                branch(&dir) == branch(&before),
+                "branch of {} rewritten",
+                u.tag()
+            );
         }
         let summary = Table::read(&dir.join("summary.csv")).unwrap();
         let c = summary.col("phi").unwrap();

@@ -41,6 +41,8 @@ pub struct QuasiStaticSpec {
 /// The measurement of one state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct QuasiStaticResult {
+    /// The strain step `delta` of each side.
+    pub strain: f64,
     /// `G = (sigma_xy(+delta) - sigma_xy(-delta)) / (2 delta)`.
     pub g: f64,
     /// Static shear stress of the relaxed states at `-delta`, `0`, `+delta`.
@@ -62,6 +64,23 @@ impl QuasiStaticResult {
     /// Force evaluations in total.
     pub fn total_iterations(&self) -> u64 {
         self.iterations.iter().sum()
+    }
+
+    /// The one-sided slopes `((sigma_0 - sigma_-) / delta, (sigma_+ - sigma_0) / delta)`.
+    /// In the linear regime they agree with `G` to `O(delta)`; a rearrangement inside one
+    /// strain step drops the stress on that side and lowers its slope.
+    pub fn one_sided(&self) -> (f64, f64) {
+        (
+            (self.sigma[1] - self.sigma[0]) / self.strain,
+            (self.sigma[2] - self.sigma[1]) / self.strain,
+        )
+    }
+
+    /// `|G_+ - G_-| / (|G_+| + |G_-|)`: 0 for a linear response, near 1 when one side
+    /// rearranged.
+    pub fn asymmetry(&self) -> f64 {
+        let (m, p) = self.one_sided();
+        (p - m).abs() / (p.abs() + m.abs())
     }
 }
 
@@ -134,6 +153,7 @@ pub fn quasistatic(
         broken[k] = reference.difference(&b).len();
     }
     Ok(QuasiStaticResult {
+        strain: spec.strain,
         g: (sigma[2] - sigma[0]) / (2.0 * spec.strain),
         sigma,
         pressure: m0.pressure(vol),
