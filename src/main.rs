@@ -18,16 +18,22 @@ struct Cli {
 
 fn main() {
     let cli = Cli::parse();
+    // The command runs inside the pool, on one of its threads: a parallel loop then starts
+    // on the thread that reaches it (on one thread, inline), instead of being handed from
+    // the main thread to a worker and back, which cost a context switch each time (4 per
+    // FIRE iteration, 6 per velocity-Verlet step; validation/PERFORMANCE.md).
+    let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(t) = cli.threads {
-        if let Err(e) = rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build_global()
-        {
-            eprintln!("error: cannot start {t} threads: {e}");
+        pool = pool.num_threads(t);
+    }
+    let pool = match pool.build() {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot start the worker threads: {e}");
             std::process::exit(2);
         }
-    }
-    if let Err(e) = cli::run(cli.command) {
+    };
+    if let Err(e) = pool.install(|| cli::run(cli.command).map_err(|e| e.to_string())) {
         eprintln!("error: {e}");
         std::process::exit(1);
     }
