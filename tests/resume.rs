@@ -263,6 +263,16 @@ fn resume_on_a_refined_grid_adds_the_points_an_uninterrupted_run_saves() {
             .count();
         assert_eq!(summary.rows.len(), 4 * units(&fine).len());
         assert_eq!(at_062, units(&fine).len());
+        // the coarser scene continues the refined run only as a shard (the joined tables
+        // are the run's scene's), and leaves its scene as it is
+        let err = run(&coarse, &opts(&dir, true)).unwrap_err().to_string();
+        assert!(err.contains("--shard"), "{err}");
+        let shard = RunOptions {
+            shard: Some((1, 1)),
+            ..opts(&dir, true)
+        };
+        run(&coarse, &shard).unwrap();
+        assert_eq!(Scene::from_file(&dir.join("scene.toml")).unwrap(), fine);
         // a second resume has nothing left to do
         let summary_bytes = std::fs::read(dir.join("summary.csv")).unwrap();
         run(&fine, &opts(&dir, true)).unwrap();

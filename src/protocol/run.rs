@@ -197,6 +197,11 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
         }
         if &old != scene {
             match added_phi(&old, scene) {
+                // a process of the coarser scene (e.g. a shard started before the grid was
+                // refined) computes its own points into the refined run; the joined tables
+                // are the run's scene's (`wetjam merge`)
+                None if opts.resume && opts.shard.is_some() && added_phi(scene, &old).is_some() => {
+                }
                 Some(added) if opts.resume => {
                     if !opts.quiet {
                         eprintln!(
@@ -211,7 +216,8 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
                 _ => {
                     return Err(format!(
                         "{} holds a run of a different scene; choose another --out (a scene \
-                         that only adds phi points continues it with --resume)",
+                         that only adds phi points continues it with --resume; one that only \
+                         lacks some of its points, with --resume --shard)",
                         opts.out.display()
                     )
                     .into())
