@@ -166,7 +166,8 @@ pub struct ProtocolSpec {
     pub max_relax_steps: u64,
 }
 
-/// The MD time step: one for the whole sweep or one per surface tension.
+/// A time step (the MD `dt`, FIRE's `qs_fire_dt`): one for the whole sweep or one per
+/// surface tension.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum DtSpec {
@@ -235,13 +236,14 @@ pub struct ShearSpec {
     /// `protocol.f_tol`).
     #[serde(default)]
     pub qs_f_tol: Option<f64>,
-    /// FIRE base time step of "quasistatic" and "linear" (`dt_max = 10 qs_fire_dt`).
+    /// FIRE base time step of "quasistatic" and "linear" (`dt_max = 10 qs_fire_dt`): one,
+    /// or one per `contact.gamma_s`.
     #[serde(default = "default_qs_fire_dt")]
-    pub qs_fire_dt: f64,
+    pub qs_fire_dt: DtSpec,
 }
 
-fn default_qs_fire_dt() -> f64 {
-    0.05
+fn default_qs_fire_dt() -> DtSpec {
+    DtSpec::One(0.05)
 }
 
 impl ShearSpec {
@@ -472,8 +474,18 @@ impl Scene {
     /// The time step of the unit with surface tension `gamma_s` (the first `dt` of the
     /// list whose `gamma_s` matches; validated: one per `gamma_s`).
     pub fn dt(&self, gamma_s: f64) -> f64 {
-        match &self.protocol.dt {
-            DtSpec::One(dt) => *dt,
+        self.per_gamma_s(&self.protocol.dt, gamma_s)
+    }
+
+    /// FIRE's base step of the quasi-static and linear measurements of the unit with surface
+    /// tension `gamma_s` (as [`Self::dt`]).
+    pub fn qs_fire_dt(&self, gamma_s: f64) -> f64 {
+        self.per_gamma_s(&self.shear.qs_fire_dt, gamma_s)
+    }
+
+    fn per_gamma_s(&self, spec: &DtSpec, gamma_s: f64) -> f64 {
+        match spec {
+            DtSpec::One(x) => *x,
             DtSpec::PerGammaS(v) => self
                 .contact
                 .gamma_s
@@ -672,12 +684,24 @@ impl Scene {
         if let Some(t) = sh.qs_f_tol {
             check_min("shear.qs_f_tol", t, 0.0, false, "qs_f_tol > 0")?;
         }
-        if !(sh.qs_fire_dt.is_finite() && sh.qs_fire_dt > 0.0 && sh.qs_fire_dt <= 0.1) {
-            return Err(ParamError::new(
-                "shear.qs_fire_dt",
-                sh.qs_fire_dt,
-                "0 < qs_fire_dt <= 0.1 (FIRE raises it up to 10x)",
-            ));
+        if let DtSpec::PerGammaS(v) = &sh.qs_fire_dt {
+            if v.len() != self.contact.gamma_s.len() {
+                return Err(ParamError::new(
+                    "shear.qs_fire_dt",
+                    format!("{v:?}"),
+                    "one number, or one per contact.gamma_s",
+                ));
+            }
+        }
+        for &g in &self.contact.gamma_s {
+            let d = self.qs_fire_dt(g);
+            if !(d.is_finite() && d > 0.0 && d <= 0.1) {
+                return Err(ParamError::new(
+                    "shear.qs_fire_dt",
+                    d,
+                    "0 < qs_fire_dt <= 0.1 (FIRE raises it up to 10x)",
+                ));
+            }
         }
         if sh.b_method != "branch" && sh.b_method != "linear" {
             return Err(ParamError::new(
@@ -813,6 +837,32 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("t_check_every"), "{e}");
+    }
+
+    #[test]
+    fn qs_fire_dt_is_one_or_one_per_gamma_s() {
+        let s = Scene::from_toml_with(DEFAULT_SCENE, "d", &[]).unwrap();
+        assert_eq!(s.qs_fire_dt(3e-3), 0.05);
+        let s = Scene::from_toml_with(
+            DEFAULT_SCENE,
+            "d",
+            &["shear.qs_fire_dt=[0.05, 0.02]".into()],
+        )
+        .unwrap();
+        assert_eq!((s.qs_fire_dt(0.0), s.qs_fire_dt(3e-3)), (0.05, 0.02));
+        // the list survives the scene.toml a run writes
+        let again = Scene::from_toml(&toml::to_string(&s).unwrap(), "again").unwrap();
+        assert_eq!(again, s);
+        for bad in [
+            "shear.qs_fire_dt=[0.05]",
+            "shear.qs_fire_dt=[0.05, 0.5]",
+            "shear.qs_fire_dt=0",
+        ] {
+            let e = Scene::from_toml_with(DEFAULT_SCENE, "d", &[bad.into()])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("shear.qs_fire_dt"), "{bad}: {e}");
+        }
     }
 
     #[test]

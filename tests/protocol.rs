@@ -391,7 +391,7 @@ fn linear_response_method_fills_the_same_tables_without_time_stepping() {
     let steps: u64 = r[col("shear_steps")].parse().unwrap();
     assert!(steps > 0, "a saved MD state is not in force balance");
     let mut fp =
-        wetjam::engine::fire::FireParams::new(scene.shear.qs_fire_dt, scene.protocol.f_tol);
+        wetjam::engine::fire::FireParams::new(scene.qs_fire_dt(3e-3), scene.protocol.f_tol);
     fp.max_iter = scene.protocol.max_relax_steps;
     let rep = wetjam::engine::fire::minimize(&mut saved.system, &fp).unwrap();
     assert!(rep.converged);

@@ -592,9 +592,9 @@ fn measure(
         integrator: scene.integrator()?,
     };
     let res = if sh.g_method == "linear" {
-        linear_moduli(scene, sys)?
+        linear_moduli(scene, u.gamma_s, sys)?
     } else if sh.g_method == "quasistatic" {
-        quasistatic_moduli(scene, sys)?
+        quasistatic_moduli(scene, u.gamma_s, sys)?
     } else {
         let total = spec.steps_per_cycle() * sh.n_cyc as u64;
         let pb = bar(
@@ -668,10 +668,14 @@ fn measure(
 /// the FIRE settings of "quasistatic" (`qs_f_tol`, `qs_fire_dt`): the expansion is about a
 /// minimum. `sys` holds the relaxed state on return; the steps are the FIRE iterations. A
 /// state without a rigid network (every particle a rattler) has `G' = G'' = 0`.
-fn linear_moduli(scene: &Scene, sys: &mut System) -> Res<crate::protocol::oscillate::ShearResult> {
+fn linear_moduli(
+    scene: &Scene,
+    gamma_s: f64,
+    sys: &mut System,
+) -> Res<crate::protocol::oscillate::ShearResult> {
     sys.state.bx.gammadot = 0.0;
     let before = sys.bridges();
-    let steps = relax(sys, &qs_spec(scene), "before the linear response")?;
+    let steps = relax(sys, &qs_spec(scene, gamma_s), "before the linear response")?;
     let after = sys.bridges();
     let m = sys.evaluate_committed(EvalOpts::MD_MEASURE)?;
     let pressure = m.pressure(sys.state.bx.volume());
@@ -698,11 +702,11 @@ fn linear_moduli(scene: &Scene, sys: &mut System) -> Res<crate::protocol::oscill
 }
 
 /// The FIRE settings of "quasistatic" (also the relaxation before "linear").
-fn qs_spec(scene: &Scene) -> QuasiStaticSpec {
+fn qs_spec(scene: &Scene, gamma_s: f64) -> QuasiStaticSpec {
     QuasiStaticSpec {
         strain: scene.shear.qs_strain(),
         f_tol: scene.shear.qs_f_tol.unwrap_or(scene.protocol.f_tol),
-        fire_dt: scene.shear.qs_fire_dt,
+        fire_dt: scene.qs_fire_dt(gamma_s),
         max_iter: scene.protocol.max_relax_steps,
     }
 }
@@ -713,9 +717,10 @@ fn qs_spec(scene: &Scene) -> QuasiStaticSpec {
 /// the relaxed unstrained one; the steps are the FIRE iterations of the three relaxations.
 fn quasistatic_moduli(
     scene: &Scene,
+    gamma_s: f64,
     sys: &mut System,
 ) -> Res<crate::protocol::oscillate::ShearResult> {
-    let r = quasistatic(sys, &qs_spec(scene))?;
+    let r = quasistatic(sys, &qs_spec(scene, gamma_s))?;
     Ok(crate::protocol::oscillate::ShearResult {
         g: r.g,
         g_loss: f64::NAN,
