@@ -20,10 +20,13 @@ It then makes a view of the run with G replaced by the elastic G at the event st
 (every other file shared by link), joins it with `wetjam merge`, and tests the paper's
 claims on it with `wetjam paper-report`, beside the claims of the run as measured.
 
-    validation/.venv/bin/python validation/qs_events.py RUN --out DIR [--jobs 2]
+    validation/.venv/bin/python validation/qs_events.py RUN --out DIR [--work WORK] [--jobs 2]
+        [--as-measured REPORT]
 
-Writes DIR/qs_events.csv (one row per jammed state), DIR/run-elastic/ (the view),
-DIR/report-elastic/ (its paper report) and DIR/README.md; prints the README.
+Writes DIR/qs_events.csv (one row per jammed state), DIR/report-elastic/ (the paper report
+of the view) and DIR/README.md, and prints the README; the view itself is WORK/run-elastic
+(default WORK = DIR). The verdicts as measured are REPORT/claims.csv (the run's own paper
+report) or, without --as-measured, a paper report of RUN written to WORK/report-as-measured.
 """
 import argparse
 import concurrent.futures as cf
@@ -75,6 +78,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("run")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--work", help="where the view of the run goes (default: --out)")
+    ap.add_argument("--as-measured", help="the run's paper report (its claims.csv is read)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--threshold", type=float, default=0.5,
                     help="asymmetry above which a state has an event (default 0.5)")
@@ -126,7 +131,9 @@ def main():
     same = sum(1 for x in rows if float(x[3]) == float(x[4]))
 
     # the view with the elastic G at the event states
-    view = os.path.join(a.out, "run-elastic")
+    work = a.work or a.out
+    os.makedirs(work, exist_ok=True)
+    view = os.path.join(work, "run-elastic")
     shutil.rmtree(view, ignore_errors=True)
     os.makedirs(view)
     for name in ("states", "gr", "voronoi"):
@@ -150,9 +157,12 @@ def main():
     rep = os.path.join(a.out, "report-elastic")
     subprocess.run([WETJAM, "paper-report", view, "--out", rep], check=True,
                    stdout=subprocess.DEVNULL)
-    orig = os.path.join(a.out, "report-as-measured")
-    subprocess.run([WETJAM, "paper-report", run, "--out", orig], check=True,
-                   stdout=subprocess.DEVNULL)
+    if a.as_measured:
+        orig = a.as_measured
+    else:
+        orig = os.path.join(work, "report-as-measured")
+        subprocess.run([WETJAM, "paper-report", run, "--out", orig], check=True,
+                       stdout=subprocess.DEVNULL)
     verdict = lambda d: {r["id"]: r["verdict"] for r in read_csv(os.path.join(d, "claims.csv"))}
     v0, v1 = verdict(orig), verdict(rep)
 
@@ -206,8 +216,9 @@ def main():
     for k in v0:
         mark = " (changed)" if k in changed else ""
         lines.append(f"| {k} | {v0[k]} | {v1.get(k, '—')}{mark} |")
-    lines += ["", f"Reports: [`report-as-measured/`](report-as-measured/README.md), "
-              f"[`report-elastic/`](report-elastic/README.md)."]
+    rel_orig = os.path.relpath(os.path.join(orig, "README.md"), a.out)
+    lines += ["", f"Reports: as measured [`{rel_orig}`]({rel_orig}), with the elastic G "
+              f"[`report-elastic/README.md`](report-elastic/README.md)."]
     text = "\n".join(lines) + "\n"
     tmp = os.path.join(a.out, "README.md.tmp")
     with open(tmp, "w") as f:
