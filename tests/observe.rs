@@ -690,3 +690,21 @@ fn mean_and_standard_error_over_seeds() {
     let (m, e) = mean_stderr(&[7.0]);
     assert!(m == 7.0 && e.is_nan());
 }
+
+#[test]
+fn the_resolved_part_of_a_grid_starts_where_every_spacing_is_within_the_bandwidth() {
+    use wetjam::measure::observe::curves::resolved_from;
+    // coarse below 0.52 (0.02 apart), 0.005 apart above: a bandwidth of 0.015 resolves
+    // from 0.52 on, whatever state below it the fit was asked to start from
+    let mut phi = vec![0.46, 0.48, 0.50, 0.52];
+    phi.extend((1..=36).map(|k| 0.52 + 0.005 * k as f64));
+    assert_eq!(resolved_from(&phi, 0, 0.015), 3);
+    assert_eq!(resolved_from(&phi, 1, 0.015), 3);
+    assert_eq!(resolved_from(&phi, 10, 0.015), 10);
+    assert_eq!(resolved_from(&phi, 0, 0.02), 0);
+    // and the fit on that part runs (it would refuse the whole grid)
+    let y: Vec<f64> = phi.iter().map(|x| (x - 0.5f64).max(0.0).sqrt()).collect();
+    assert!(inflections(&phi, &y, 0.015).is_err());
+    let k = resolved_from(&phi, 0, 0.015);
+    assert!(inflections(&phi[k..], &y[k..], 0.015).is_ok());
+}

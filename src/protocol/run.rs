@@ -1041,9 +1041,17 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
         // inflections from phi_c on (below it G ~ 0), with one state below phi_c so that the
         // smoothing fit, which reports nothing within a bandwidth of the ends, can see a
         // lower inflection close to phi_c
+        // (from where the grid is as fine as the bandwidth, if it is coarser below)
         let k_c = pc.and_then(|p| phis.iter().position(|&x| x >= p));
         let above: Vec<usize> = match k_c {
-            Some(k) => (k.saturating_sub(1)..phis.len()).collect(),
+            Some(k) => {
+                let k0 = observe::curves::resolved_from(
+                    &phis,
+                    k.saturating_sub(1),
+                    o.inflection_bandwidth,
+                );
+                (k0..phis.len()).collect()
+            }
             None => Vec::new(),
         };
         let sel =

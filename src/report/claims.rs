@@ -342,7 +342,8 @@ pub fn first_at_or_above(phi: &[f64], pc: f64) -> Option<usize> {
 
 /// Inflection points of `y(phi)` as `finalize` finds them (SPEC §3.4, paper Sect. 3):
 /// `phi_c` of `g` by [`phi_c_of_curve`], then [`inflections`] over the states from one
-/// below `phi_c` to the top (NaN values of `y` left out), bandwidth `h`.
+/// below `phi_c` (or from where the grid is as fine as `h`, if it is coarser there) to the
+/// top (NaN values of `y` left out), bandwidth `h`.
 pub fn inflections_from_phi_c(
     phi: &[f64],
     g: &[f64],
@@ -353,14 +354,16 @@ pub fn inflections_from_phi_c(
     let pc =
         phi_c_of_curve(phi, g, g_th).ok_or_else(|| format!("no state with G > G_th = {g_th:e}"))?;
     let k = first_at_or_above(phi, pc).expect("phi_c is a sampled phi");
-    let (x, yy): (Vec<f64>, Vec<f64>) = (k.saturating_sub(1)..phi.len())
+    let k0 = crate::measure::observe::curves::resolved_from(phi, k.saturating_sub(1), h);
+    let (x, yy): (Vec<f64>, Vec<f64>) = (k0..phi.len())
         .filter(|&i| y[i].is_finite())
         .map(|i| (phi[i], y[i]))
         .unzip();
     inflections(&x, &yy, h).map_err(|e| {
         format!(
-            "{} states from one below φc = {} to the top: {e}",
+            "{} states from φ = {} (φc = {}) to the top: {e}",
             x.len(),
+            g3(phi[k0.min(phi.len() - 1)]),
             g3(pc)
         )
     })

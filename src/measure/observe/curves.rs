@@ -203,6 +203,23 @@ fn local_cubic(x: &[f64], y: &[f64], x0: f64, h: f64) -> Option<LocalFit> {
 /// bandwidth that is not finite or is smaller than the largest spacing of `phi` (the local
 /// cubic needs several samples under the kernel).
 pub fn inflections(phi: &[f64], y: &[f64], bandwidth: f64) -> Result<Vec<f64>, ParamError> {
+    inflections_checked(phi, y, bandwidth)
+}
+
+/// The first index at or after `k` from which every spacing of `phi` (increasing) is at
+/// most `h`: the part of the grid a fit of bandwidth `h` resolves (a grid may be coarse
+/// far below `phi_c` and fine near it and above).
+pub fn resolved_from(phi: &[f64], k: usize, h: f64) -> usize {
+    let mut start = k;
+    for i in k..phi.len().saturating_sub(1) {
+        if phi[i + 1] - phi[i] > h * (1.0 + 1e-9) {
+            start = i + 1;
+        }
+    }
+    start
+}
+
+fn inflections_checked(phi: &[f64], y: &[f64], bandwidth: f64) -> Result<Vec<f64>, ParamError> {
     check_grid(phi, y, "y")?;
     let n = phi.len();
     if n < 6 {
