@@ -12,9 +12,12 @@ which also prints the one-sided slopes G_- = (sigma_0 - sigma_-)/d, G_+ = (sigma
 sigma_0)/d and the static linear-response G of the relaxed state (Hessian, rattlers removed).
 A state has an event when asymmetry = |G_+ - G_-| / (|G_+| + |G_-|) > --threshold and the
 larger one-sided slope exceeds the run's G_th (observe.g_th: below it a state counts as
-unjammed whatever its slopes, and their asymmetry is the FIRE residual's). Its
-elastic G is then the larger one-sided slope (the side that did not rearrange; a stress
-drop lowers the slope of its own side).
+unjammed whatever its slopes, and their asymmetry is the FIRE residual's).
+Its elastic G is then the one-sided slope nearer to the static linear-response G of the same
+state (the limit of a vanishing strain step, in which nothing rearranges): the side that did
+not rearrange. An event can lower its side's slope (a stress drop) or raise it (a contact
+or bridge closing), so neither the larger nor the smaller slope is the elastic one in
+general; the distance of the chosen slope from the linear G is reported.
 
 It then makes a view of the run with G replaced by the elastic G at the event states
 (every other file shared by link), joins it with `wetjam merge`, and tests the paper's
@@ -64,10 +67,13 @@ def unit_tag(gamma_s, seed):
     return f"gs{gamma_s}_seed{seed}"
 
 
-def measure(state, spec):
+def measure(state, spec, gamma_s):
+    fire_dt = spec["fire_dt"]
+    if isinstance(fire_dt, list):  # one per contact.gamma_s
+        fire_dt = fire_dt[[float(g) for g in spec["gamma_s"]].index(float(gamma_s))]
     cmd = [WETJAM, "--threads", "1", "shear", state, "--method", "quasistatic",
            "--qs-strain", repr(spec["strain"]), "--qs-f-tol", repr(spec["f_tol"]),
-           "--qs-fire-dt", repr(spec["fire_dt"])]
+           "--qs-fire-dt", repr(fire_dt)]
     out = subprocess.run(cmd, capture_output=True, text=True)
     if out.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)}: {out.stderr.strip()}")
@@ -83,6 +89,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--threshold", type=float, default=0.5,
                     help="asymmetry above which a state has an event (default 0.5)")
+    ap.add_argument("--reuse", action="store_true",
+                    help="read the measurements from DIR/qs_events.csv of an earlier call")
     ap.add_argument("--gamma-s", nargs="*", default=None,
                     help="only these Gamma_s (as summary.csv writes them, e.g. 0e0 3e-4)")
     a = ap.parse_args()
@@ -100,6 +108,7 @@ def main():
         "strain": sh.get("qs_strain", sh.get("gamma_0")),
         "f_tol": sh.get("qs_f_tol", pr.get("f_tol")),
         "fire_dt": sh.get("qs_fire_dt", 0.05),
+        "gamma_s": scene["contact"]["gamma_s"],
     }
     g_th = scene.get("observe", {}).get("g_th", 1e-4)
     summary = read_csv(os.path.join(run, "summary.csv"))
@@ -111,19 +120,28 @@ def main():
     def one(r):
         st = os.path.join(run, "states", unit_tag(r["gamma_s"], r["seed"]),
                           phi_tag(float(r["phi"])) + ".state")
-        return r, measure(st, spec)
+        return r, measure(st, spec, r["gamma_s"])
+
+    def classify(r, m):
+        gm, gp, asym = float(m["G_minus"]), float(m["G_plus"]), float(m["asymmetry"])
+        event = asym > a.threshold and max(gm, gp) > g_th
+        g_lin = float(m["G_linear"])
+        g_el = min((gm, gp), key=lambda g1: abs(g1 - g_lin)) if event else float(m["G"])
+        return [r["gamma_s"], r["phi"], r["seed"], r["G"], m["G"], m["G_minus"],
+                m["G_plus"], m["asymmetry"], m["G_linear"], m["positive_definite"],
+                int(event), repr(g_el), m["bridges_formed"], m["bridges_broken"]]
 
     rows = []
-    with cf.ThreadPoolExecutor(a.jobs) as ex:
-        for k, (r, m) in enumerate(ex.map(one, jammed)):
-            gm, gp, asym = float(m["G_minus"]), float(m["G_plus"]), float(m["asymmetry"])
-            event = asym > a.threshold and max(gm, gp) > g_th
-            g_el = max(gm, gp) if event else float(m["G"])
-            rows.append([r["gamma_s"], r["phi"], r["seed"], r["G"], m["G"], m["G_minus"],
-                         m["G_plus"], m["asymmetry"], m["G_linear"], m["positive_definite"],
-                         int(event), repr(g_el), m["bridges_formed"], m["bridges_broken"]])
-            if (k + 1) % 50 == 0:
-                print(f"qs_events: {k + 1} of {len(jammed)}", file=sys.stderr)
+    if a.reuse:
+        old = {(x["gamma_s"], x["phi"], x["seed"]): x
+               for x in read_csv(os.path.join(a.out, "qs_events.csv"))}
+        rows = [classify(r, old[(r["gamma_s"], r["phi"], r["seed"])]) for r in jammed]
+    else:
+        with cf.ThreadPoolExecutor(a.jobs) as ex:
+            for k, (r, m) in enumerate(ex.map(one, jammed)):
+                rows.append(classify(r, m))
+                if (k + 1) % 50 == 0:
+                    print(f"qs_events: {k + 1} of {len(jammed)}", file=sys.stderr)
     header = ["gamma_s", "phi", "seed", "G_run", "G", "G_minus", "G_plus", "asymmetry",
               "G_linear", "positive_definite", "event", "G_elastic", "bridges_formed",
               "bridges_broken"]
@@ -179,9 +197,10 @@ def main():
         f"Run: `{os.path.relpath(run, ROOT)}`; command: `validation/.venv/bin/python "
         f"validation/qs_events.py {' '.join(sys.argv[1:])}`. "
         f"Strain step {spec['strain']:g}, FIRE to max|F| < {spec['f_tol']:g}, base step "
-        f"{spec['fire_dt']:g} (the run's). An event: asymmetry |G+ − G−| / (|G+| + |G−|) > "
-        f"{a.threshold:g} with the larger slope above G_th = {g_th:g}; its elastic G is the larger "
-        "one-sided slope.",
+        f"{spec['fire_dt']} (the run's). An event: asymmetry |G+ − G−| / (|G+| + |G−|) > "
+        f"{a.threshold:g} with the larger slope above G_th = {g_th:g}; its elastic G is the "
+        "one-sided slope nearer to the static linear-response G of the state (the side that did "
+        "not rearrange).",
         "",
         f"- {len(rows)} jammed states (P > 0) measured again; G reproduced bit for bit in "
         f"{same} of {len(rows)}.",
@@ -203,7 +222,8 @@ def main():
         if rel:
             rel.sort()
             lines += ["", f"The elastic G against the linear-response G of the same state (positive "
-                      f"definite Hessian, {len(rel)} states): median "
+                      f"definite Hessian, {len(rel)} states; 0 would mean the slope of the side that "
+                      "did not rearrange is the linear one): median "
                       f"relative difference {rel[len(rel) // 2]:.2e}, largest {rel[-1]:.2e}."]
     changed = [k for k in v0 if v1.get(k) != v0[k]]
     lines += [
