@@ -17,7 +17,8 @@ Its elastic G is then the one-sided slope nearer to the static linear-response G
 state (the limit of a vanishing strain step, in which nothing rearranges): the side that did
 not rearrange. An event can lower its side's slope (a stress drop) or raise it (a contact
 or bridge closing), so neither the larger nor the smaller slope is the elastic one in
-general; the distance of the chosen slope from the linear G is reported.
+general; the distance of the chosen slope from the linear G is reported. When neither slope
+is within 20 % of the linear G (both sides rearranged), the linear G itself is taken.
 
 It then makes a view of the run with G replaced by the elastic G at the event states
 (every other file shared by link), joins it with `wetjam merge`, and tests the paper's
@@ -126,7 +127,11 @@ def main():
         gm, gp, asym = float(m["G_minus"]), float(m["G_plus"]), float(m["asymmetry"])
         event = asym > a.threshold and max(gm, gp) > g_th
         g_lin = float(m["G_linear"])
-        g_el = min((gm, gp), key=lambda g1: abs(g1 - g_lin)) if event else float(m["G"])
+        g_el = float(m["G"])
+        if event:
+            g_el = min((gm, gp), key=lambda g1: abs(g1 - g_lin))
+            if abs(g_el - g_lin) > 0.2 * abs(g_lin):  # both sides rearranged
+                g_el = g_lin
         return [r["gamma_s"], r["phi"], r["seed"], r["G"], m["G"], m["G_minus"],
                 m["G_plus"], m["asymmetry"], m["G_linear"], m["positive_definite"],
                 int(event), repr(g_el), m["bridges_formed"], m["bridges_broken"]]
@@ -200,7 +205,8 @@ def main():
         f"{spec['fire_dt']} (the run's). An event: asymmetry |G+ − G−| / (|G+| + |G−|) > "
         f"{a.threshold:g} with the larger slope above G_th = {g_th:g}; its elastic G is the "
         "one-sided slope nearer to the static linear-response G of the state (the side that did "
-        "not rearrange).",
+        "not rearrange), or that linear G when neither slope is within 20 % of it (both sides "
+        "rearranged).",
         "",
         f"- {len(rows)} jammed states (P > 0) measured again; G reproduced bit for bit in "
         f"{same} of {len(rows)}.",
