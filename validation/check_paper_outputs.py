@@ -16,6 +16,8 @@ import sys
 VERDICTS = {"reproduced", "not reproduced", "not resolved at this N"}
 # written by the report of a checked-in run but not by every run
 OPTIONAL = {"preparation.md", "preparation.csv"}
+# folders of analyses made on a checked-in run afterwards (validation/qs_events.py)
+ANALYSES = {"qs-events"}
 
 
 def listing(root):
@@ -23,6 +25,8 @@ def listing(root):
     for d, _, files in os.walk(root):
         rel = os.path.relpath(d, root)
         if rel.split(os.sep)[0] == "run":  # the smoke run's simulation folder
+            continue
+        if rel.split(os.sep)[0] in ANALYSES:
             continue
         for f in files:
             if rel == "." and f.startswith("run."):  # its scene and log
