@@ -45,7 +45,8 @@ case "$mode" in
   full)  over=() ; : "${report:=validation/paper}" ;;
   quick) over=(--set system.n=1000 --set 'system.seeds=[1, 2, 3]') ; : "${report:=validation/paper-quick}" ;;
   smoke) over=(--set system.n=128 --set 'system.seeds=[1, 2]' --set 'contact.gamma_s=[0.0, 3e-3]'
-               --set 'protocol.dt=0.005' --set 'protocol.phi=[0.50, 0.56, 0.60, 0.64, 0.67, 0.70]'
+               --set 'protocol.dt=0.005' --set 'shear.qs_fire_dt=0.05'
+               --set 'protocol.phi=[0.50, 0.56, 0.60, 0.64, 0.67, 0.70]'
                --set protocol.dphi=5e-3 --set observe.gr_bins=250) ;;
 esac
 : "${out:=runs/paper-$mode}"
