@@ -13,6 +13,8 @@ import csv
 import os
 import sys
 
+from wj import write_text_atomic
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -49,9 +51,7 @@ def main():
         for j, c in enumerate(changed)) + " (in bold).\n"
     print(text)
     if a.out:
-        with open(a.out + ".tmp", "w") as f:
-            f.write(text)
-        os.replace(a.out + ".tmp", a.out)
+        write_text_atomic(a.out, text)
 
 
 if __name__ == "__main__":

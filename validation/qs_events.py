@@ -35,12 +35,15 @@ report) or, without --as-measured, a paper report of RUN written to WORK/report-
 import argparse
 import concurrent.futures as cf
 import csv
+import io
 import math
 import os
 import shutil
 import subprocess
 import sys
 import tomllib
+
+from wj import write_text_atomic
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WETJAM = os.path.join(ROOT, "target", "release", "wetjam")
@@ -52,12 +55,11 @@ def read_csv(path):
 
 
 def write_csv(path, header, rows):
-    tmp = path + ".tmp"
-    with open(tmp, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        w.writerows(rows)
-    os.replace(tmp, path)
+    out = io.StringIO(newline="")
+    w = csv.writer(out)
+    w.writerow(header)
+    w.writerows(rows)
+    write_text_atomic(path, out.getvalue())
 
 
 def phi_tag(phi):
@@ -200,7 +202,7 @@ def main():
         "# Rearrangements inside the quasi-static shear steps",
         "",
         f"Run: `{os.path.relpath(run, ROOT)}`; command: `validation/.venv/bin/python "
-        f"validation/qs_events.py {' '.join(sys.argv[1:])}`. "
+        f"validation/qs_events.py {' '.join(x for x in sys.argv[1:] if x != '--reuse')}`. "
         f"Strain step {spec['strain']:g}, FIRE to max|F| < {spec['f_tol']:g}, base step "
         f"{spec['fire_dt']} (the run's). An event: asymmetry |G+ − G−| / (|G+| + |G−|) > "
         f"{a.threshold:g} with the larger slope above G_th = {g_th:g}; its elastic G is the "
@@ -246,10 +248,7 @@ def main():
     lines += ["", f"Reports: as measured [`{rel_orig}`]({rel_orig}), with the elastic G "
               f"[`report-elastic/README.md`](report-elastic/README.md)."]
     text = "\n".join(lines) + "\n"
-    tmp = os.path.join(a.out, "README.md.tmp")
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, os.path.join(a.out, "README.md"))
+    write_text_atomic(os.path.join(a.out, "README.md"), text)
     print(text)
     print(f"qs_events: replaced G at {replaced} states", file=sys.stderr)
 

@@ -17,6 +17,8 @@ import os
 import statistics
 import sys
 
+from wj import write_text_atomic
+
 
 def read_csv(path):
     with open(path, newline="") as f:
@@ -87,9 +89,7 @@ def main():
     text = "\n".join(lines) + "\n"
     print(text)
     if a.out:
-        with open(a.out + ".tmp", "w") as f:
-            f.write(text)
-        os.replace(a.out + ".tmp", a.out)
+        write_text_atomic(a.out, text)
 
 
 if __name__ == "__main__":

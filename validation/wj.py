@@ -25,6 +25,15 @@ LAMMPS_INPUTS = ROOT / "lammps" / "inputs"
 OWN_INPUTS = VALIDATION / "lammps"
 
 
+def write_text_atomic(path, text: str) -> None:
+    """Write `text` to `path` through a temporary file and a rename, so that a reader never
+    sees a half-written file and an interrupted write leaves the old one."""
+    tmp = f"{path}.tmp"
+    with open(tmp, "w", newline="") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
 def wetjam_bin() -> Path:
     return Path(os.environ.get("WETJAM", ROOT / "target" / "release" / "wetjam"))
 
