@@ -236,10 +236,21 @@ pub struct ShearSpec {
     /// `protocol.f_tol`).
     #[serde(default)]
     pub qs_f_tol: Option<f64>,
+    /// What "quasistatic" reports for a state whose strain step crossed a rearrangement:
+    /// `central` (the central difference, whatever happened) or `elastic` (the slope of the
+    /// side that did not rearrange, `protocol::quasistatic::QuasiStaticResult::elastic_g`;
+    /// such rows say `g_method = quasistatic;elastic`). Run folders written before this key
+    /// read as `central`.
+    #[serde(default = "default_qs_events")]
+    pub qs_events: String,
     /// FIRE base time step of "quasistatic" and "linear" (`dt_max = 10 qs_fire_dt`): one,
     /// or one per `contact.gamma_s`.
     #[serde(default = "default_qs_fire_dt")]
     pub qs_fire_dt: DtSpec,
+}
+
+fn default_qs_events() -> String {
+    "central".into()
 }
 
 fn default_qs_fire_dt() -> DtSpec {
@@ -680,6 +691,13 @@ impl Scene {
                     "0 < qs_strain <= 1e-2 (a small strain step)",
                 ));
             }
+        }
+        if sh.qs_events != "central" && sh.qs_events != "elastic" {
+            return Err(ParamError::new(
+                "shear.qs_events",
+                &sh.qs_events,
+                "\"central\" or \"elastic\"",
+            ));
         }
         if let Some(t) = sh.qs_f_tol {
             check_min("shear.qs_f_tol", t, 0.0, false, "qs_f_tol > 0")?;

@@ -197,4 +197,115 @@ fn a_stress_drop_on_one_side_shows_in_the_one_sided_slopes() {
     );
     assert!(r.g < 0.0);
     assert!((r.asymmetry() - 1.0).abs() < 1e-9, "{}", r.asymmetry()); // 0.3 / (0.25 + 0.05)
+                                                                      // an event, and the elastic G is the side that agrees with the linear response
+    assert!(r.has_event(1e-4));
+    assert!((r.elastic_g(0.0501) - 0.05).abs() < 1e-12);
+    // neither side within 20 % of the linear G: both rearranged, the linear G is taken
+    assert_eq!(r.elastic_g(0.2), 0.2);
+}
+
+#[test]
+fn an_event_that_raises_a_slope_is_found_and_the_other_side_kept() {
+    // the -delta step closed a contact: sigma(-delta) lower than elastic, G_- too large
+    let delta = 1e-5;
+    let (s0, g) = (1e-3, 0.066);
+    let r = wetjam::protocol::quasistatic::QuasiStaticResult {
+        strain: delta,
+        g: 0.0,
+        sigma: [s0 - 0.25 * delta, s0, s0 + g * delta],
+        pressure: 1e-2,
+        formed: [0, 0],
+        broken: [0, 0],
+        formed_ref: 0,
+        broken_ref: 0,
+        iterations: [0, 0, 0],
+    };
+    assert!(r.has_event(1e-4));
+    assert!((r.elastic_g(0.0662) - g).abs() < 1e-12);
+    // a linear response is no event; nor are slopes of an unjammed state below G_th
+    let lin = wetjam::protocol::quasistatic::QuasiStaticResult {
+        sigma: [s0 - g * delta, s0, s0 + g * delta * (1.0 + 1e-5)],
+        ..r.clone()
+    };
+    assert!(!lin.has_event(1e-4));
+    let loose = wetjam::protocol::quasistatic::QuasiStaticResult {
+        sigma: [s0 - 5e-6 * delta, s0, s0 + 1e-6 * delta],
+        ..r
+    };
+    assert!(loose.asymmetry() > 0.5 && !loose.has_event(1e-4));
+}
+
+/// `shear.qs_events = "elastic"` in a whole run: a state whose strain step crossed a
+/// rearrangement reports the elastic `G` (the rule above, on the state's own one-sided slopes
+/// and linear `G`) and says so in `g_method`; every other state the central difference. A
+/// strain step of 1e-2 on N = 64 packings makes events common (3 of 9 states).
+#[test]
+fn a_run_with_elastic_events_reports_the_elastic_g_where_a_step_rearranged() {
+    use wetjam::io::state_file;
+    use wetjam::io::table::Table;
+    use wetjam::protocol::run::{run, RunOptions};
+    use wetjam::scene::{Scene, DEFAULT_SCENE};
+    let set: Vec<String> = [
+        "system.n=64",
+        "system.seeds=[1, 2, 3]",
+        "contact.gamma_s=[0.0]",
+        "protocol.dt=0.005",
+        "protocol.phi=[0.66, 0.68, 0.70]",
+        "protocol.dphi=0.01",
+        "protocol.relaxation=\"fire\"",
+        "shear.g_method=\"quasistatic\"",
+        "shear.qs_strain=0.01",
+        "shear.qs_events=\"elastic\"",
+        "observe.figures=false",
+        "observe.gr=false",
+        "observe.voronoi=false",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let scene = Scene::from_toml_with(DEFAULT_SCENE, "events", &set).unwrap();
+    let out = std::env::temp_dir().join(format!("wetjam-qs-events-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| run(&scene, &RunOptions::quiet(&out)).unwrap());
+    let t = Table::read(&out.join("summary.csv")).unwrap();
+    let col = |n: &str| t.col(n).unwrap();
+    let (mut events, mut plain) = (0, 0);
+    for r in &t.rows {
+        let phi: f64 = r[col("phi")].parse().unwrap();
+        let state = out.join(format!(
+            "states/gs0e0_seed{}/phi{phi:.5}.state",
+            r[col("seed")]
+        ));
+        let mut saved = state_file::load(&state, scene.system.skin).unwrap();
+        let f_tol = scene.shear.qs_f_tol.unwrap_or(scene.protocol.f_tol);
+        let q = quasistatic(
+            &mut saved.system,
+            &QuasiStaticSpec {
+                strain: 1e-2,
+                f_tol,
+                fire_dt: scene.qs_fire_dt(0.0),
+                max_iter: scene.protocol.max_relax_steps,
+            },
+        )
+        .unwrap();
+        let g_row: f64 = r[col("G")].parse().unwrap();
+        if q.has_event(scene.observe.g_th) {
+            let lin = static_moduli(&mut saved.system, &LinearOpts::default()).unwrap();
+            assert_eq!(r[col("g_method")], "quasistatic;elastic", "phi {phi}");
+            assert_eq!(g_row, q.elastic_g(lin.g), "phi {phi}");
+            assert_ne!(g_row, q.g);
+            events += 1;
+        } else {
+            assert_eq!(r[col("g_method")], "quasistatic", "phi {phi}");
+            assert_eq!(g_row, q.g, "phi {phi}");
+            plain += 1;
+        }
+    }
+    // the test needs both kinds of state
+    assert!(events > 0 && plain > 0, "events {events}, others {plain}");
+    std::fs::remove_dir_all(&out).unwrap();
 }

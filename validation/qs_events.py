@@ -18,7 +18,9 @@ state (the limit of a vanishing strain step, in which nothing rearranges): the s
 not rearrange. An event can lower its side's slope (a stress drop) or raise it (a contact
 or bridge closing), so neither the larger nor the smaller slope is the elastic one in
 general; the distance of the chosen slope from the linear G is reported. When neither slope
-is within 20 % of the linear G (both sides rearranged), the linear G itself is taken.
+is within 20 % of the linear G (both sides rearranged), the linear G itself is taken. This
+is the rule of `shear.qs_events = "elastic"` (QuasiStaticResult::elastic_g), applied here
+to a run measured with "central".
 
 It then makes a view of the run with G replaced by the elastic G at the event states
 (every other file shared by link), joins it with `wetjam merge`, and tests the paper's

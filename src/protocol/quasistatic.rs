@@ -25,6 +25,15 @@ use crate::engine::fire::{minimize, FireParams};
 use crate::engine::state::BridgeSet;
 use crate::engine::system::{EvalOpts, SimError, System};
 
+/// Asymmetry of the one-sided slopes above which a strain step is taken to have crossed a
+/// rearrangement ([`QuasiStaticResult::has_event`]); in the linear regime it is ~1e-5
+/// (`validation/paper/qs-events/`: median 5.6e-6 over 665 jammed states at N = 3000).
+pub const EVENT_ASYMMETRY: f64 = 0.5;
+
+/// Largest relative distance of a one-sided slope from the linear-response `G` for that
+/// slope to be taken as the state's elastic `G` ([`QuasiStaticResult::elastic_g`]).
+pub const EVENT_LINEAR_TOL: f64 = 0.2;
+
 /// Settings of the quasi-static measurement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QuasiStaticSpec {
@@ -81,6 +90,36 @@ impl QuasiStaticResult {
     pub fn asymmetry(&self) -> f64 {
         let (m, p) = self.one_sided();
         (p - m).abs() / (p.abs() + m.abs())
+    }
+
+    /// Whether a strain step crossed a rearrangement: the one-sided slopes disagree
+    /// (asymmetry above [`EVENT_ASYMMETRY`]) and the larger exceeds `g_th` (below it the
+    /// state counts as unjammed whatever its slopes, whose asymmetry is then the FIRE
+    /// residual's).
+    pub fn has_event(&self, g_th: f64) -> bool {
+        let (m, p) = self.one_sided();
+        self.asymmetry() > EVENT_ASYMMETRY && m.max(p) > g_th
+    }
+
+    /// The elastic `G` of a state whose measurement has an event, given the static
+    /// linear-response `G` of the relaxed state (the limit of a vanishing strain step, in
+    /// which nothing rearranges): the one-sided slope nearer to it, the side that did not
+    /// rearrange (an event can lower its side's slope, a stress drop, or raise it, a contact
+    /// or bridge closing); `g_linear` itself when neither slope is within
+    /// [`EVENT_LINEAR_TOL`] of it (both sides rearranged). `validation/qs_events.py` applies
+    /// the same rule to a finished run.
+    pub fn elastic_g(&self, g_linear: f64) -> f64 {
+        let (m, p) = self.one_sided();
+        let near = if (m - g_linear).abs() <= (p - g_linear).abs() {
+            m
+        } else {
+            p
+        };
+        if (near - g_linear).abs() > EVENT_LINEAR_TOL * g_linear.abs() {
+            g_linear
+        } else {
+            near
+        }
     }
 }
 

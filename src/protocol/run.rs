@@ -591,10 +591,13 @@ fn measure(
         dt: scene.dt(u.gamma_s),
         integrator: scene.integrator()?,
     };
+    let mut event = false;
     let res = if sh.g_method == "linear" {
         linear_moduli(scene, u.gamma_s, sys)?
     } else if sh.g_method == "quasistatic" {
-        quasistatic_moduli(scene, u.gamma_s, sys)?
+        let (res, elastic) = quasistatic_moduli(scene, u.gamma_s, sys)?;
+        event = elastic;
+        res
     } else {
         let total = spec.steps_per_cycle() * sh.n_cyc as u64;
         let pb = bar(
@@ -647,7 +650,11 @@ fn measure(
         obs.bridges.to_string(),
         last(&res.formed),
         last(&res.broken),
-        sh.g_method.clone(),
+        if event {
+            format!("{};elastic", sh.g_method)
+        } else {
+            sh.g_method.clone()
+        },
         sh.b_method.clone(),
         sys.params.convention.name().to_string(),
         spec.integrator.name().to_string(),
@@ -715,14 +722,32 @@ fn qs_spec(scene: &Scene, gamma_s: f64) -> QuasiStaticSpec {
 /// and `sigma_drift = NaN` (no frequency, no cycle), `P` of the relaxed unstrained state,
 /// which `sys` holds on return. Bridges formed and broken count both strained states against
 /// the relaxed unstrained one; the steps are the FIRE iterations of the three relaxations.
+/// With `shear.qs_events = "elastic"`, a measurement whose strain step crossed a
+/// rearrangement reports the elastic `G` instead (and `true`).
 fn quasistatic_moduli(
     scene: &Scene,
     gamma_s: f64,
     sys: &mut System,
-) -> Res<crate::protocol::oscillate::ShearResult> {
+) -> Res<(crate::protocol::oscillate::ShearResult, bool)> {
     let r = quasistatic(sys, &qs_spec(scene, gamma_s))?;
-    Ok(crate::protocol::oscillate::ShearResult {
-        g: r.g,
+    let mut g = r.g;
+    let mut event = false;
+    if scene.shear.qs_events == "elastic" && r.has_event(scene.observe.g_th) {
+        // the linear response of the relaxed unstrained state, which `sys` now holds
+        match crate::measure::linear::static_moduli(
+            sys,
+            &crate::measure::linear::LinearOpts::default(),
+        ) {
+            Ok(m) => {
+                g = r.elastic_g(m.g);
+                event = true;
+            }
+            Err(crate::measure::linear::LinearError::Degenerate(_)) => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    let res = crate::protocol::oscillate::ShearResult {
+        g,
         g_loss: f64::NAN,
         drift: f64::NAN,
         pressure: r.pressure,
@@ -730,7 +755,8 @@ fn quasistatic_moduli(
         broken: vec![r.broken.iter().sum()],
         sigma: Vec::new(),
         steps: r.total_iterations(),
-    })
+    };
+    Ok((res, event))
 }
 
 /// Observables of one state at rest.

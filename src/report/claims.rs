@@ -3365,6 +3365,7 @@ fn readme_text(r: &ReadmeInput) -> String {
         ("t_th", &["protocol", "t_th"]),
         ("t_check_every", &["protocol", "t_check_every"]),
         ("g_method", &["shear", "g_method"]),
+        ("qs_events", &["shear", "qs_events"]),
         ("b_method", &["shear", "b_method"]),
         ("convention", &["contact", "convention"]),
         ("integrator", &["protocol", "integrator"]),
