@@ -173,31 +173,41 @@ fn jammed_quasistatic_modulus_matches_the_static_linear_response() {
     }
 }
 
-#[test]
-fn a_stress_drop_on_one_side_shows_in_the_one_sided_slopes() {
-    // sigma(-delta), sigma(0), sigma(+delta) of a state with G = 0.05 whose +delta step
-    // released 3e-6 of stress (a rearrangement): the central difference is negative, the
-    // elastic side keeps 0.05
-    let delta = 1e-5;
-    let r = wetjam::protocol::quasistatic::QuasiStaticResult {
+/// A quasi-static result with the given `sigma(-delta), sigma(0), sigma(+delta)` and their
+/// central difference as `G`.
+fn measured(delta: f64, sigma: [f64; 3]) -> wetjam::protocol::quasistatic::QuasiStaticResult {
+    wetjam::protocol::quasistatic::QuasiStaticResult {
         strain: delta,
-        g: (0.05 * delta - 3e-6 + 0.05 * delta) / (2.0 * delta),
-        sigma: [1e-3 - 0.05 * delta, 1e-3, 1e-3 + 0.05 * delta - 3e-6],
+        g: (sigma[2] - sigma[0]) / (2.0 * delta),
+        sigma,
         pressure: 1e-2,
         formed: [0, 0],
         broken: [0, 0],
         formed_ref: 0,
         broken_ref: 0,
         iterations: [0, 0, 0],
-    };
+    }
+}
+
+#[test]
+fn a_stress_drop_on_one_side_shows_in_the_one_sided_slopes() {
+    // sigma(-delta), sigma(0), sigma(+delta) of a state with G = 0.05 whose +delta step
+    // released 3e-6 of stress (a rearrangement): the central difference is negative, the
+    // elastic side keeps 0.05
+    let delta = 1e-5;
+    let r = measured(
+        delta,
+        [1e-3 - 0.05 * delta, 1e-3, 1e-3 + 0.05 * delta - 3e-6],
+    );
     let (gm, gp) = r.one_sided();
     assert!(
         (gm - 0.05).abs() < 1e-12 && (gp - (0.05 - 0.3)).abs() < 1e-12,
         "{gm} {gp}"
     );
     assert!(r.g < 0.0);
-    assert!((r.asymmetry() - 1.0).abs() < 1e-9, "{}", r.asymmetry()); // 0.3 / (0.25 + 0.05)
-                                                                      // an event, and the elastic G is the side that agrees with the linear response
+    // 0.3 / (0.25 + 0.05)
+    assert!((r.asymmetry() - 1.0).abs() < 1e-9, "{}", r.asymmetry());
+    // an event, and the elastic G is the side that agrees with the linear response
     assert!(r.has_event(1e-4));
     assert!((r.elastic_g(0.0501) - 0.05).abs() < 1e-12);
     // neither side within 20 % of the linear G: both rearranged, the linear G is taken
@@ -209,29 +219,13 @@ fn an_event_that_raises_a_slope_is_found_and_the_other_side_kept() {
     // the -delta step closed a contact: sigma(-delta) lower than elastic, G_- too large
     let delta = 1e-5;
     let (s0, g) = (1e-3, 0.066);
-    let r = wetjam::protocol::quasistatic::QuasiStaticResult {
-        strain: delta,
-        g: 0.0,
-        sigma: [s0 - 0.25 * delta, s0, s0 + g * delta],
-        pressure: 1e-2,
-        formed: [0, 0],
-        broken: [0, 0],
-        formed_ref: 0,
-        broken_ref: 0,
-        iterations: [0, 0, 0],
-    };
+    let r = measured(delta, [s0 - 0.25 * delta, s0, s0 + g * delta]);
     assert!(r.has_event(1e-4));
     assert!((r.elastic_g(0.0662) - g).abs() < 1e-12);
     // a linear response is no event; nor are slopes of an unjammed state below G_th
-    let lin = wetjam::protocol::quasistatic::QuasiStaticResult {
-        sigma: [s0 - g * delta, s0, s0 + g * delta * (1.0 + 1e-5)],
-        ..r.clone()
-    };
+    let lin = measured(delta, [s0 - g * delta, s0, s0 + g * delta * (1.0 + 1e-5)]);
     assert!(!lin.has_event(1e-4));
-    let loose = wetjam::protocol::quasistatic::QuasiStaticResult {
-        sigma: [s0 - 5e-6 * delta, s0, s0 + 1e-6 * delta],
-        ..r
-    };
+    let loose = measured(delta, [s0 - 5e-6 * delta, s0, s0 + 1e-6 * delta]);
     assert!(loose.asymmetry() > 0.5 && !loose.has_event(1e-4));
 }
 
