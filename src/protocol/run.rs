@@ -215,9 +215,12 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
                 }
                 _ => {
                     return Err(format!(
-                        "{} holds a run of a different scene; choose another --out (a scene \
-                         that only adds phi points continues it with --resume; one that only \
-                         lacks some of its points, with --resume --shard)",
+                        "{} holds a run of a different scene; choose another --out, or \
+                         continue it with its own scene (`wetjam run {}/scene.toml --out {} \
+                         --resume`); a scene that only adds phi points continues it with \
+                         --resume, one that only lacks some of its points with --resume --shard",
+                        opts.out.display(),
+                        opts.out.display(),
                         opts.out.display()
                     )
                     .into())
