@@ -175,6 +175,20 @@ pub enum DtSpec {
     PerGammaS(Vec<f64>),
 }
 
+impl DtSpec {
+    /// A list must have one value per `contact.gamma_s` (`n_gamma_s` of them).
+    fn check_len(&self, key: &'static str, n_gamma_s: usize) -> Result<(), ParamError> {
+        match self {
+            DtSpec::PerGammaS(v) if v.len() != n_gamma_s => Err(ParamError::new(
+                key,
+                format!("{v:?}"),
+                "one number, or one per contact.gamma_s",
+            )),
+            _ => Ok(()),
+        }
+    }
+}
+
 /// The compression's relaxation: one for the whole sweep or one per surface tension.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -602,15 +616,7 @@ impl Scene {
         }
         check_min("protocol.t_th", p.t_th, 0.0, false, "t_th > 0")?;
         check_min("protocol.f_tol", p.f_tol, 0.0, false, "f_tol > 0")?;
-        if let DtSpec::PerGammaS(v) = &p.dt {
-            if v.len() != self.contact.gamma_s.len() {
-                return Err(ParamError::new(
-                    "protocol.dt",
-                    format!("{v:?}"),
-                    "one number, or one per contact.gamma_s",
-                ));
-            }
-        }
+        p.dt.check_len("protocol.dt", self.contact.gamma_s.len())?;
         for dt in self.dts() {
             check_min("protocol.dt", dt, 0.0, false, "dt > 0")?;
         }
@@ -702,15 +708,8 @@ impl Scene {
         if let Some(t) = sh.qs_f_tol {
             check_min("shear.qs_f_tol", t, 0.0, false, "qs_f_tol > 0")?;
         }
-        if let DtSpec::PerGammaS(v) = &sh.qs_fire_dt {
-            if v.len() != self.contact.gamma_s.len() {
-                return Err(ParamError::new(
-                    "shear.qs_fire_dt",
-                    format!("{v:?}"),
-                    "one number, or one per contact.gamma_s",
-                ));
-            }
-        }
+        sh.qs_fire_dt
+            .check_len("shear.qs_fire_dt", self.contact.gamma_s.len())?;
         for &g in &self.contact.gamma_s {
             let d = self.qs_fire_dt(g);
             if !(d.is_finite() && d > 0.0 && d <= 0.1) {
