@@ -379,20 +379,15 @@ pub fn added_phi(old: &Scene, new: &Scene) -> Option<Vec<f64>> {
     if &same != new {
         return None;
     }
-    let tags =
-        |s: &Scene| -> Vec<String> { s.protocol.phi.values().into_iter().map(phi_tag).collect() };
-    let (was, now) = (tags(old), tags(new));
-    if !was.iter().all(|t| now.contains(t)) {
-        return None;
-    }
-    Some(
-        new.protocol
-            .phi
-            .values()
-            .into_iter()
-            .filter(|&p| !was.contains(&phi_tag(p)))
-            .collect(),
-    )
+    let was: Vec<String> = old.protocol.phi.values().into_iter().map(phi_tag).collect();
+    let (now, added): (Vec<f64>, Vec<f64>) = new
+        .protocol
+        .phi
+        .values()
+        .into_iter()
+        .partition(|&p| was.contains(&phi_tag(p)));
+    // every old point is among the new ones
+    (now.len() == was.len()).then_some(added)
 }
 
 /// The compression and measurements of one unit.
