@@ -9,7 +9,7 @@ cargo fmt --all -- --check
 cargo clippy --all-targets --release -- -D warnings
 cargo test --release
 WETJAM_SKIP_SETUP=1 sh scripts/test-lammps.sh
-sh scripts/validate.sh --ci
+sh scripts/validate.sh --ci --check-committed
 # the reproduction pipeline end to end at N = 128 (2 Gamma_s, 2 seeds, 6 phi): every file and
 # figure of the checked-in quick reproduction produced, the claims table complete
 smoke=$(mktemp -d)

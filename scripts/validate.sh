@@ -1,6 +1,6 @@
 #!/bin/sh
 # wetjam — cross-validation of the Rust code against LAMMPS, freud, MDAnalysis and scipy.
-#   scripts/validate.sh [--ci]
+#   scripts/validate.sh [--ci] [--check-committed]
 # Builds what is missing (the Rust release binary, build/lammps/wetlmp), makes the Python
 # environment (scripts/setup-python.sh), runs the harness in validation/ (pytest) and
 # regenerates validation/REPORT.md and validation/plots/*.png. Exits non-zero when any
@@ -8,14 +8,19 @@
 #   WETJAM=path/to/wetjam   use this binary (default target/release/wetjam, built if missing)
 #   WETLMP=path/to/wetlmp   use this LAMMPS driver (default build/lammps/wetlmp)
 # --ci is the CI size (the only size so far; about 2-3 minutes on 2 cores once built).
+# --check-committed: fail also when validation/REPORT.md as it was before the run (in a
+# clean clone, the committed one) disagrees with the regenerated one in a verdict, a count
+# or the code it was generated from (validation/check_report.py). scripts/test.sh passes it.
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
 MODE=ci
+CHECK=0
 for a in "$@"; do
   case "$a" in
     --ci) MODE=ci ;;
-    *) echo "usage: scripts/validate.sh [--ci]" >&2; exit 2 ;;
+    --check-committed) CHECK=1 ;;
+    *) echo "usage: scripts/validate.sh [--ci] [--check-committed]" >&2; exit 2 ;;
   esac
 done
 start=$(date +%s)
@@ -37,9 +42,14 @@ sh scripts/setup-python.sh
 
 PY="$ROOT/validation/.venv/bin/python"
 rm -rf validation/work
+mkdir -p validation/work
+if [ -f validation/REPORT.md ]; then cp validation/REPORT.md validation/work/REPORT.before.md; fi
 set +e
 (cd validation && "$PY" -m pytest -q -p no:cacheprovider)
 status=$?
 set -e
 end=$(date +%s)
 "$PY" validation/report.py --seconds "$((end - start))" --pytest-exit "$status" --mode "$MODE"
+if [ "$CHECK" = 1 ]; then
+  "$PY" validation/check_report.py validation/work/REPORT.before.md validation/REPORT.md
+fi

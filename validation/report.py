@@ -43,13 +43,52 @@ SECTIONS = [
      "fix nve, the d(gammadot)/dt force), same time step; G and G'' of LAMMPS from its "
      "sigma_xy series by the trapezoid rule of src/measure/observe/modulus.rs over the last cycle."),
     ("shear_self", "3b. The Python Fourier projection on Rust's own series vs Rust's G, G''",
-     "A check that the projection applied to the LAMMPS series is Rust's. G agrees to "
-     "~1e-12; G'' to ~1e-8, because the residual shear stress of a jammed state (~50 times "
-     "the oscillating part) meets the round-off of the sample times (~1e-13) in the cos "
-     "projection; the LAMMPS series is projected on exact uniform times k dt."),
+     "A check that the projection applied to the LAMMPS series is Rust's. The tolerance "
+     "is 1e-6, not round-off, for G'': the residual shear stress of a jammed state (~50 "
+     "times the oscillating part) meets the round-off of the sample times (~1e-13) in the "
+     "cos projection; the LAMMPS series is projected on exact uniform times k dt."),
     ("structure", "4. Structure: freud, MDAnalysis, scipy", ""),
     ("force_curve", "5. Two-particle force curve: `wetjam force-curve` vs LAMMPS pairs", ""),
 ]
+
+
+# The number of rows each table must have (preconditions included). A comparison that
+# silently stops being made (a parametrisation dropped, a test skipped) changes a count,
+# and the report fails; change a number here only together with the tests.
+EXPECTED = {
+    "preconditions": 17,
+    "forces": 42,
+    "forces_oracle": 42,
+    "trajectory": 4,
+    "shear": 12,
+    "shear_self": 4,
+    "structure": 40,
+    "force_curve": 2,
+}
+
+
+def fingerprint() -> str:
+    """sha256 (12 hex digits) of the code the report depends on: src/, lammps/, the
+    harness and its inputs, Cargo.lock, as in the working tree. A report generated from
+    other code has another fingerprint (check_report.py compares them)."""
+    import hashlib
+
+    root = wj.ROOT
+    files = []
+    for pat in ("src/**/*", "lammps/**/*", "validation/*.py", "validation/lammps/**/*",
+                "validation/scene_ci.toml", "validation/requirements.txt", "Cargo.lock",
+                "Cargo.toml"):
+        files += [f for f in root.glob(pat) if f.is_file()]
+    h = hashlib.sha256()
+    for f in sorted(set(files)):
+        h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:12]
+
+
+def result(r) -> str:
+    if not r["passed"]:
+        return "**FAIL**"
+    return f"pass ({r['uncounted']}; not counted)" if r.get("uncounted") else "pass"
 
 
 def load_rows():
@@ -166,13 +205,53 @@ def plot_gr():
     return True
 
 
+def esc(x) -> str:
+    return str(x).replace("|", "\\|")
+
+
 def table(rows):
     out = ["| comparison | tolerance | reached | result |", "| --- | --- | --- | --- |"]
     for r in rows:
-        esc = lambda x: str(x).replace("|", "\\|")  # noqa: E731
         out.append(f"| {esc(r['name'])} | {esc(r['tolerance'])} | {esc(r['reached'])} | "
-                   f"{'pass' if r['passed'] else '**FAIL**'} |")
+                   f"{result(r)} |")
     return out
+
+
+def shear_prose(rows, info) -> list[str]:
+    """The outcome of section 3, from its numbers."""
+    def worst(q):
+        v = [(r["value"], r["state"]) for r in rows if r.get("quantity") == q]
+        return max(v) if v else (float("nan"), "-")
+    (g, gs), (gl, gls), (pp, ps) = worst("G"), worst("G''"), worst("P")
+    # G'' against the phase of one time step: |dG''| / (G omega dt)
+    ph = [abs(r["Gl_rust"] - r["Gl_lammps"]) / (r["G_lammps"] * r["omega"] * r["dt"])
+          for r in info]
+    tol = rows[0]["tolerance"] if rows else ""
+    n_bad = sum(not r["passed"] for r in rows)
+    out = (f"G agrees to {g:.1e} relative at worst ({gs}) and P to {pp:.1e} ({ps}). "
+           f"G'' differs by up to {gl:.1e} ({gls}); |ΔG''| is {min(ph):.2f}–{max(ph):.2f} "
+           "times G·ω·dt, the difference a phase of one time step between the two drives "
+           "would make (lammps/README.md: `fix deform` updates the box and its rate at the "
+           "end of each step). ")
+    out += ("Every row is within its tolerance" if n_bad == 0 else
+            f"**{n_bad} row(s) miss their tolerance**") + f" ({tol})."
+    return [out]
+
+
+def trajectory_prose(rows) -> list[str]:
+    pos = [r for r in rows if "max |dr|" in r["name"]]
+    if not pos:
+        return []
+    parted = [r for r in pos if r.get("first_divergence") is not None]
+    worst = max(r["value"] for r in pos)
+    if not parted:
+        return [f"Both codes stay together over the whole run: positions to {worst:.1e} at "
+                "worst, bridge sets identical (the first divergence is searched for, by "
+                "bisection, only when they part)."]
+    return ["**The codes part**: " + "; ".join(
+        f"{r['state'] if 'state' in r else r['name'].split(':')[0]} at step "
+        f"{r['first_divergence']}" for r in parted) + " (first step where positions differ "
+        "by more than the tolerance or the bridge sets differ, by bisection)."]
 
 
 def main():
@@ -188,16 +267,30 @@ def main():
         by.setdefault(r["group"], []).append(r)
     checks = [r for r in rows if not r["group"].endswith("_info")]
     n_fail = sum(not r["passed"] for r in checks)
+    pre = by.get("preconditions", [])
+    cmp_rows = [r for r in checks if r["group"] != "preconditions"]
+    counted = [r for r in cmp_rows if not r.get("uncounted")]
+    n_pass = sum(r["passed"] for r in counted)
+    n_unc = len(cmp_rows) - len(counted)
+    count_errors = [f"{g}: {len(by.get(g, []))} rows, expected {n}"
+                    for g, n in EXPECTED.items() if len(by.get(g, [])) != n]
+    count_errors += [f"{g}: {len(v)} rows, not expected" for g, v in by.items()
+                     if g not in EXPECTED and not g.endswith("_info")]
     info = by.get("shear_info", [])
     plot_g(info)
     plot_force_curve()
     plot_gr()
     L = ["# wetjam validation report", "",
          "Generated by `scripts/validate.sh` (the harness in `validation/`); do not edit by hand.",
-         "", f"**{len(checks) - n_fail} of {len(checks)} comparisons pass**"
-         + (f", **{n_fail} fail**." if n_fail else ".")
-         + f" pytest exit status {a.pytest_exit}. Mode: {a.mode}. "
-         f"Run time of the whole command: {a.seconds:.0f} s.", "",
+         "", f"**{n_pass} of {len(counted)} comparisons pass**"
+         + (f", **{n_fail} rows fail**." if n_fail else ".")
+         + f" {n_unc} more rows compare zero with zero or repeat another row and are not "
+         f"counted; {sum(r['passed'] for r in pre)} of {len(pre)} preconditions hold. "
+         + ("Row counts as expected. " if not count_errors else
+            f"**Row counts differ from the harness's: {'; '.join(count_errors)}.** ")
+         + f"pytest exit status {a.pytest_exit}. Mode: {a.mode}. "
+         f"Run time of the whole command: {a.seconds:.0f} s. "
+         f"Code fingerprint: `{fingerprint()}` (`validation/check_report.py`).", "",
          "## Set-up", "",
          "States: `wetjam run validation/scene_ci.toml` — N = 500 monodisperse spheres, "
          "compression from phi = 0.45 with dphi = 5e-3 and FIRE relaxation, saved at phi = "
@@ -216,6 +309,16 @@ def main():
                      f"{r['crossing']} | {r['stretched']} ({r.get('stretched_crossing', 0)}) | "
                      f"{r['ruptured']} | {r['P']:.4e} |")
         L.append("")
+    if pre:
+        L += ["## Preconditions", "",
+              "What the cases must exercise for their rows to test what they claim; a "
+              "missing one fails the harness.", "",
+              "| precondition | what | required | found | result |",
+              "| --- | --- | --- | --- | --- |"]
+        for r in sorted(pre, key=lambda r: r["name"]):
+            L.append(f"| {esc(r['name'])} | {esc(r['what'])} | {esc(r['tolerance'])} | "
+                     f"{esc(r['reached'])} | {result(r)} |")
+        L.append("")
     for g, title, text in SECTIONS:
         if g not in by:
             continue
@@ -232,15 +335,14 @@ def main():
                          f"{r['P_lammps']:.8e} | {r['series_rel']:.2e} |")
             r0 = info[0]
             L += ["", f"ω = {r0['omega']:g}, γ0 = 1e-5, {r0['n_cyc']} cycles, "
-                  f"dt = {r0['dt']:.10g} ({r0['spc']} steps per cycle).", "",
-                  "G agrees to about 1e-4 relative and P to about 1e-6. G'' differs by about "
-                  "G·ω·dt, a phase of about one time step between the two drives "
-                  "(lammps/README.md: `fix deform` updates the box and its rate at the end of "
-                  "each step), i.e. 1e-3 to 4e-3 relative here, within the 1 % asked; "
-                  "a difference of order dt.", "", "![G(phi)](plots/g_phi.png)", ""]
+                  f"dt = {r0['dt']:.10g} ({r0['spc']} steps per cycle).", ""]
+            L += shear_prose(by[g], info) + ["", "![G(phi)](plots/g_phi.png)", ""]
+        if g == "shear_self":
+            w = max(by[g], key=lambda r: r["value"])
+            L += [f"Largest relative difference: {w['value']:.1e} "
+                  f"({w['name'].split(':')[0]}).", ""]
         if g == "trajectory":
-            L += ["Both codes stay together to round-off over the whole run "
-                  "(the first divergence is searched for only when they part).", ""]
+            L += trajectory_prose(by[g]) + [""]
         if g == "structure":
             L += ["freud: box centred at the origin, float32 positions; its RDF counts are "
                   "ordered pairs, as Rust's. MDAnalysis reads the dump written by LAMMPS "
@@ -260,10 +362,13 @@ def main():
     L += [f"| {k} | {v} |" for k, v in versions()]
     L += ["", "Reproduce: `bash scripts/validate.sh --ci` (needs root once for the apt "
           "packages of `scripts/setup-lammps.sh` and `scripts/setup-python.sh`).", ""]
-    (wj.VALIDATION / "REPORT.md").write_text("\n".join(L))
+    wj.write_text_atomic(wj.VALIDATION / "REPORT.md", "\n".join(L))
     print("validation: report written to validation/REPORT.md, plots to validation/plots/")
-    print(f"validation: {len(checks) - n_fail} passed, {n_fail} failed")
-    return 1 if (n_fail or a.pytest_exit != 0) else 0
+    print(f"validation: {n_pass} of {len(counted)} comparisons passed ({n_unc} not counted), "
+          f"{n_fail} rows failed")
+    for e in count_errors:
+        print(f"validation: row count: {e}")
+    return 1 if (n_fail or count_errors or a.pytest_exit != 0) else 0
 
 
 if __name__ == "__main__":

@@ -51,6 +51,26 @@ def lammps_eval(state, d, st):
                 bridges=wj.read_bridges(d / "lmp.bridges"))
 
 
+# What each state must exercise for its rows to test what they claim (wj.require): every
+# state has pairs across the Lees-Edwards boundary; the wet ones bridges and attractive
+# contacts; the sheared wet one stretched bridges (some across the boundary) and bridges
+# that the evaluation ruptures.
+def require(name, o, gamma_s):
+    ok = wj.require("forces", f"{name}: pairs across the y boundary", o["crossing"], 50,
+                    "pairs whose minimum image crosses the sheared boundary")
+    if gamma_s > 0:
+        ok &= wj.require("forces", f"{name}: bridges", len(o["bridges"]), 1000, "bridges")
+        ok &= wj.require("forces", f"{name}: n_minus", o["n_minus"], 100,
+                         "contacts pulled by their bridge (F_s < 0)")
+    if name == "wet_phi0.655_sheared":
+        for k, m in (("stretched", 20), ("stretched_crossing", 1), ("ruptured", 100)):
+            ok &= wj.require("forces", f"{name}: {k}", o[k], m,
+                             {"stretched": "bridges past contact (D < 0)",
+                              "stretched_crossing": "stretched bridges across the boundary",
+                              "ruptured": "bridges the evaluation ruptures (D < -d_c)"}[k])
+    return ok
+
+
 @pytest.fixture(scope="module")
 def all_states(base_states, derived_states):
     return {**base_states, **derived_states}
@@ -61,7 +81,8 @@ def compare(group, name, a, b, scale, la, lb):
     fails = []
 
     def row(q, tol, reached, ok, **kw):
-        wj.record(group, f"{name}: {q}", tol, reached, ok, state=name, quantity=q, **kw)
+        wj.record(group, f"{name}: {q}", tol, reached, ok, state=name, quantity=q,
+                  uncounted=kw.pop("uncounted", ""), **kw)
         if not ok:
             fails.append(f"{name} {q}: {reached}")
 
@@ -76,11 +97,11 @@ def compare(group, name, a, b, scale, la, lb):
     rp = abs(a["P"] - b["P"]) / abs(b["P"])
     row("pressure P", f"<= {TOL:.0e}", wj.e(rp), rp <= TOL, value=rp)
     for k in ("n_con", "n_plus", "n_minus"):
-        row(k, "equal", f"{a[k]} / {b[k]}", a[k] == b[k])
+        row(k, "equal", f"{a[k]} / {b[k]}", a[k] == b[k], uncounted=wj.zero_if(a[k], b[k]))
     same = a["bridges"] == b["bridges"]
     sym = len(a["bridges"] ^ b["bridges"])
     row("bridge set", "identical", f"{len(a['bridges'])} / {len(b['bridges'])} pairs, "
-        f"{sym} differ", same)
+        f"{sym} differ", same, uncounted=wj.zero_if(a["bridges"], b["bridges"]))
     return fails
 
 
@@ -98,6 +119,7 @@ def test_forces_rust_vs_lammps(name, all_states):
               n_con=o["n_con"], crossing=o["crossing"], stretched=o["stretched"],
               stretched_crossing=o["stretched_crossing"],
               ruptured=o["ruptured"], bridges=len(o["bridges"]), P=o["P"])
-    fails = compare("forces", name, r, lm, o["scale"], "Rust", "LAMMPS")
+    fails = [] if require(name, o, st.contact_params["gamma_s"]) else ["a precondition"]
+    fails += compare("forces", name, r, lm, o["scale"], "Rust", "LAMMPS")
     fails += compare("forces_oracle", name, r, o, o["scale"], "Rust", "float64 oracle")
     assert not fails, "\n".join(fails)

@@ -90,8 +90,10 @@ def test_shear_moduli(name, base_states):
                     ("P", r["P"], lm["P"])):
         rel = abs(a - b) / abs(b)
         ok = rel <= TOL
+        # P after the run: at gamma_0 = 1e-5 it is the static P of section 1 again
         wj.record("shear", f"{name}: {q}", f"<= {TOL:g} relative", wj.e(rel), ok, state=name,
-                  quantity=q, rust=a, lammps=b, value=rel)
+                  quantity=q, rust=a, lammps=b, value=rel,
+                  uncounted="the static P again (section 1)" if q == "P" else "")
         if not ok:
             fails.append(f"{q}: Rust {a:.6e} LAMMPS {b:.6e} rel {rel:.2e}")
     wj.record("shear_info", name, "", "", True, state=name, phi=float(name.split("phi")[1][:5]),

@@ -184,7 +184,7 @@ def test_contact_counts_ckdtree(name, base_states):
     for k, v in ours.items():
         ok = int(rust[k]) == v
         wj.record("structure", f"{name}: {k} Rust vs cKDTree float64 query", "equal",
-                  f"{rust[k]} / {v}", ok)
+                  f"{rust[k]} / {v}", ok, uncounted=wj.zero_if(int(rust[k]), v))
         if not ok:
             fails.append(k)
     assert not fails

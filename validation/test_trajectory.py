@@ -67,5 +67,13 @@ def test_trajectory(name, base_states):
               broken=broken, kick=CASES[name])
     wj.record("trajectory", f"{name}: bridge sets after {STEPS} steps", "identical",
               f"{len(ba)} / {len(bb)} pairs, {nb} differ (net {formed} formed, {broken} "
-              f"broken since step 0)", nb == 0, value=nb)
+              f"broken since step 0)", nb == 0, value=nb, uncounted=wj.zero_if(ba, bb))
+    ok = True
+    if st.contact_params["gamma_s"] > 0:
+        # the wet run must form and break bridges, or its bridge rows test nothing
+        ok &= wj.require("trajectory", f"{name}: bridges formed", formed, 10,
+                         "bridges in the final set that were not in the first")
+        ok &= wj.require("trajectory", f"{name}: bridges broken", broken, 10,
+                         "bridges of the first set gone from the final one")
+    assert ok, "a precondition is missing"
     assert dpos <= TOL and nb == 0, f"first divergence at step {first}"

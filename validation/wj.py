@@ -242,13 +242,36 @@ def read_bridges(path: Path, one_based=True) -> set:
 # results: one JSON file per comparison, read by report.py
 
 
-def record(group: str, name: str, tolerance: str, reached: str, passed: bool, **extra) -> None:
-    """Store one comparison row (`group` is a table of the report)."""
+def record(group: str, name: str, tolerance: str, reached: str, passed: bool, *,
+           uncounted: str = "", **extra) -> None:
+    """Store one comparison row (`group` is a table of the report).
+
+    `uncounted`: why the row, shown in the report, is not counted as a comparison that
+    passed (e.g. "zero = zero": both codes give 0 bridges to a dry state, which tests
+    nothing). A failing uncounted row still fails the harness."""
     RESULTS.mkdir(parents=True, exist_ok=True)
     safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in f"{group}__{name}")
     row = dict(group=group, name=name, tolerance=tolerance, reached=reached,
-               passed=bool(passed), time=time.time(), **extra)
+               passed=bool(passed), uncounted=uncounted, time=time.time(), **extra)
     (RESULTS / f"{safe}.json").write_text(json.dumps(row, indent=1, default=float))
+
+
+ZERO = "zero = zero"
+
+
+def zero_if(*values) -> str:
+    """`uncounted` for a row comparing counts or sets: "zero = zero" when all are empty."""
+    return ZERO if all((len(v) if hasattr(v, "__len__") else v) == 0 for v in values) else ""
+
+
+def require(group: str, name: str, value, minimum, what: str) -> bool:
+    """A precondition of the comparisons of `group`: the case must exercise what they claim
+    to test (`value >= minimum`, e.g. at least 20 stretched bridges). Recorded in the
+    report's preconditions table; a missing one fails the harness. Returns whether it holds."""
+    ok = value >= minimum
+    record("preconditions", f"{group}: {name}", f">= {minimum}", str(value), ok, of=group,
+           what=what)
+    return bool(ok)
 
 
 def rel_max(a: np.ndarray, b: np.ndarray, scale: float | None = None) -> float:
