@@ -195,6 +195,10 @@ pub struct ShearArgs {
     /// Write the last cycle's (t, sigma_xy) series here.
     #[arg(long)]
     series: Option<PathBuf>,
+    /// Quasistatic: write the bridges of the relaxed states at -strain, 0 and +strain to
+    /// PREFIX_minus.bridges, PREFIX_ref.bridges, PREFIX_plus.bridges (LAMMPS bridges files).
+    #[arg(long = "bridges", value_name = "PREFIX")]
+    bridges: Option<PathBuf>,
 }
 
 #[derive(Args)]
@@ -484,9 +488,24 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 Err(wetjam::measure::linear::LinearError::Degenerate(_)) => (0.0, String::new()),
                 Err(e) => return Err(e.to_string().into()),
             };
+            if let Some(prefix) = &a.bridges {
+                for (side, b) in ["minus", "ref", "plus"].iter().zip(&r.bridges) {
+                    let mut p = prefix.clone().into_os_string();
+                    p.push(format!("_{side}.bridges"));
+                    wetjam::io::atomic_write(
+                        std::path::Path::new(&p),
+                        lammps::bridge_set_text(b).as_bytes(),
+                    )?;
+                }
+            }
+            // the relaxed unstrained state, as returned
+            let m0 = saved
+                .system
+                .evaluate_committed(wetjam::engine::system::EvalOpts::STATIC_MEASURE)?;
             let (g_minus, g_plus) = r.one_sided();
             let mut w = csv::Writer::from_writer(std::io::stdout());
-            w.write_record([
+            let e = |x: f64| format!("{x:e}");
+            let mut head = vec![
                 "G",
                 "G_minus",
                 "G_plus",
@@ -497,19 +516,50 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "bridges_formed",
                 "bridges_broken",
                 "iterations",
-            ])?;
-            w.write_record([
-                format!("{:e}", r.g),
-                format!("{g_minus:e}"),
-                format!("{g_plus:e}"),
-                format!("{:e}", r.asymmetry()),
-                format!("{g_lin:e}"),
+            ];
+            // every side: sigma_xy, max|F|, iterations, bridges formed and broken against
+            // the relaxed unstrained state; and that state's n_con and bridges
+            head.extend([
+                "sigma_minus",
+                "sigma_0",
+                "sigma_plus",
+                "max_force_minus",
+                "max_force_0",
+                "max_force_plus",
+                "iterations_minus",
+                "iterations_0",
+                "iterations_plus",
+                "formed_minus",
+                "broken_minus",
+                "formed_plus",
+                "broken_plus",
+                "n_con",
+                "bridges",
+            ]);
+            w.write_record(&head)?;
+            let mut row = vec![
+                e(r.g),
+                e(g_minus),
+                e(g_plus),
+                e(r.asymmetry()),
+                e(g_lin),
                 pd,
-                format!("{:e}", r.pressure),
+                e(r.pressure),
                 r.formed.iter().sum::<usize>().to_string(),
                 r.broken.iter().sum::<usize>().to_string(),
                 r.total_iterations().to_string(),
-            ])?;
+            ];
+            row.extend(r.sigma.iter().map(|&x| e(x)));
+            row.extend(r.max_force.iter().map(|&x| e(x)));
+            row.extend(r.iterations.iter().map(|x| x.to_string()));
+            row.extend(
+                [r.formed[0], r.broken[0], r.formed[1], r.broken[1]]
+                    .iter()
+                    .map(|x| x.to_string()),
+            );
+            row.push(m0.n_con.to_string());
+            row.push(m0.n_bridges.to_string());
+            w.write_record(&row)?;
             w.flush()?;
         }
         Command::Shear(a) => {

@@ -148,9 +148,13 @@ fn jammed_quasistatic_modulus_matches_the_static_linear_response() {
             "{name}: a bridge changed"
         );
         assert!(
-            r.iterations[1] > 0 && r.iterations[2] > 0,
+            r.iterations[0] > 0 && r.iterations[2] > 0,
             "non-affine relaxation"
         );
+        // every relaxed state is a minimum, and the reference's bridges are the returned state's
+        assert!(r.max_force.iter().all(|&f| f < 1e-13), "{:?}", r.max_force);
+        assert_eq!(r.bridges[1], sys.bridges(), "{name}: bridges of the reference");
+        assert_eq!(r.bridges[0], r.bridges[1], "{name}: a bridge changed at -delta");
         assert!(
             (r.g - lin.g).abs() < 1e-4 * lin.g,
             "{name}: quasi-static G {} vs linear {}",
@@ -186,6 +190,8 @@ fn measured(delta: f64, sigma: [f64; 3]) -> wetjam::protocol::quasistatic::Quasi
         formed_ref: 0,
         broken_ref: 0,
         iterations: [0, 0, 0],
+        max_force: [0.0; 3],
+        bridges: Default::default(),
     }
 }
 

@@ -47,6 +47,16 @@ SECTIONS = [
      "is 1e-6, not round-off, for G'': the residual shear stress of a jammed state (~50 "
      "times the oscillating part) meets the round-off of the sample times (~1e-13) in the "
      "cos projection; the LAMMPS series is projected on exact uniform times k dt."),
+    ("quasistatic", "3c. Quasi-static G (the default measurement), Rust vs LAMMPS",
+     "`wetjam shear --method quasistatic` vs `lammps/inputs/quasistatic.lmp`: FIRE to "
+     "max_i |F_i| < 1e-10 (LAMMPS `min_style fire`, `min_modify norm max`), then the "
+     "+/- strain steps (`change_box xy delta ... remap`), each relaxed again; G = "
+     "(sigma_xy(+) - sigma_xy(-)) / (2 delta); bridges form and break freely. At the paper's "
+     "step 1e-5 the two must reach the same minima; at the larger steps a side that crossed "
+     "a rearrangement may reach another minimum in each code, which is then said and not "
+     "counted, and every relaxed state of both codes must be a minimum. At the step 1e-5 "
+     "the agreement is limited by FIRE's residual: a state relaxed to max_i |F_i| < 1e-10 "
+     "has its stress to about 1e-11, against G·delta ≈ 1e-6."),
     ("structure", "4. Structure: freud, MDAnalysis, scipy", ""),
     ("force_curve", "5. Two-particle force curve: `wetjam force-curve` vs LAMMPS pairs", ""),
 ]
@@ -56,12 +66,13 @@ SECTIONS = [
 # silently stops being made (a parametrisation dropped, a test skipped) changes a count,
 # and the report fails; change a number here only together with the tests.
 EXPECTED = {
-    "preconditions": 17,
+    "preconditions": 21,
     "forces": 42,
     "forces_oracle": 42,
     "trajectory": 4,
     "shear": 12,
     "shear_self": 4,
+    "quasistatic": 44,
     "structure": 40,
     "force_curve": 2,
 }
@@ -238,6 +249,31 @@ def shear_prose(rows, info) -> list[str]:
     return [out]
 
 
+def quasistatic_prose(rows, info) -> list[str]:
+    """The outcome of section 3c, from its numbers, and a table of the cases."""
+    g = [r for r in rows if r.get("quantity") == "G"]
+    agree = [r for r in g if not r.get("uncounted")]
+    apart = [r for r in g if r.get("uncounted")]
+    out = ["| case | G Rust | G LAMMPS | bridges formed / broken (Rust, both sides) | "
+           "sides at another minimum |", "| --- | --- | --- | --- | --- |"]
+    for r in sorted(info, key=lambda r: (r["state"], r["delta"])):
+        out.append(f"| {r['name']} | {r['G_rust']:.9e} | {r['G_lammps']:.9e} | "
+                   f"{r['formed']} / {r['broken']} | {', '.join(r['apart']) or '-'} |")
+    w = max(agree, key=lambda r: r["value"]) if agree else None
+    text = (f"Where both reach the same minima ({len(agree)} of {len(g)} cases), G agrees to "
+            f"{w['value']:.1e} relative at worst ({w['name'].split(': ')[0]})" if w else
+            "No case reached the same minima in both codes")
+    n_bad = sum(not r["passed"] for r in rows)
+    text += ("; every row is within its tolerance." if n_bad == 0 else
+             f"; **{n_bad} row(s) fail**.")
+    for r in apart:
+        text += (f" {r['name'].split(': ')[0]}: the side(s) {', '.join(r['apart'])} reached "
+                 f"different minima (G {r['rust']:.4g} in Rust, {r['lammps']:.4g} in LAMMPS), "
+                 "each a minimum of its code (max_i |F_i| < 1e-10), as a strain step that "
+                 "crosses a rearrangement can.")
+    return out + ["", text]
+
+
 def trajectory_prose(rows) -> list[str]:
     pos = [r for r in rows if "max |dr|" in r["name"]]
     if not pos:
@@ -337,6 +373,8 @@ def main():
             L += ["", f"ω = {r0['omega']:g}, γ0 = 1e-5, {r0['n_cyc']} cycles, "
                   f"dt = {r0['dt']:.10g} ({r0['spc']} steps per cycle).", ""]
             L += shear_prose(by[g], info) + ["", "![G(phi)](plots/g_phi.png)", ""]
+        if g == "quasistatic":
+            L += quasistatic_prose(by[g], by.get("quasistatic_info", [])) + [""]
         if g == "shear_self":
             w = max(by[g], key=lambda r: r["value"])
             L += [f"Largest relative difference: {w['value']:.1e} "

@@ -16,6 +16,7 @@ use std::path::Path;
 
 use super::{atomic_write, IoError};
 use crate::engine::space::Vec3;
+use crate::engine::state::BridgeSet;
 use crate::engine::system::System;
 
 /// Reduced strain and tilt.
@@ -135,8 +136,13 @@ pub fn dump_text(sys: &System, timestep: u64) -> String {
     s
 }
 
+/// The bridges file of `sys` (`bridge_set_text`).
 pub fn bridges_text(sys: &System) -> String {
-    let b = sys.bridges();
+    bridge_set_text(&sys.bridges())
+}
+
+/// A bridges file of the set `b` (particle ids, written 1-based as LAMMPS atom ids).
+pub fn bridge_set_text(b: &BridgeSet) -> String {
     let mut s = String::with_capacity(16 * b.len() + 128);
     let _ = writeln!(
         s,

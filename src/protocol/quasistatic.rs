@@ -21,7 +21,7 @@
 //! The pressure is that of the relaxed unstrained state, which is what the system holds on
 //! return.
 
-use crate::engine::fire::{minimize, FireParams};
+use crate::engine::fire::{minimize, FireParams, FireReport};
 use crate::engine::state::BridgeSet;
 use crate::engine::system::{EvalOpts, SimError, System};
 
@@ -65,8 +65,13 @@ pub struct QuasiStaticResult {
     /// Bridges formed and broken while relaxing the unstrained state itself.
     pub formed_ref: usize,
     pub broken_ref: usize,
-    /// FIRE iterations (one force evaluation each) of the three relaxations.
+    /// FIRE iterations (one force evaluation each) of the relaxations at `-delta`, `0`,
+    /// `+delta`.
     pub iterations: [u64; 3],
+    /// `max_i |F_i|` at the end of each of those relaxations (each below `f_tol`).
+    pub max_force: [f64; 3],
+    /// The bridges of the relaxed states at `-delta`, `0`, `+delta` (particle ids).
+    pub bridges: [BridgeSet; 3],
 }
 
 impl QuasiStaticResult {
@@ -133,11 +138,12 @@ pub fn affine_shear(sys: &mut System, dgamma: f64) {
     sys.touch();
 }
 
-/// Relax `sys` at fixed box to `max |F_i| < spec.f_tol` with FIRE; the iterations it took.
+/// Relax `sys` at fixed box to `max |F_i| < spec.f_tol` with FIRE; FIRE's report (the
+/// iterations it took, the final `max |F_i|`).
 /// Also the preparation of the `"linear"` method: a Hessian expansion is only meaningful
 /// about a state in force balance (`validation/error-vs-runtime`: on the saved, still
 /// creeping states the static linear `G` was up to 137% off).
-pub fn relax(sys: &mut System, spec: &QuasiStaticSpec, what: &str) -> Result<u64, SimError> {
+pub fn relax(sys: &mut System, spec: &QuasiStaticSpec, what: &str) -> Result<FireReport, SimError> {
     let mut fp = FireParams::new(spec.fire_dt, spec.f_tol);
     fp.max_iter = spec.max_iter;
     let rep = minimize(sys, &fp)?;
@@ -152,7 +158,7 @@ pub fn relax(sys: &mut System, spec: &QuasiStaticSpec, what: &str) -> Result<u64
             rep.max_force
         )));
     }
-    Ok(rep.iterations)
+    Ok(rep)
 }
 
 /// Measure `G` quasi-statically from the current state (module doc). On return `sys` is the
@@ -169,27 +175,36 @@ pub fn quasistatic(
     }
     sys.state.bx.gammadot = 0.0;
     let before: BridgeSet = sys.bridges();
-    let it0 = relax(sys, spec, "unstrained state")?;
+    let rep0 = relax(sys, spec, "unstrained state")?;
     let vol = sys.state.bx.volume();
     let m0 = sys.evaluate_committed(EvalOpts::STATIC_MEASURE)?;
     let reference: BridgeSet = sys.bridges();
     let mut sigma = [0.0, m0.sigma_xy(vol), 0.0];
     let mut formed = [0; 2];
     let mut broken = [0; 2];
-    let mut iterations = [it0, 0, 0];
+    let mut iterations = [0, rep0.iterations, 0];
+    let mut max_force = [0.0, rep0.max_force, 0.0];
+    let mut bridges = [
+        BridgeSet::default(),
+        reference.clone(),
+        BridgeSet::default(),
+    ];
     for (k, sign) in [(0usize, -1.0), (1, 1.0)] {
         let mut s = sys.clone();
         affine_shear(&mut s, sign * spec.strain);
-        iterations[k + 1] = relax(
+        let rep = relax(
             &mut s,
             spec,
             if k == 0 { "at -strain" } else { "at +strain" },
         )?;
+        iterations[2 * k] = rep.iterations;
+        max_force[2 * k] = rep.max_force;
         let m = s.evaluate_committed(EvalOpts::STATIC_MEASURE)?;
         sigma[2 * k] = m.sigma_xy(vol);
         let b = s.bridges();
         formed[k] = b.difference(&reference).len();
         broken[k] = reference.difference(&b).len();
+        bridges[2 * k] = b;
     }
     Ok(QuasiStaticResult {
         strain: spec.strain,
@@ -201,5 +216,7 @@ pub fn quasistatic(
         formed_ref: reference.difference(&before).len(),
         broken_ref: before.difference(&reference).len(),
         iterations,
+        max_force,
+        bridges,
     })
 }

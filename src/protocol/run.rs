@@ -680,7 +680,7 @@ fn linear_moduli(
 ) -> Res<crate::protocol::oscillate::ShearResult> {
     sys.state.bx.gammadot = 0.0;
     let before = sys.bridges();
-    let steps = relax(sys, &qs_spec(scene, gamma_s), "before the linear response")?;
+    let steps = relax(sys, &qs_spec(scene, gamma_s), "before the linear response")?.iterations;
     let after = sys.bridges();
     let m = sys.evaluate_committed(EvalOpts::MD_MEASURE)?;
     let pressure = m.pressure(sys.state.bx.volume());
