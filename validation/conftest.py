@@ -124,3 +124,57 @@ def export(state: Path, stem: Path) -> tuple[Path, Path]:
     wj.wetjam("export-lammps", state, "--out", stem)
     data = stem.with_suffix(".data")
     return data, stem.with_suffix(".bridges")
+
+
+# Coverage (report section 1c): states beyond the two of scene_ci.toml, each a run of that
+# scene with these overrides (one phi, 0.70; G by the quasi-static method), run side by
+# side: every Gamma_s of the paper (at 3e-2 with the time step the preflight check
+# accepts), the Willett convention, a bidisperse packing, and the paper's N = 3000.
+COVERAGE_RUNS = {
+    "gammas": ["contact.gamma_s=[3e-4, 1.5e-3, 1.5e-2, 3e-2]",
+               "protocol.dt=[0.005, 0.005, 0.005, 2.4e-3]"],
+    "willett": ["contact.gamma_s=[3e-3]", 'contact.convention="willett"'],
+    "bidisperse": ["contact.gamma_s=[3e-3]", "system.diameters=[1.0, 1.4]",
+                   "system.fractions=[0.5, 0.5]"],
+    "n3000": ["contact.gamma_s=[3e-3]", "system.n=3000"],
+}
+COVERAGE_COMMON = ['shear.g_method="quasistatic"', "observe.gr=false", "observe.voronoi=false",
+                   "observe.configs=false", "protocol.phi=[0.70]", "protocol.dphi=1e-2"]
+# name -> (run, unit folder): the states section 1c compares
+COVERAGE = {
+    "gs3e-4_phi0.700": ("gammas", "gs3e-4_seed1"),
+    "gs1.5e-3_phi0.700": ("gammas", "gs1.5e-3_seed1"),
+    "gs1.5e-2_phi0.700": ("gammas", "gs1.5e-2_seed1"),
+    "gs3e-2_phi0.700": ("gammas", "gs3e-2_seed1"),
+    "willett_gs3e-3_phi0.700": ("willett", "gs3e-3_seed1"),
+    "bidisperse_gs3e-3_phi0.700": ("bidisperse", "gs3e-3_seed1"),
+    "n3000_gs3e-3_phi0.700": ("n3000", "gs3e-3_seed1"),
+}
+
+
+@pytest.fixture(scope="session")
+def coverage_states() -> dict[str, Path]:
+    import subprocess
+
+    procs = {}
+    for run, sets in COVERAGE_RUNS.items():
+        out = wj.WORK / "coverage" / run
+        stamp = out / "scene.used"
+        args = [str(wj.wetjam_bin()), "--threads", "1", "run", str(SCENE), "--out", str(out),
+                "--quiet"] + [x for kv in COVERAGE_COMMON + sets for x in ("--set", kv)]
+        text = SCENE.read_text() + "\n".join(args[4:])
+        if (out / "summary.csv").exists() and stamp.exists() and stamp.read_text() == text:
+            continue
+        wj.fresh_dir(out)
+        procs[run] = (subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                       text=True), stamp, text)
+    for run, (p, stamp, text) in procs.items():
+        so, se = p.communicate()
+        assert p.returncode == 0, f"coverage run {run} failed:\n{se[-3000:]}"
+        stamp.write_text(text)
+    out = {}
+    for name, (run, unit) in COVERAGE.items():
+        p = wj.WORK / "coverage" / run / "states" / unit / "phi0.70000.state"
+        assert p.exists(), f"missing state {p}"
+        out[name] = p
+    return out

@@ -33,21 +33,26 @@ def evaluate(st: wj.State, damping=True) -> dict:
     """Forces (by id order of `st`), stress -W/V, counts and the updated bridge set."""
     st = st.sorted_by_id()
     cp = st.contact_params
-    c = wj.law_constants(cp)
     L, gamma = st.L, st.gamma
     gammadot = float(st.get("gammadot"))
     wet = cp["gamma_s"] > 0
-    cutoff = 1.0 + (c["d_c"] if wet else 0.0)
-    i, j, d, ny = le_pairs(st.pos, L, gamma, cutoff + 1e-12)
+    diam = np.array([float(st.species[k][0]) for k in st.spc])
+    d_c = wj.law_constants(cp)["d_c"] if wet else 0.0
+    i, j, d, ny = le_pairs(st.pos, L, gamma, diam.max() + d_c + 1e-12)
     r = np.sqrt((d * d).sum(axis=1))
+    sigma_ij = 0.5 * (diam[i] + diam[j])
+    keep = r < sigma_ij + d_c + 1e-12
+    i, j, d, ny, r, sigma_ij = i[keep], j[keep], d[keep], ny[keep], r[keep], sigma_ij[keep]
+    d_pair = 2.0 * diam[i] * diam[j] / (diam[i] + diam[j])  # 2 R* (SPEC §2)
+    f0 = wj.law_constants(cp, d_pair)["f0"]
     n_ij = d / r[:, None]
-    delta = 1.0 - r
+    delta = sigma_ij - r
     old = np.array([(a, b) in st.bridges for a, b in zip(i, j)], dtype=bool)
     if wet:
-        new = (delta >= 0.0) | (old & (-delta <= c["d_c"]))
+        new = (delta >= 0.0) | (old & (-delta <= d_c))
     else:
         new = np.zeros_like(old)
-    fs = wj.static_force(delta, new, cp)
+    fs = wj.static_force(delta, new, cp, d_pair)
     # lab-frame relative velocity: peculiar difference plus the streaming difference
     dv = st.vel[i] - st.vel[j]
     dv[:, 0] += gammadot * d[:, 1]
@@ -59,9 +64,14 @@ def evaluate(st: wj.State, damping=True) -> dict:
     force = np.zeros((n, 3))
     np.add.at(force, i, fv)
     np.add.at(force, j, -fv)
+    # the scale of a particle's force: the sum over its pairs of the terms each pair force
+    # is made of (k_n D and f0 in a contact, f0 in the tail, the damping), so that a pair
+    # whose k_n D - f0 cancels to nearly 0 contributes what its round-off is relative to
+    term = np.maximum(np.abs(fs), np.where(delta >= 0.0, cp["k_n"] * delta, 0.0)
+                      + np.where(new, f0, 0.0)) + np.abs(fd)
     mag = np.zeros(n)
-    np.add.at(mag, i, np.abs(f))
-    np.add.at(mag, j, np.abs(f))
+    np.add.at(mag, i, term)
+    np.add.at(mag, j, term)
     V = L ** 3
     W = np.einsum("ka,kb->ab", d, fv)
     sigma = -W / V

@@ -29,12 +29,22 @@ PLOTS = wj.VALIDATION / "plots"
 SECTIONS = [
     ("forces", "1. Forces, stress, counts, bridges: Rust vs LAMMPS",
      "One force evaluation (`wetjam evaluate` vs `validation/lammps/evaluate_full.lmp`), "
-     "damping included. Per-particle differences are taken relative to the sum of the "
-     "magnitudes of the pair forces on that particle (a relaxed packing has net forces "
-     "~1e-11, far below its contact forces, so a difference relative to the net force would "
-     "measure only cancellation); the stress tensor relative to its largest component."),
+     "damping included. Per-particle differences are taken relative to the sum over the "
+     "particle's pairs of the terms each pair force is made of, max(|F_s|, k_n D + f0) + "
+     "|F_d| (a relaxed packing has net forces ~1e-11, far below its contact forces, so a "
+     "difference relative to the net force would measure only cancellation, and so would "
+     "one relative to |F_s| = |k_n D - f0| of a contact at D near delta_0); the stress "
+     "tensor relative to its largest component."),
     ("forces_oracle", "1b. The same, Rust vs an independent float64 evaluation (Python, all pairs)",
      "`validation/oracle.py`: SPEC §1-2 written again in numpy, O(N²) Lees–Edwards minimum image."),
+    ("coverage", "1c. Coverage: every Γs of the paper, the Willett convention, a bidisperse "
+     "packing, N = 3000",
+     "States made by `wetjam run validation/scene_ci.toml` with overrides "
+     "(`validation/conftest.py`, COVERAGE_RUNS): N = 500 at phi = 0.70 for Γs = 3e-4, 1.5e-3, "
+     "1.5e-2 and 3e-2 (dt = 2.4e-3 there, as the preflight check asks; 0 and 3e-3 are "
+     "sections 1 and 3c), Γs = 3e-3 in the Willett convention, Γs = 3e-3 with diameters 1 "
+     "and 1.4 (half each), and Γs = 3e-3 at N = 3000. For each: one force evaluation as in "
+     "section 1, and the quasi-static G at the strain step 1e-5 as in section 3c."),
     ("trajectory", "2. Trajectories: velocity Verlet, 10⁴ steps, damping, bridges forming and breaking",
      "`wetjam md --integrator verlet` vs `validation/lammps/md.lmp` (fix nve), dt = 0.005, "
      "from a relaxed state at phi = 0.655 given random velocities (rms 0.02 per component)."),
@@ -59,6 +69,13 @@ SECTIONS = [
      "has its stress to about 1e-11, against G·delta ≈ 1e-6."),
     ("structure", "4. Structure: freud, MDAnalysis, scipy", ""),
     ("force_curve", "5. Two-particle force curve: `wetjam force-curve` vs LAMMPS pairs", ""),
+    ("mpi", "6. LAMMPS on 2 MPI ranks against Rust",
+     "`mpirun -np 2 wetlmp` against the serial Rust code, with the inputs and tolerances of "
+     "sections 1, 2 and 3c: one force evaluation of `wet_phi0.655_sheared` (stretched "
+     "bridges across the boundary, bridges ruptured) and of the Γs = 3e-2 state of section "
+     "1c; 10⁴ velocity-Verlet steps from the kicked `wet_phi0.655`; the quasi-static G of "
+     "`wet_phi0.700` at the strain step 1e-2 (bridges formed and broken). Atoms and their "
+     "bridges migrate between the two ranks."),
 ]
 
 
@@ -66,13 +83,15 @@ SECTIONS = [
 # silently stops being made (a parametrisation dropped, a test skipped) changes a count,
 # and the report fails; change a number here only together with the tests.
 EXPECTED = {
-    "preconditions": 21,
+    "preconditions": 55,
     "forces": 42,
     "forces_oracle": 42,
     "trajectory": 4,
     "shear": 12,
     "shear_self": 4,
     "quasistatic": 44,
+    "coverage": 98,
+    "mpi": 23,
     "structure": 40,
     "force_curve": 2,
 }
@@ -373,13 +392,13 @@ def main():
             L += ["", f"ω = {r0['omega']:g}, γ0 = 1e-5, {r0['n_cyc']} cycles, "
                   f"dt = {r0['dt']:.10g} ({r0['spc']} steps per cycle).", ""]
             L += shear_prose(by[g], info) + ["", "![G(phi)](plots/g_phi.png)", ""]
-        if g == "quasistatic":
-            L += quasistatic_prose(by[g], by.get("quasistatic_info", [])) + [""]
+        if g in ("quasistatic", "coverage", "mpi") and by.get(f"{g}_info"):
+            L += quasistatic_prose(by[g], by[f"{g}_info"]) + [""]
         if g == "shear_self":
             w = max(by[g], key=lambda r: r["value"])
             L += [f"Largest relative difference: {w['value']:.1e} "
                   f"({w['name'].split(':')[0]}).", ""]
-        if g == "trajectory":
+        if g in ("trajectory", "mpi"):
             L += trajectory_prose(by[g]) + [""]
         if g == "structure":
             L += ["freud: box centred at the origin, float32 positions; its RDF counts are "

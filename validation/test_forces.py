@@ -37,9 +37,9 @@ def rust_eval(state, d):
                 bridges=wj.read_bridges(d / "rust.bridges"))
 
 
-def lammps_eval(state, d, st):
+def lammps_eval(state, d, st, ranks=1):
     data, bridges = export(state, d / "export")
-    wj.lammps(wj.OWN_INPUTS / "evaluate_full.lmp", d, data=data, bridges=bridges,
+    wj.lammps(wj.OWN_INPUTS / "evaluate_full.lmp", d, ranks=ranks, data=data, bridges=bridges,
               gammadot=st.get("gammadot"), out="lmp", **law_vars(st))
     v = (d / "lmp.txt").read_text().split()
     p = np.array(v[1:7], dtype=float)  # pxx pyy pzz pxy pxz pyz = W/V
@@ -55,16 +55,16 @@ def lammps_eval(state, d, st):
 # state has pairs across the Lees-Edwards boundary; the wet ones bridges and attractive
 # contacts; the sheared wet one stretched bridges (some across the boundary) and bridges
 # that the evaluation ruptures.
-def require(name, o, gamma_s):
-    ok = wj.require("forces", f"{name}: pairs across the y boundary", o["crossing"], 50,
+def require(name, o, gamma_s, group="forces"):
+    ok = wj.require(group, f"{name}: pairs across the y boundary", o["crossing"], 50,
                     "pairs whose minimum image crosses the sheared boundary")
     if gamma_s > 0:
-        ok &= wj.require("forces", f"{name}: bridges", len(o["bridges"]), 1000, "bridges")
-        ok &= wj.require("forces", f"{name}: n_minus", o["n_minus"], 100,
+        ok &= wj.require(group, f"{name}: bridges", len(o["bridges"]), 1000, "bridges")
+        ok &= wj.require(group, f"{name}: n_minus", o["n_minus"], 100,
                          "contacts pulled by their bridge (F_s < 0)")
     if name == "wet_phi0.655_sheared":
         for k, m in (("stretched", 20), ("stretched_crossing", 1), ("ruptured", 100)):
-            ok &= wj.require("forces", f"{name}: {k}", o[k], m,
+            ok &= wj.require(group, f"{name}: {k}", o[k], m,
                              {"stretched": "bridges past contact (D < 0)",
                               "stretched_crossing": "stretched bridges across the boundary",
                               "ruptured": "bridges the evaluation ruptures (D < -d_c)"}[k])
@@ -89,7 +89,7 @@ def compare(group, name, a, b, scale, la, lb):
     dF = np.sqrt(((a["force"] - b["force"]) ** 2).sum(axis=1))
     rel_i = float(np.max(dF / np.where(scale > 0, scale, 1.0)))
     fmax = float(np.max(np.sqrt((b["force"] ** 2).sum(axis=1))))
-    row("forces, max_i |dF_i| / sum_j |F_ij|", f"<= {TOL:.0e}", wj.e(rel_i), rel_i <= TOL,
+    row("forces, max_i |dF_i| / sum_j |terms of F_ij|", f"<= {TOL:.0e}", wj.e(rel_i), rel_i <= TOL,
         value=rel_i, abs_max=float(dF.max()), rel_to_max=float(dF.max() / fmax))
     rs = float(np.max(np.abs(a["sigma"] - b["sigma"])) / np.max(np.abs(b["sigma"])))
     row("stress tensor (6 comp.), max |d sigma_ab| / max |sigma_ab|", f"<= {TOL:.0e}",
@@ -105,21 +105,30 @@ def compare(group, name, a, b, scale, la, lb):
     return fails
 
 
+def forces_rows(group, name, state, ranks=1, require_fn=None):
+    """One evaluation of `state` in Rust and in LAMMPS (on `ranks` ranks): the rows of
+    `group` and its preconditions `require_fn(name, oracle's evaluation, gamma_s, group)`.
+    Returns the failures, the oracle's evaluation, the state and Rust's evaluation."""
+    d = wj.fresh_dir(wj.WORK / group / name)
+    st = wj.read_state(state)
+    r = rust_eval(state, d)
+    lm = lammps_eval(state, d, st, ranks)
+    o = oracle.evaluate(st)
+    assert r["n_bridges"] == len(r["bridges"]) and lm["n_bridges"] == len(lm["bridges"])
+    ok = (require_fn or require)(name, o, st.contact_params["gamma_s"], group)
+    fails = [] if ok else ["a precondition"]
+    fails += compare(group, name, r, lm, o["scale"], "Rust", "LAMMPS")
+    return fails, o, st, r
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_forces_rust_vs_lammps(name, all_states):
     state = all_states[name]
-    d = wj.fresh_dir(wj.WORK / "forces" / name)
-    st = wj.read_state(state)
-    r = rust_eval(state, d)
-    lm = lammps_eval(state, d, st)
-    o = oracle.evaluate(st)
-    assert r["n_bridges"] == len(r["bridges"]) and lm["n_bridges"] == len(lm["bridges"])
+    fails, o, st, r = forces_rows("forces", name, state)
     wj.record("forces_info", name, "", "", True, state=name, n=st.n, gamma=st.gamma,
               gammadot=float(st.get("gammadot")), gamma_s=st.contact_params["gamma_s"],
               n_con=o["n_con"], crossing=o["crossing"], stretched=o["stretched"],
               stretched_crossing=o["stretched_crossing"],
               ruptured=o["ruptured"], bridges=len(o["bridges"]), P=o["P"])
-    fails = [] if require(name, o, st.contact_params["gamma_s"]) else ["a precondition"]
-    fails += compare("forces", name, r, lm, o["scale"], "Rust", "LAMMPS")
     fails += compare("forces_oracle", name, r, o, o["scale"], "Rust", "float64 oracle")
     assert not fails, "\n".join(fails)

@@ -46,11 +46,11 @@ def run_rust(state, d, delta):
                 bridges={s: wj.read_bridges(d / f"rust_{s}.bridges") for s in SIDES})
 
 
-def run_lammps(state, d, st, delta):
+def run_lammps(state, d, st, delta, ranks=1):
     data, bridges = export(state, d / "export")
     v = law_vars(st)
     v.pop("xi_n")  # the input relaxes without damping (the minima do not depend on it)
-    wj.lammps(wj.ROOT / "lammps" / "inputs" / "quasistatic.lmp", d, data=data,
+    wj.lammps(wj.ROOT / "lammps" / "inputs" / "quasistatic.lmp", d, ranks=ranks, data=data,
               bridges=bridges, delta=wj.fmt(delta), f_tol=wj.fmt(F_TOL),
               fire_dt=wj.fmt(FIRE_DT), out="lmp", **v)
     log = (d / "log.lammps").read_text()
@@ -67,18 +67,18 @@ def run_lammps(state, d, st, delta):
                 bridges={s: wj.read_bridges(d / f"lmp_{s}.bridges") for s in SIDES})
 
 
-@pytest.mark.parametrize("name,delta", CASES, ids=[f"{n}-{d:g}" for n, d in CASES])
-def test_quasistatic_rust_vs_lammps(name, delta, base_states):
-    state = base_states[name]
+def qs_rows(group, name, state, delta, ranks=1):
+    """Both codes' quasi-static G of `state` at the strain step `delta` (LAMMPS on `ranks`
+    ranks): the rows and preconditions of `group`; returns the failures."""
     st = wj.read_state(state)
-    d = wj.fresh_dir(wj.WORK / "quasistatic" / f"{name}_{delta:g}")
+    d = wj.fresh_dir(wj.WORK / group / f"{name}_{delta:g}")
     r = run_rust(state, d, delta)
-    lm = run_lammps(state, d, st, delta)
+    lm = run_lammps(state, d, st, delta, ranks)
     case = f"{name}, strain step {delta:g}"
     fails = []
 
     def row(q, tol, reached, ok, **kw):
-        wj.record("quasistatic", f"{case}: {q}", tol, reached, ok, state=name, delta=delta,
+        wj.record(group, f"{case}: {q}", tol, reached, ok, state=name, delta=delta,
                   quantity=q, **kw)
         if not ok:
             fails.append(f"{q}: {reached}")
@@ -115,16 +115,23 @@ def test_quasistatic_rust_vs_lammps(name, delta, base_states):
             uncounted=wj.zero_if(r["bridges"][s], lm["bridges"][s]))
     formed = sum(len(r["bridges"][s] - r["bridges"]["ref"]) for s in ("minus", "plus"))
     broken = sum(len(r["bridges"]["ref"] - r["bridges"][s]) for s in ("minus", "plus"))
-    wj.record("quasistatic_info", case, "", "", True, state=name, delta=delta, G_rust=r["G"],
+    wj.record(f"{group}_info", case, "", "", True, state=name, delta=delta, G_rust=r["G"],
               G_lammps=lm["G"], formed=formed, broken=broken, apart=apart,
               sigma_rust=[r["sigma"][s] for s in SIDES],
               sigma_lammps=[lm["sigma"][s] for s in SIDES])
-    ok = True
     if st.contact_params["gamma_s"] > 0 and delta > LINEAR:
-        ok &= wj.require("quasistatic", f"{case}: bridges formed", formed, 1,
-                         "bridges at -/+ strain not in the unstrained state (Rust)")
-        ok &= wj.require("quasistatic", f"{case}: bridges broken", broken, 1,
+        ok = wj.require(group, f"{case}: bridges formed", formed, 1,
+                        "bridges at -/+ strain not in the unstrained state (Rust)")
+        ok &= wj.require(group, f"{case}: bridges broken", broken, 1,
                          "bridges of the unstrained state gone at -/+ strain (Rust)")
-    assert ok, "a precondition is missing"
+        if not ok:
+            fails.append("a precondition is missing")
+    if not (np.isfinite(r["G"]) and np.isfinite(lm["G"])):
+        fails.append(f"G not finite: {r['G']} {lm['G']}")
+    return fails
+
+
+@pytest.mark.parametrize("name,delta", CASES, ids=[f"{n}-{d:g}" for n, d in CASES])
+def test_quasistatic_rust_vs_lammps(name, delta, base_states):
+    fails = qs_rows("quasistatic", name, base_states[name], delta)
     assert not fails, "\n".join(fails)
-    assert np.isfinite(r["G"]) and np.isfinite(lm["G"])

@@ -59,10 +59,13 @@ def wetjam(*args) -> str:
     return run([wetjam_bin(), *args])
 
 
-def lammps(inp: Path, cwd: Path, **var) -> str:
-    """Run `wetlmp -in inp` serially with `-var k v` for every keyword."""
+def lammps(inp: Path, cwd: Path, ranks: int = 1, **var) -> str:
+    """Run `wetlmp -in inp` with `-var k v` for every keyword: serially, or on `ranks` MPI
+    ranks (`mpirun -np ranks`)."""
     cmd = [wetlmp_bin(), "-in", inp, "-log", "log.lammps", "-screen", "none",
            "-var", "wetjam_inputs", LAMMPS_INPUTS]
+    if ranks > 1:
+        cmd = ["mpirun", "-np", str(ranks)] + cmd
     for k, v in var.items():
         cmd += ["-var", k, v]
     return run(cmd, cwd=cwd)
@@ -186,16 +189,19 @@ def write_state(st: State, path: Path) -> None:
 # the contact law in float64 (SPEC §2), for the independent neighbour query
 
 
-def law_constants(cp: dict, d: float = 1.0) -> dict:
-    ell = d if cp["convention"] == "paper" else d / 2.0
+def law_constants(cp: dict, d=1.0) -> dict:
+    """f0, d_c and sqrt(ell / V_b) of SPEC §2 for pairs of `d = 2 R*` (the diameter of a
+    monodisperse pair; 2 d_i d_j / (d_i + d_j) in general; a float or an array)."""
+    ell = np.asarray(d, float) * (1.0 if cp["convention"] == "paper" else 0.5)
     f0 = 2.0 * math.pi * cp["gamma_s"] * ell * math.cos(cp["theta"])
     d_c = cp["d_c"] if cp["d_c"] is not None else (1.0 + cp["theta"] / 2.0) * cp["v_b"] ** (1 / 3)
-    return dict(f0=f0, d_c=d_c, sq=math.sqrt(ell / cp["v_b"]) if cp["v_b"] > 0 else 0.0)
+    return dict(f0=f0, d_c=d_c, sq=np.sqrt(ell / cp["v_b"]) if cp["v_b"] > 0 else 0.0 * ell)
 
 
-def static_force(delta: np.ndarray, bridged: np.ndarray, cp: dict) -> np.ndarray:
-    """Scalar static force F_s of SPEC §2 for overlaps `delta` and old bridge flags."""
-    c = law_constants(cp)
+def static_force(delta: np.ndarray, bridged: np.ndarray, cp: dict, d=1.0) -> np.ndarray:
+    """Scalar static force F_s of SPEC §2 for overlaps `delta` and old bridge flags (pairs
+    of `d = 2 R*`, as law_constants)."""
+    c = law_constants(cp, d)
     k_n = cp["k_n"]
     if cp["gamma_s"] == 0.0:
         return np.where(delta >= 0.0, k_n * delta, 0.0)
