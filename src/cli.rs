@@ -34,6 +34,10 @@ pub enum Command {
     Evaluate(EvaluateArgs),
     /// Run plain MD from a saved state (gammadot = 0) and save the final state.
     Md(MdArgs),
+    /// Compression steps from a saved state (SPEC §3.2: phi -> phi + dphi by an affine
+    /// rescaling, then damped MD until T < t_th, tested every t_check_every steps), each
+    /// relaxed state saved as PREFIX_K.state and a CSV row per step on stdout.
+    Compress(CompressArgs),
     /// Oscillatory shear of a saved state: G, G'', P as CSV on stdout.
     Shear(ShearArgs),
     /// Time full MD steps on a jammed state, dry and wet, per thread count (CSV on stdout).
@@ -147,6 +151,32 @@ pub struct EvaluateArgs {
     /// Leave out the damping force.
     #[arg(long = "static")]
     static_only: bool,
+}
+
+#[derive(Args)]
+pub struct CompressArgs {
+    state: PathBuf,
+    /// Compression steps.
+    #[arg(long)]
+    steps: u64,
+    #[arg(long, default_value_t = 1e-3)]
+    dphi: f64,
+    /// Relaxation ends when T = sum m v^2 / (2N) < t_th.
+    #[arg(long = "t-th", default_value_t = 1e-8)]
+    t_th: f64,
+    /// MD steps between two tests of T < t_th.
+    #[arg(long = "t-check-every", default_value_t = 100)]
+    t_check_every: u64,
+    #[arg(long = "max-relax-steps", default_value_t = 20_000_000)]
+    max_relax_steps: u64,
+    #[arg(long, default_value_t = 0.005)]
+    dt: f64,
+    /// adams | verlet
+    #[arg(long, default_value = "verlet")]
+    integrator: String,
+    /// Save the state after step K as PREFIX_K.state (K = 1 .. steps).
+    #[arg(long = "out-prefix")]
+    out_prefix: PathBuf,
 }
 
 #[derive(Args)]
@@ -461,6 +491,53 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             row.push(format!("{:e}", m.energy));
             w.write_record(row)?;
             w.flush()?;
+        }
+        Command::Compress(a) => {
+            if !(a.dphi.is_finite() && a.dphi > 0.0 && a.dphi < 0.1) {
+                return Err(format!(
+                    "invalid parameter `--dphi` = {}: allowed range is 0 < dphi < 0.1",
+                    a.dphi
+                )
+                .into());
+            }
+            let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
+            let spec = wetjam::protocol::compress::CompressSpec {
+                dphi: a.dphi,
+                relaxation: wetjam::scene::Relaxation::Md,
+                integrator: a.integrator.parse::<Integrator>()?,
+                dt: a.dt,
+                fire_dt: a.dt,
+                t_th: a.t_th,
+                t_check_every: a.t_check_every,
+                fire_below: None,
+                fire_after: None,
+                f_tol: 1e-9,
+                max_relax_steps: a.max_relax_steps,
+            };
+            let sys = &mut saved.system;
+            let mut w = csv::Writer::from_writer(std::io::stdout());
+            w.write_record(["step", "phi", "P", "Z", "n_con", "bridges", "md_steps", "T"])?;
+            for k in 1..=a.steps {
+                let phi = sys.state.phi();
+                // as compress(): L -> L (phi / (phi + dphi))^(1/3)
+                sys.rescale((phi / (phi + spec.dphi)).cbrt());
+                let rep = wetjam::protocol::compress::relax(sys, &spec)?;
+                let p = wetjam::protocol::compress::branch_point(sys, rep)?;
+                let mut path = a.out_prefix.clone().into_os_string();
+                path.push(format!("_{k}.state"));
+                state_file::save(sys, saved.seed, std::path::Path::new(&path))?;
+                w.write_record([
+                    k.to_string(),
+                    format!("{:e}", p.phi),
+                    format!("{:e}", p.pressure),
+                    format!("{:e}", p.z),
+                    p.n_con.to_string(),
+                    p.bridges.to_string(),
+                    rep.steps.to_string(),
+                    format!("{:e}", rep.temperature),
+                ])?;
+                w.flush()?;
+            }
         }
         Command::Md(a) => {
             let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;

@@ -48,6 +48,12 @@ SECTIONS = [
     ("trajectory", "2. Trajectories: velocity Verlet, 10⁴ steps, damping, bridges forming and breaking",
      "`wetjam md --integrator verlet` vs `validation/lammps/md.lmp` (fix nve), dt = 0.005, "
      "from a relaxed state at phi = 0.655 given random velocities (rms 0.02 per component)."),
+    ("compression", "2b. The compression protocol: `wetjam compress` vs `lammps/inputs/compress.lmp`",
+     "From the same state, 10 steps of dphi = 1e-3, each an affine rescaling then damped MD "
+     "(velocity Verlet, dt = 0.005) until T < 1e-8, tested every 100 steps, in both codes. "
+     "The LAMMPS inputs continue each relaxation across the tests of T (`run N pre no`): a "
+     "set-up at every test would evaluate the damping with the full-step velocity instead "
+     "of the half-step one, and the states would differ by ~1e-8 after the first step."),
     ("shear", "3. Oscillatory shear: G, G'', P, Rust vs LAMMPS",
      "`wetjam shear --integrator verlet` vs `lammps/inputs/oscillate.lmp` (fix deform wiggle, "
      "fix nve, the d(gammadot)/dt force), same time step; G and G'' of LAMMPS from its "
@@ -83,10 +89,11 @@ SECTIONS = [
 # silently stops being made (a parametrisation dropped, a test skipped) changes a count,
 # and the report fails; change a number here only together with the tests.
 EXPECTED = {
-    "preconditions": 55,
+    "preconditions": 58,
     "forces": 42,
     "forces_oracle": 42,
     "trajectory": 4,
+    "compression": 7,
     "shear": 12,
     "shear_self": 4,
     "quasistatic": 44,
@@ -293,6 +300,22 @@ def quasistatic_prose(rows, info) -> list[str]:
     return out + ["", text]
 
 
+def compression_prose(info) -> list[str]:
+    out = []
+    for r in sorted(info, key=lambda r: r["state"]):
+        ps = r["per_step"]
+        if r["first_apart"] is None:
+            out.append(f"{r['name']}: together to {max(ps):.1e} after every step "
+                       f"({r['md_steps']} MD steps).")
+        else:
+            k = r["first_apart"]
+            at = sum(r["rust_steps"][:k])
+            out.append(f"{r['name']}: {ps[0]:.1e} after the first step, beyond 1e-8 from step "
+                       f"{k} (after {at} MD steps; {max(ps):.1e} at most), the same relaxation "
+                       "lengths throughout.")
+    return [" ".join(out)] if out else []
+
+
 def trajectory_prose(rows) -> list[str]:
     pos = [r for r in rows if "max |dr|" in r["name"]]
     if not pos:
@@ -398,6 +421,8 @@ def main():
             w = max(by[g], key=lambda r: r["value"])
             L += [f"Largest relative difference: {w['value']:.1e} "
                   f"({w['name'].split(':')[0]}).", ""]
+        if g == "compression":
+            L += compression_prose(by.get("compression_info", [])) + [""]
         if g in ("trajectory", "mpi"):
             L += trajectory_prose(by[g]) + [""]
         if g == "structure":

@@ -85,7 +85,8 @@ pub fn relax(sys: &mut System, spec: &CompressSpec) -> Result<RelaxReport, SimEr
     }
 }
 
-fn branch_point(sys: &mut System, relax: RelaxReport) -> Result<BranchPoint, SimError> {
+/// The observables of the relaxed state `sys` as a point of the branch.
+pub fn branch_point(sys: &mut System, relax: RelaxReport) -> Result<BranchPoint, SimError> {
     let m: Measure = sys.evaluate_committed(EvalOpts::MD_MEASURE)?;
     Ok(BranchPoint {
         phi: sys.state.phi(),
