@@ -48,3 +48,67 @@ fn hidden_flags_still_parse_and_run() {
     assert!(!ok, "a bad value of a hidden flag must be refused:\n{out}");
     assert!(out.contains("halo"), "{out}");
 }
+
+#[test]
+fn compress_steps_a_saved_state_and_saves_each_relaxed_state() {
+    let dir = std::env::temp_dir().join(format!("wetjam-cli-compress-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let stem = dir.join("jammed");
+    let (ok, out) = wetjam(&[
+        "bench",
+        "--n",
+        "128",
+        "--phi",
+        "0.66",
+        "--save-state",
+        stem.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}");
+    let state = dir.join("jammed.state");
+    let prefix = dir.join("c");
+    let (ok, out) = wetjam(&[
+        "compress",
+        state.to_str().unwrap(),
+        "--steps",
+        "2",
+        "--dphi",
+        "1e-3",
+        "--t-check-every",
+        "50",
+        "--out-prefix",
+        prefix.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}");
+    let rows: Vec<Vec<f64>> = out
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    // phi up by dphi per step; each relaxation ended at a test of T (a multiple of the
+    // test interval) with T < t_th
+    assert!(
+        (rows[0][1] - 0.661).abs() < 1e-9 && (rows[1][1] - 0.662).abs() < 1e-9,
+        "{out}"
+    );
+    for r in &rows {
+        assert_eq!(r[6] as u64 % 50, 0, "{out}");
+        assert!(r[7] < 1e-8, "{out}");
+    }
+    assert!(dir.join("c_1.state").exists() && dir.join("c_2.state").exists());
+    let (ok, out) = wetjam(&[
+        "compress",
+        state.to_str().unwrap(),
+        "--steps",
+        "1",
+        "--dphi",
+        "0.5",
+        "--out-prefix",
+        prefix.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && out.contains("`--dphi`") && out.contains("0 < dphi < 0.1"),
+        "{out}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
