@@ -32,7 +32,8 @@ pub enum Command {
     /// Forces, stress tensor and contact counts of a saved state (for cross-checks):
     /// per-particle forces as CSV to --forces, totals as CSV on stdout.
     Evaluate(EvaluateArgs),
-    /// Run plain MD from a saved state (gammadot = 0) and save the final state.
+    /// Run MD from a saved state (at rest, or under steady shear with --gammadot) and save
+    /// the final state.
     Md(MdArgs),
     /// Compression steps from a saved state (SPEC §3.2: phi -> phi + dphi by an affine
     /// rescaling, then damped MD until T < t_th, tested every t_check_every steps), each
@@ -192,6 +193,13 @@ pub struct MdArgs {
     /// Where to save the final state.
     #[arg(long)]
     out: PathBuf,
+    /// Steady shear at this rate from the state's strain (Lees–Edwards, SPEC §1); default:
+    /// none (gammadot = 0).
+    #[arg(long)]
+    gammadot: Option<f64>,
+    /// Also save the state every K steps, as OUT_STEP.state (OUT without its extension).
+    #[arg(long = "save-every", value_name = "K")]
+    save_every: Option<u64>,
 }
 
 #[derive(Args)]
@@ -542,10 +550,46 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
         Command::Md(a) => {
             let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
             let integ = a.integrator.parse::<Integrator>()?;
-            saved
-                .system
-                .run(integ, a.dt, &wetjam::Drive::Fixed, a.steps)?;
-            state_file::save(&mut saved.system, saved.seed, &a.out)?;
+            let sys = &mut saved.system;
+            // steady shear (SPEC §1): gamma(t) = gamma(t0) + gammadot (t - t0), from the state
+            let drive = match a.gammadot {
+                Some(rate) if rate.is_finite() => {
+                    sys.state.bx.gammadot = rate;
+                    wetjam::Drive::Steady {
+                        rate,
+                        gamma_start: sys.state.bx.gamma,
+                        t0: sys.state.time,
+                    }
+                }
+                Some(rate) => {
+                    return Err(
+                        format!("invalid parameter `--gammadot` = {rate}: must be finite").into(),
+                    )
+                }
+                None => wetjam::Drive::Fixed,
+            };
+            match a.save_every {
+                Some(0) => {
+                    return Err(
+                        "invalid parameter `--save-every` = 0: allowed range is >= 1".into(),
+                    )
+                }
+                Some(k) => {
+                    // the state every k steps (for trajectory comparisons)
+                    let mut done = 0;
+                    while done < a.steps {
+                        let n = k.min(a.steps - done);
+                        sys.run(integ, a.dt, &drive, n)?;
+                        done += n;
+                        let stem = a.out.with_extension("");
+                        let mut p = stem.into_os_string();
+                        p.push(format!("_{done}.state"));
+                        state_file::save(sys, saved.seed, std::path::Path::new(&p))?;
+                    }
+                }
+                None => sys.run(integ, a.dt, &drive, a.steps)?,
+            }
+            state_file::save(sys, saved.seed, &a.out)?;
         }
         Command::Shear(a) if a.method == "quasistatic" => {
             let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;

@@ -112,3 +112,73 @@ fn compress_steps_a_saved_state_and_saves_each_relaxed_state() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn md_under_steady_shear_advances_the_strain_and_saves_every_k_steps() {
+    let dir = std::env::temp_dir().join(format!("wetjam-cli-md-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let stem = dir.join("jammed");
+    let (ok, out) = wetjam(&[
+        "bench",
+        "--n",
+        "128",
+        "--phi",
+        "0.66",
+        "--save-state",
+        stem.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}");
+    let state = dir.join("jammed.state");
+    let end = dir.join("sheared.state");
+    let (ok, out) = wetjam(&[
+        "md",
+        state.to_str().unwrap(),
+        "--steps",
+        "300",
+        "--dt",
+        "0.005",
+        "--gammadot",
+        "1e-2",
+        "--save-every",
+        "100",
+        "--out",
+        end.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}");
+    let strain = |p: &std::path::Path| -> (f64, f64) {
+        let text = std::fs::read_to_string(p).unwrap();
+        let get = |k: &str| -> f64 {
+            text.lines()
+                .find_map(|l| l.strip_prefix(&format!("{k} ")))
+                .unwrap()
+                .trim()
+                .parse()
+                .unwrap()
+        };
+        (get("gamma"), get("gammadot"))
+    };
+    for k in [100, 200, 300] {
+        let (g, gd) = strain(&dir.join(format!("sheared_{k}.state")));
+        assert!(
+            (g - 1e-2 * 0.005 * k as f64).abs() < 1e-12,
+            "step {k}: gamma {g}"
+        );
+        assert_eq!(gd, 1e-2);
+    }
+    assert_eq!(
+        std::fs::read(&end).unwrap(),
+        std::fs::read(dir.join("sheared_300.state")).unwrap()
+    );
+    let (ok, out) = wetjam(&[
+        "md",
+        state.to_str().unwrap(),
+        "--steps",
+        "10",
+        "--save-every",
+        "0",
+        "--out",
+        end.to_str().unwrap(),
+    ]);
+    assert!(!ok && out.contains("`--save-every`"), "{out}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -153,8 +153,15 @@ fn jammed_quasistatic_modulus_matches_the_static_linear_response() {
         );
         // every relaxed state is a minimum, and the reference's bridges are the returned state's
         assert!(r.max_force.iter().all(|&f| f < 1e-13), "{:?}", r.max_force);
-        assert_eq!(r.bridges[1], sys.bridges(), "{name}: bridges of the reference");
-        assert_eq!(r.bridges[0], r.bridges[1], "{name}: a bridge changed at -delta");
+        assert_eq!(
+            r.bridges[1],
+            sys.bridges(),
+            "{name}: bridges of the reference"
+        );
+        assert_eq!(
+            r.bridges[0], r.bridges[1],
+            "{name}: a bridge changed at -delta"
+        );
         assert!(
             (r.g - lin.g).abs() < 1e-4 * lin.g,
             "{name}: quasi-static G {} vs linear {}",
