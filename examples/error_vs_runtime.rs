@@ -269,7 +269,10 @@ fn run_qs(state: &System, strain: f64, f_tol: f64, repeats: usize) -> Res<Meas> 
 
 /// Linear response: static (`omega = None`) or at `omega`; `P`, `Z` of the state itself.
 fn run_linear(state: &System, omega: Option<f64>, min_bonds: usize, repeats: usize) -> Res<Meas> {
-    let opts = LinearOpts { min_bonds };
+    let opts = LinearOpts {
+        min_bonds,
+        local_stability: min_bonds == 0,
+    };
     let mut times = Vec::new();
     let mut g = 0.0;
     for _ in 0..repeats {

@@ -246,7 +246,13 @@ fn wet_fcc_moduli_in_tension_and_with_stretched_bridges() {
     let q = 1.0 + 1.05 * sh + 2.5 * sh * sh;
     let f = -f0 / q;
     let k = -f0 * (1.0 / p.v_b).sqrt() * (1.05 + 5.0 * sh) / (q * q);
-    let m = static_moduli(&mut sys, &LinearOpts::default()).unwrap();
+    // no particle is held by such bonds: the default rattler rule removes them all
+    assert!(static_moduli(&mut sys, &LinearOpts::default()).is_err());
+    let keep_all = LinearOpts {
+        min_bonds: 1,
+        local_stability: false,
+    };
+    let m = static_moduli(&mut sys, &keep_all).unwrap();
     let (g, b) = fcc_moduli(r0, k, f);
     assert!(!m.positive_definite);
     assert!((m.g - g).abs() < 1e-9 * g.abs(), "G {} vs {g}", m.g);
@@ -375,10 +381,60 @@ fn rattler_removal_is_iterative() {
         volume: 1.0,
         xi_n: 1.0,
     };
-    let removed = net.rattlers(4);
+    let removed = net.rattlers(4, false);
     assert_eq!(removed, [false, false, false, false, false, true, true]);
     assert_eq!(net.without(&removed).bonds.len(), 10);
-    assert!(net.rattlers(1).iter().all(|&r| !r));
+    assert!(net.rattlers(1, false).iter().all(|&r| !r));
+}
+
+#[test]
+fn a_particle_is_a_rattler_when_its_bonds_cannot_hold_it() {
+    // particle 0 between 1 and 2 on the x axis; 1 and 2 are pinned by a stiff cage of
+    // their own (three orthogonal bonds each to particles 3..8, which the test keeps)
+    let bond = |i: u32, j: u32, r: Vec3, f: f64, k: f64| linear::Bond {
+        i,
+        j,
+        r,
+        f,
+        k,
+        contact: f >= 0.0,
+    };
+    let cage = |p: u32, first: u32| {
+        [Vec3::x(), Vec3::y(), Vec3::z()]
+            .into_iter()
+            .enumerate()
+            .map(move |(m, e)| bond(p, first + m as u32, e, 0.0, 1.0))
+    };
+    let network = |f: f64, k: f64| {
+        let mut bonds = vec![
+            bond(0, 1, Vec3::new(-1.0, 0.0, 0.0), f, k),
+            bond(0, 2, Vec3::new(1.0, 0.0, 0.0), f, k),
+        ];
+        bonds.extend(cage(1, 3));
+        bonds.extend(cage(2, 6));
+        Network {
+            n: 9,
+            bonds,
+            mass: vec![1.0; 9],
+            volume: 1.0,
+            xi_n: 1.0,
+        }
+    };
+    // two bridges in line, in tension (F < 0): held transversally by the tension term,
+    // along the line by their stiffness, like a bead on a taut string
+    let taut = network(-0.05, 1.0);
+    assert!(
+        !taut.rattlers(1, true)[0],
+        "a particle on a taut string is held"
+    );
+    assert!(
+        taut.rattlers(4, false)[0],
+        "a count of bonds calls it a rattler"
+    );
+    // the same two contacts unloaded: nothing holds it transversally
+    assert!(network(0.0, 1.0).rattlers(1, true)[0]);
+    // compressed (F > 0): the transverse term destabilises it
+    assert!(network(0.05, 1.0).rattlers(1, true)[0]);
 }
 
 // ---------------------------------------------------------------- time domain
@@ -396,7 +452,15 @@ fn frequency_domain_matches_the_oscillatory_protocol() {
     for (omega, n_cyc) in [(0.1, 30), (0.05, 20)] {
         let mut sys = state.clone();
         sys.evaluate_committed(EvalOpts::STATIC).unwrap();
-        let lin = shear_response(&mut sys, &[omega], &LinearOpts { min_bonds: 1 }).unwrap()[0];
+        let lin = shear_response(
+            &mut sys,
+            &[omega],
+            &LinearOpts {
+                min_bonds: 1,
+                local_stability: false,
+            },
+        )
+        .unwrap()[0];
         let lin_r = shear_response(&mut sys, &[omega], &LinearOpts::default()).unwrap()[0];
         let n_before = sys.contacts().unwrap().len();
         let spec = ShearSpec {

@@ -125,7 +125,13 @@ fn jammed_quasistatic_modulus_matches_the_static_linear_response() {
         let bonds_after = Network::from_system(&mut sys).unwrap().bonds.len();
         // the linear G of all bonded particles (the quasi-static relaxation keeps every
         // particle, rattlers included) and with rattlers removed
-        let all = static_moduli(&mut sys, &LinearOpts { min_bonds: 1 });
+        let all = static_moduli(
+            &mut sys,
+            &LinearOpts {
+                min_bonds: 1,
+                local_stability: false,
+            },
+        );
         let lin = static_moduli(&mut sys, &LinearOpts::default()).unwrap();
         eprintln!(
             "{name}: G_qs = {:.9e}, G_lin = {:.9e} (all bonded {:?}), P = {:.4e}, \
@@ -315,4 +321,53 @@ fn a_run_with_elastic_events_reports_the_elastic_g_where_a_step_rearranged() {
     // the test needs both kinds of state
     assert!(events > 0 && plain > 0, "events {events}, others {plain}");
     std::fs::remove_dir_all(&out).unwrap();
+}
+
+#[test]
+fn strongly_wet_linear_modulus_keeps_the_particles_bridges_hold() {
+    // Gamma_s = 3e-2 (the paper's largest): particles hang on two or three stretched
+    // bridges in tension. The linear G of the held particles is the quasi-static G; a count
+    // of bonds (fewer than d + 1 = 4 removed) drops their share.
+    // compressed wet from phi = 0.50 to 0.62 as the protocol does (FIRE at every step of
+    // 0.01): a bridged network, not a dry packing wetted afterwards
+    let st = wetjam::prepare::random_state(256, 0.50, 5).unwrap();
+    let params = ContactParams {
+        gamma_s: 3e-2,
+        ..Default::default()
+    };
+    let mut sys = wetjam::System::new(st, params, 0.15).unwrap();
+    wetjam::protocol::relax_fire(&mut sys, 0.02, 1e-10, 2_000_000).unwrap();
+    for _ in 0..12 {
+        let phi = sys.state.phi();
+        sys.rescale((phi / (phi + 0.01)).cbrt());
+        wetjam::protocol::relax_fire(&mut sys, 0.02, 1e-10, 2_000_000).unwrap();
+    }
+    sys.evaluate_committed(EvalOpts::STATIC).unwrap();
+    let r = quasistatic(
+        &mut sys,
+        &QuasiStaticSpec {
+            fire_dt: 0.02,
+            ..spec(1e-6, 1e-12)
+        },
+    )
+    .unwrap();
+    let held = static_moduli(&mut sys, &LinearOpts::default()).unwrap();
+    let counted = static_moduli(
+        &mut sys,
+        &LinearOpts {
+            min_bonds: 4,
+            local_stability: false,
+        },
+    )
+    .unwrap();
+    eprintln!(
+        "G quasi-static {:.10e}, linear (held) {:.10e} ({} rattlers), linear (>= 4 bonds) {:.10e} ({} rattlers)",
+        r.g, held.g, held.n_rattlers, counted.g, counted.n_rattlers
+    );
+    assert!((held.g - r.g).abs() < 1e-6 * r.g, "{} vs {}", held.g, r.g);
+    assert!(counted.n_rattlers > held.n_rattlers);
+    assert!(
+        (counted.g - r.g).abs() > 1e-4 * r.g,
+        "the count rule loses nothing here"
+    );
 }

@@ -75,14 +75,18 @@
 //!
 //! # Rattlers and translations
 //!
-//! Particles with fewer than [`LinearOpts::min_bonds`] bonds (default 4 = d + 1) are removed
-//! iteratively with their bonds (from `H`, `C`, `Xi` and the Born term). For bonds carrying
-//! vanishing force this is exact: a particle held by at most 3 springs follows any affine
-//! motion of its neighbours at no energy cost, so its bonds contribute nothing to `G`.
-//! When the removed bonds carry force (wet: a particle hanging on stretched bridges under
-//! tension) the tension term `-F/r` of those bonds is lost; set `min_bonds = 1` to keep
-//! every bonded particle (then `H` may have floppy modes and the static solve can fail,
-//! reported as an error). The three global translations are removed by pinning the
+//! Rattlers are removed iteratively with their bonds (from `H`, `C`, `Xi` and the Born
+//! term): by default ([`LinearOpts::local_stability`]) the particles that their bonds cannot
+//! hold with the neighbours fixed, i.e. whose own 3×3 block of `H` is not positive definite
+//! (`network::held`); a particle with no stiffness in some direction follows any motion of
+//! its neighbours in that direction at no energy cost. A count of bonds is not the
+//! criterion in a wet packing: a particle hanging on two or three stretched bridges in
+//! tension is held (the tension term `-F/r`) and carries stress, and removing it loses its
+//! bonds' share of `G` and `B`. Removing every particle with fewer than `d + 1 = 4` bonds
+//! (`min_bonds = 4, local_stability = false`, the criterion before) gave at `Gamma_s = 3e-2`,
+//! N = 3000, `phi = 0.70` a `G` 7 % and a `B` 4 % below the quasi-static ones; the held
+//! particles give `G` equal to the quasi-static `G` to 1e-9 there (`validation/paper`).
+//! `min_bonds` adds a count floor. The three global translations are removed by pinning the
 //! first kept particle: since every column of `H` and `Xi` sums to zero over particles,
 //! the pinned solution solves the full system and `Xi^T u` equals `Xi^T H^+ Xi`.
 //!
@@ -106,13 +110,18 @@ pub use sparse::SolveError;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinearOpts {
     /// Rattler threshold: particles with fewer bonds are removed iteratively (module doc).
-    /// Default 4 (`d + 1` in 3D).
+    /// Default 1.
     pub min_bonds: usize,
+    /// Remove also the particles that their bonds cannot hold (module doc). Default true.
+    pub local_stability: bool,
 }
 
 impl Default for LinearOpts {
     fn default() -> Self {
-        Self { min_bonds: 4 }
+        Self {
+            min_bonds: 1,
+            local_stability: true,
+        }
     }
 }
 
@@ -170,11 +179,12 @@ pub fn static_moduli(sys: &mut System, opts: &LinearOpts) -> Result<StaticModuli
 
 /// As [`static_moduli`], for a given network.
 pub fn static_moduli_of(net: &Network, opts: &LinearOpts) -> Result<StaticModuli, LinearError> {
-    let removed = net.rattlers(opts.min_bonds);
+    let removed = net.rattlers(opts.min_bonds, opts.local_stability);
     let (idx, m) = kept_index(&removed);
     if m < 2 {
         return Err(LinearError::Degenerate(format!(
-            "{m} particles left after removing rattlers (fewer than {} bonds): no rigid network",
+            "{m} particles left after removing rattlers (fewer than {} bonds, or not held by \
+             their bonds): no rigid network",
             opts.min_bonds
         )));
     }
@@ -247,7 +257,7 @@ pub fn shear_response_of(
     omegas: &[f64],
     opts: &LinearOpts,
 ) -> Result<Vec<ComplexModulus>, LinearError> {
-    let removed = net.rattlers(opts.min_bonds);
+    let removed = net.rattlers(opts.min_bonds, opts.local_stability);
     let (idx, m) = kept_index(&removed);
     if m < 2 {
         return Err(LinearError::Degenerate(format!(

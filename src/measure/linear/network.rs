@@ -45,6 +45,22 @@ impl Bond {
     }
 }
 
+/// Whether a particle is held by its bonds with its neighbours fixed: its own block of the
+/// Hessian, `sum K` over its `count` bonds, is positive definite (smallest eigenvalue above
+/// 1e-9 of the largest). A particle with fewer than three bonds is held only by the tension
+/// term `-F/r` of bridges pulling on it (two bridges in line hold a particle like a bead on
+/// a taut string); a dry particle with three contacts in a plane is not held. A count of
+/// bonds cannot tell these apart: in a wet packing a particle hanging on two or three
+/// stretched bridges carries stress and belongs to the network.
+pub fn held(own: &Mat3, count: usize) -> bool {
+    if count == 0 {
+        return false;
+    }
+    let e = own.symmetric_eigenvalues();
+    let (lo, hi) = (e.min(), e.abs().max());
+    hi > 0.0 && lo > 1e-9 * hi
+}
+
 /// Normal stiffness `k = -dF_s/dr` of a pair at overlap `delta` on the branch the law takes
 /// with a bridge present (SPEC §2): `k_n` in contact, the derivative of the capillary tail
 /// `-f0 c (1.05 + 5 sh) / q^2` for a stretched bridge (`s = -delta <= d_c`), 0 beyond.
@@ -125,20 +141,28 @@ impl Network {
             / self.volume
     }
 
-    /// Rattlers: remove particles with fewer than `min_bonds` bonds, recount, repeat until
-    /// none is removed. Returns `true` for removed slots.
-    pub fn rattlers(&self, min_bonds: usize) -> Vec<bool> {
+    /// Rattlers: remove particles with fewer than `min_bonds` bonds, and, with
+    /// `local_stability`, particles that their bonds cannot hold with the neighbours fixed
+    /// (their own block `sum K` of the Hessian not positive definite, [`held`]); recount,
+    /// repeat until none is removed. Returns `true` for removed slots.
+    pub fn rattlers(&self, min_bonds: usize, local_stability: bool) -> Vec<bool> {
         let mut count = vec![0usize; self.n];
-        for b in &self.bonds {
-            count[b.i as usize] += 1;
-            count[b.j as usize] += 1;
+        let mut own = vec![Mat3::zeros(); self.n];
+        let blocks: Vec<Mat3> = self.bonds.iter().map(Bond::block).collect();
+        for (b, k) in self.bonds.iter().zip(&blocks) {
+            for p in [b.i as usize, b.j as usize] {
+                count[p] += 1;
+                own[p] += k;
+            }
         }
         let mut removed = vec![false; self.n];
         let mut alive = vec![true; self.bonds.len()];
         loop {
             let mut changed = false;
             for p in 0..self.n {
-                if !removed[p] && count[p] < min_bonds {
+                if !removed[p]
+                    && (count[p] < min_bonds || (local_stability && !held(&own[p], count[p])))
+                {
                     removed[p] = true;
                     changed = true;
                 }
@@ -149,8 +173,10 @@ impl Network {
             for (e, b) in self.bonds.iter().enumerate() {
                 if alive[e] && (removed[b.i as usize] || removed[b.j as usize]) {
                     alive[e] = false;
-                    count[b.i as usize] -= 1;
-                    count[b.j as usize] -= 1;
+                    for p in [b.i as usize, b.j as usize] {
+                        count[p] -= 1;
+                        own[p] -= blocks[e];
+                    }
                 }
             }
         }

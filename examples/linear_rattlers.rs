@@ -1,0 +1,46 @@
+//! The static linear-response `G` and `B` of saved states under the two rattler rules
+//! (`measure::linear`, module doc): the particles their bonds cannot hold (the default) and
+//! fewer than d + 1 = 4 bonds (the rule before), beside the quasi-static `G` (strain step
+//! 1e-6, FIRE to 1e-12). CSV on stdout.
+//!   cargo run --release --example linear_rattlers -- STATE...
+use wetjam::io::state_file;
+use wetjam::measure::linear::{static_moduli, LinearOpts};
+use wetjam::protocol::quasistatic::{quasistatic, QuasiStaticSpec};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let spec = QuasiStaticSpec {
+        strain: 1e-6,
+        f_tol: 1e-12,
+        fire_dt: 0.02,
+        max_iter: 20_000_000,
+    };
+    let count = LinearOpts {
+        min_bonds: 4,
+        local_stability: false,
+    };
+    println!(
+        "state,gamma_s,phi,G_quasistatic,G_held,rattlers_held,positive_definite_held,\
+         G_count4,rattlers_count4,B_held,B_count4"
+    );
+    for path in std::env::args().skip(1) {
+        let mut saved = state_file::load(std::path::Path::new(&path), 0.15)?;
+        let sys = &mut saved.system;
+        let qs = quasistatic(sys, &spec)?; // hands back the relaxed unstrained state
+        let h = static_moduli(sys, &LinearOpts::default())?;
+        let c = static_moduli(sys, &count)?;
+        println!(
+            "{path},{:e},{:.5},{:e},{:e},{},{},{:e},{},{:e},{:e}",
+            sys.params.gamma_s,
+            sys.state.phi(),
+            qs.g,
+            h.g,
+            h.n_rattlers,
+            h.positive_definite,
+            c.g,
+            c.n_rattlers,
+            h.b,
+            c.b
+        );
+    }
+    Ok(())
+}
