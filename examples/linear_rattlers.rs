@@ -26,20 +26,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut saved = state_file::load(std::path::Path::new(&path), 0.15)?;
         let sys = &mut saved.system;
         let qs = quasistatic(sys, &spec)?; // hands back the relaxed unstrained state
-        let h = static_moduli(sys, &LinearOpts::default())?;
-        let c = static_moduli(sys, &count)?;
+        // an unjammed state has no network left: its moduli are empty fields
+        let fields = |r: Result<wetjam::measure::linear::StaticModuli, _>| match r {
+            Ok(m) => [
+                format!("{:e}", m.g),
+                m.n_rattlers.to_string(),
+                m.positive_definite.to_string(),
+                format!("{:e}", m.b),
+            ],
+            Err(_) => Default::default(),
+        };
+        let h = fields(static_moduli(sys, &LinearOpts::default()));
+        let c = fields(static_moduli(sys, &count));
         println!(
-            "{path},{:e},{:.5},{:e},{:e},{},{},{:e},{},{:e},{:e}",
+            "{path},{:e},{:.5},{:e},{},{},{},{},{},{},{}",
             sys.params.gamma_s,
             sys.state.phi(),
             qs.g,
-            h.g,
-            h.n_rattlers,
-            h.positive_definite,
-            c.g,
-            c.n_rattlers,
-            h.b,
-            c.b
+            h[0],
+            h[1],
+            h[2],
+            c[0],
+            c[1],
+            h[3],
+            c[3]
         );
     }
     Ok(())

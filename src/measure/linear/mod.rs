@@ -84,8 +84,9 @@
 //! tension is held (the tension term `-F/r`) and carries stress, and removing it loses its
 //! bonds' share of `G` and `B`. Removing every particle with fewer than `d + 1 = 4` bonds
 //! (`min_bonds = 4, local_stability = false`, the criterion before) gave at `Gamma_s = 3e-2`,
-//! N = 3000, `phi = 0.70` a `G` 7 % and a `B` 4 % below the quasi-static ones; the held
-//! particles give `G` equal to the quasi-static `G` to 1e-9 there (`validation/paper`).
+//! N = 3000, `phi = 0.62`–`0.70` a `G` 7–11 % below the quasi-static one and a `B` 7–10 % below
+//! the held rule's; the held particles give `G` equal to the quasi-static `G` to 3e-6 in every
+//! jammed state tested (`validation/paper/linear-rattlers.md`).
 //! `min_bonds` adds a count floor. The three global translations are removed by pinning the
 //! first kept particle: since every column of `H` and `Xi` sums to zero over particles,
 //! the pinned solution solves the full system and `Xi^T u` equals `Xi^T H^+ Xi`.
