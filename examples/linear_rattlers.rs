@@ -25,8 +25,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for path in std::env::args().skip(1) {
         let mut saved = state_file::load(std::path::Path::new(&path), 0.15)?;
         let sys = &mut saved.system;
-        let qs = quasistatic(sys, &spec)?; // hands back the relaxed unstrained state
-        // an unjammed state has no network left: its moduli are empty fields
+        // quasistatic() hands back the relaxed unstrained state; an unjammed one has no
+        // network left, and its linear moduli are empty fields
+        let qs = quasistatic(sys, &spec)?;
         let fields = |r: Result<wetjam::measure::linear::StaticModuli, _>| match r {
             Ok(m) => [
                 format!("{:e}", m.g),
