@@ -49,10 +49,9 @@ fn hidden_flags_still_parse_and_run() {
     assert!(out.contains("halo"), "{out}");
 }
 
-#[test]
-fn compress_steps_a_saved_state_and_saves_each_relaxed_state() {
-    let dir = std::env::temp_dir().join(format!("wetjam-cli-compress-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+/// A jammed dry state of 128 particles at phi = 0.66 saved in `dir` (by `wetjam bench`).
+fn jammed_state_file(dir: &std::path::Path) -> std::path::PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
     let stem = dir.join("jammed");
     let (ok, out) = wetjam(&[
         "bench",
@@ -64,7 +63,13 @@ fn compress_steps_a_saved_state_and_saves_each_relaxed_state() {
         stem.to_str().unwrap(),
     ]);
     assert!(ok, "{out}");
-    let state = dir.join("jammed.state");
+    dir.join("jammed.state")
+}
+
+#[test]
+fn compress_steps_a_saved_state_and_saves_each_relaxed_state() {
+    let dir = std::env::temp_dir().join(format!("wetjam-cli-compress-{}", std::process::id()));
+    let state = jammed_state_file(&dir);
     let prefix = dir.join("c");
     let (ok, out) = wetjam(&[
         "compress",
@@ -116,19 +121,7 @@ fn compress_steps_a_saved_state_and_saves_each_relaxed_state() {
 #[test]
 fn md_under_steady_shear_advances_the_strain_and_saves_every_k_steps() {
     let dir = std::env::temp_dir().join(format!("wetjam-cli-md-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let stem = dir.join("jammed");
-    let (ok, out) = wetjam(&[
-        "bench",
-        "--n",
-        "128",
-        "--phi",
-        "0.66",
-        "--save-state",
-        stem.to_str().unwrap(),
-    ]);
-    assert!(ok, "{out}");
-    let state = dir.join("jammed.state");
+    let state = jammed_state_file(&dir);
     let end = dir.join("sheared.state");
     let (ok, out) = wetjam(&[
         "md",
