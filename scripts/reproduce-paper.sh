@@ -15,6 +15,8 @@
 # default runs/<mode>), --report DIR, --set KEY=VALUE (scene overrides, repeatable).
 # A unit that fails (a relaxation that does not converge, a guard) is reported, marked in
 # units.csv and phi_c.csv, and the others go on; the script then exits with status 2.
+# The units of one invocation all run one copy of the binary, RUN_DIR.wetjam (a rebuild of
+# target/release meanwhile does not reach them); its version and commit are printed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -34,7 +36,7 @@ while [ $# -gt 0 ]; do
     --out) out="${2:?--out needs a folder}"; shift ;;
     --report) report="${2:?--report needs a folder}"; shift ;;
     --set) sets+=(--set "${2:?--set needs KEY=VALUE}"); shift ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,19p' "$0"; exit 0 ;;
     *) echo "reproduce-paper: unknown option $1 (see --help)" >&2; exit 64 ;;
   esac
   shift
@@ -54,9 +56,13 @@ if [ "$mode" = smoke ]; then out="$report/run"; fi
 
 echo "reproduce-paper: building wetjam (release)"
 cargo build --release --quiet
-W="$ROOT/target/release/wetjam"
-
 mkdir -p "$(dirname "$out")"
+# every unit this invocation starts runs this copy of the binary, so that rebuilding
+# target/release meanwhile (for other work in the same checkout) cannot mix two codes
+case "$out" in /*) W="$out.wetjam" ;; *) W="$ROOT/$out.wetjam" ;; esac
+cp "$ROOT/target/release/wetjam" "$W.tmp" && mv "$W.tmp" "$W"
+echo "reproduce-paper: binary $("$W" --version) from commit $(git rev-parse --short HEAD 2>/dev/null || echo '?'), copied to $W"
+
 if [ -e "$out/scene.toml" ] && [ "$resume" = 0 ]; then
   echo "reproduce-paper: $out holds a run; pass --resume to continue it, or remove it" >&2
   exit 1
