@@ -525,27 +525,38 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             let sys = &mut saved.system;
             let mut w = csv::Writer::from_writer(std::io::stdout());
             w.write_record(["step", "phi", "P", "Z", "n_con", "bridges", "md_steps", "T"])?;
-            for k in 1..=a.steps {
-                let phi = sys.state.phi();
-                // as compress(): L -> L (phi / (phi + dphi))^(1/3)
-                sys.rescale((phi / (phi + spec.dphi)).cbrt());
-                let rep = wetjam::protocol::compress::relax(sys, &spec)?;
-                let p = wetjam::protocol::compress::branch_point(sys, rep)?;
-                let mut path = a.out_prefix.clone().into_os_string();
-                path.push(format!("_{k}.state"));
-                state_file::save(sys, saved.seed, std::path::Path::new(&path))?;
-                w.write_record([
-                    k.to_string(),
-                    format!("{:e}", p.phi),
-                    format!("{:e}", p.pressure),
-                    format!("{:e}", p.z),
-                    p.n_con.to_string(),
-                    p.bridges.to_string(),
-                    rep.steps.to_string(),
-                    format!("{:e}", rep.temperature),
-                ])?;
-                w.flush()?;
-            }
+            // one target per step: compress() makes exactly one step of dphi to each
+            let phi0 = sys.state.phi();
+            let targets: Vec<f64> = (1..=a.steps).map(|k| phi0 + k as f64 * a.dphi).collect();
+            let last = std::cell::Cell::new(None);
+            let mut k = 0;
+            let seed = saved.seed;
+            wetjam::protocol::compress::compress(
+                sys,
+                &spec,
+                &targets,
+                |p| last.set(Some(*p)),
+                |sys, _| {
+                    let p: wetjam::protocol::compress::BranchPoint =
+                        last.take().ok_or("compress: a target without a step")?;
+                    k += 1;
+                    let mut path = a.out_prefix.clone().into_os_string();
+                    path.push(format!("_{k}.state"));
+                    state_file::save(sys, seed, std::path::Path::new(&path))?;
+                    w.write_record([
+                        k.to_string(),
+                        format!("{:e}", p.phi),
+                        format!("{:e}", p.pressure),
+                        format!("{:e}", p.z),
+                        p.n_con.to_string(),
+                        p.bridges.to_string(),
+                        p.relax.steps.to_string(),
+                        format!("{:e}", p.relax.temperature),
+                    ])?;
+                    w.flush()?;
+                    Ok(())
+                },
+            )?;
         }
         Command::Md(a) => {
             let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;

@@ -85,8 +85,7 @@ pub fn relax(sys: &mut System, spec: &CompressSpec) -> Result<RelaxReport, SimEr
     }
 }
 
-/// The observables of the relaxed state `sys` as a point of the branch.
-pub fn branch_point(sys: &mut System, relax: RelaxReport) -> Result<BranchPoint, SimError> {
+fn branch_point(sys: &mut System, relax: RelaxReport) -> Result<BranchPoint, SimError> {
     let m: Measure = sys.evaluate_committed(EvalOpts::MD_MEASURE)?;
     Ok(BranchPoint {
         phi: sys.state.phi(),
