@@ -22,7 +22,8 @@ file(WRITE "${CMAKE_BINARY_DIR}/.gitignore" "*\n")
 set(WETJAM_LAMMPS_HEADERS "${CMAKE_CURRENT_SOURCE_DIR}/../build/lammps-headers"
     CACHE PATH "Folder with the LAMMPS headers missing from liblammps-dev")
 if(NOT EXISTS "${WETJAM_LAMMPS_HEADERS}/fmt/format.h" OR
-   NOT EXISTS "${WETJAM_LAMMPS_HEADERS}/neigh_request.h")
+   NOT EXISTS "${WETJAM_LAMMPS_HEADERS}/neigh_request.h" OR
+   NOT EXISTS "${WETJAM_LAMMPS_HEADERS}/atom_vec.h")
   message(STATUS "Fetching LAMMPS headers into ${WETJAM_LAMMPS_HEADERS}")
   execute_process(
     COMMAND sh "${CMAKE_CURRENT_SOURCE_DIR}/cmake/fetch-lammps-headers.sh" "${WETJAM_LAMMPS_HEADERS}"
@@ -35,6 +36,7 @@ endif()
 add_library(wetjam_lammps SHARED
   src/pair_wet_capillary.cpp
   src/fix_wet_bridges.cpp
+  src/fix_wet_shear.cpp
   src/wetjam_lammps.cpp)
 target_include_directories(wetjam_lammps
   PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src" "${CMAKE_CURRENT_SOURCE_DIR}"

@@ -170,3 +170,68 @@ fn fire_forms_bridges_only_in_configurations_it_keeps() {
     assert!(!shadow.is_empty());
     assert_eq!(sys.bridges(), shadow);
 }
+
+/// Under steady shear the velocity-Verlet step is the map LAMMPS integrates (`fix nve` on
+/// the lab velocity `v = u + gammadot y e_x`, the box at `gamma(t + dt)` for the step's
+/// forces; src/engine/integrate.rs): `v' = v + dt/2 F(r, v)/m`, `r' = r + dt v'`,
+/// `v'' = v' + dt/2 F(r', v')/m`. Rebuilt here step by step from two force evaluations of
+/// copies of the system, on a wet packing with bridges and pairs across the sheared
+/// boundary.
+#[test]
+fn velocity_verlet_under_shear_is_the_lab_frame_map() {
+    let mut sys = common::sheared_wet_system(300, 5);
+    let (rate, dt) = (0.02, 0.01);
+    sys.state.bx.gammadot = rate;
+    let drive = Drive::Steady {
+        rate,
+        gamma_start: sys.state.bx.gamma,
+        t0: sys.state.time,
+    };
+    // a few steps first, so that the step checked starts from forces of the previous one
+    sys.run(Integrator::VelocityVerlet, dt, &drive, 20).unwrap();
+    let before = sys.clone();
+    sys.step(Integrator::VelocityVerlet, dt, &drive, false)
+        .unwrap();
+
+    // F(r_n, v_{n-1/2}), as left by the previous step
+    let st0 = &before.state;
+    let n = st0.len();
+    let mut half = before.clone();
+    let (g0, t0) = (st0.bx.gamma, st0.time);
+    for i in 0..n {
+        let m = st0.mass(i);
+        let y0 = st0.pos[i].y;
+        let mut v = st0.vel[i] + Vec3::new(rate * y0, 0.0, 0.0); // lab velocity
+        v += st0.force[i] * (0.5 * dt / m);
+        let r1 = st0.pos[i] + v * dt;
+        half.state.pos[i] = r1;
+        half.state.vel[i] = v - Vec3::new(rate * r1.y, 0.0, 0.0); // peculiar, at t + dt
+    }
+    half.state.bx.gamma = g0 + rate * dt;
+    half.state.time = t0 + dt;
+    half.touch();
+    half.evaluate_committed(EvalOpts::MD).unwrap();
+    let (mut dr, mut du) = (0.0f64, 0.0f64);
+    let by_id = |s: &System| {
+        let mut ix: Vec<usize> = (0..s.state.len()).collect();
+        ix.sort_by_key(|&i| s.state.id[i]);
+        ix
+    };
+    let (ia, ib) = (by_id(&sys), by_id(&half));
+    for (&a, &b) in ia.iter().zip(&ib) {
+        let hs = &half.state;
+        let u1 = hs.vel[b] + hs.force[b] * (0.5 * dt / hs.mass(b));
+        let (r_lib, _) = common::le_image(
+            sys.state.pos[a],
+            hs.pos[b],
+            sys.state.bx.l,
+            sys.state.bx.gamma,
+        );
+        dr = dr.max(r_lib.norm());
+        du = du.max((sys.state.vel[a] - u1).norm());
+    }
+    eprintln!("sheared Verlet step against the lab-frame map: |dr| {dr:.2e}, |du| {du:.2e}");
+    assert!(dr < 1e-13, "positions differ by {dr:e}");
+    assert!(du < 1e-13, "velocities differ by {du:e}");
+    assert!((sys.state.bx.gamma - half.state.bx.gamma).abs() < 1e-15);
+}

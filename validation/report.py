@@ -48,6 +48,19 @@ SECTIONS = [
     ("trajectory", "2. Trajectories: velocity Verlet, 10⁴ steps, damping, bridges forming and breaking",
      "`wetjam md --integrator verlet` vs `validation/lammps/md.lmp` (fix nve), dt = 0.005, "
      "from a relaxed state at phi = 0.655 given random velocities (rms 0.02 per component)."),
+    ("sheared_trajectory", "2a. Sheared trajectories: steady Lees–Edwards shear, bridges "
+     "forming and breaking across the boundary",
+     "`wetjam md --integrator verlet --gammadot R --save-every K` vs "
+     "`validation/lammps/shear_md.lmp` (fix nve and fix wet/shear, which sets the tilt "
+     "xy = xy0 + R L t after each drift, before the step's forces, as the Rust integrator "
+     "does; fix deform would set it at the end of the step, and the forces would see the "
+     "images one step late), dt = 0.005, from the relaxed wet phi = 0.655 state sheared at "
+     "the same rate by Rust first: R = 1e-3 for 4e4 steps (strain 0.2) and R = 1e-2 for 2e4 "
+     "steps (strain 1, the tilt from -L/2 to L/2), compared at 20 times each. Positions go "
+     "to the image under the tilt of that time; velocities are compared as peculiar ones "
+     "(LAMMPS's lab v_x less R y). Each compared time is a restart in both codes (the force "
+     "evaluated again with the full-step velocity, as a reload of a saved state and "
+     "`run … pre yes`)."),
     ("compression", "2b. The compression protocol: `wetjam compress` vs `lammps/inputs/compress.lmp`",
      "From the same state, 10 steps of dphi = 1e-3, each an affine rescaling then damped MD "
      "(velocity Verlet, dt = 0.005) until T < 1e-8, tested every 100 steps, in both codes. "
@@ -79,7 +92,8 @@ SECTIONS = [
      "`mpirun -np 2 wetlmp` against the serial Rust code, with the inputs and tolerances of "
      "sections 1, 2 and 3c: one force evaluation of `wet_phi0.655_sheared` (stretched "
      "bridges across the boundary, bridges ruptured) and of the Γs = 3e-2 state of section "
-     "1c; 10⁴ velocity-Verlet steps from the kicked `wet_phi0.655`; the quasi-static G of "
+     "1c; 10⁴ velocity-Verlet steps from the kicked `wet_phi0.655`; the sheared trajectory at "
+     "gammadot = 1e-2 of section 2a; the quasi-static G of "
      "`wet_phi0.700` at the strain step 1e-2 (bridges formed and broken). Atoms and their "
      "bridges migrate between the two ranks."),
 ]
@@ -89,16 +103,17 @@ SECTIONS = [
 # silently stops being made (a parametrisation dropped, a test skipped) changes a count,
 # and the report fails; change a number here only together with the tests.
 EXPECTED = {
-    "preconditions": 58,
+    "preconditions": 70,
     "forces": 42,
     "forces_oracle": 42,
     "trajectory": 4,
+    "sheared_trajectory": 6,
     "compression": 7,
     "shear": 12,
     "shear_self": 4,
     "quasistatic": 44,
     "coverage": 98,
-    "mpi": 23,
+    "mpi": 26,
     "structure": 40,
     "force_curve": 2,
 }
@@ -316,7 +331,23 @@ def compression_prose(info) -> list[str]:
     return [" ".join(out)] if out else []
 
 
+def sheared_prose(rows) -> list[str]:
+    pos = [r for r in rows if "max |dr|" in r["name"] and r.get("times")]
+    if not pos:
+        return []
+    parted = [r for r in pos if r.get("first_divergence") is not None]
+    worst = max(r["value"] for r in pos)
+    if not parted:
+        return [f"Both codes stay together at every compared time, through strains up to "
+                f"{max(r['strain'] for r in pos):g}: positions to {worst:.1e} at worst, "
+                "bridge sets identical."]
+    return ["**The codes part**: " + "; ".join(
+        f"{r['state']} first at step {r['first_divergence']}" for r in parted) +
+        " (the first compared time with positions beyond the tolerance)."]
+
+
 def trajectory_prose(rows) -> list[str]:
+    rows = [r for r in rows if not r.get("times")]
     pos = [r for r in rows if "max |dr|" in r["name"]]
     if not pos:
         return []
@@ -425,6 +456,8 @@ def main():
             L += compression_prose(by.get("compression_info", [])) + [""]
         if g in ("trajectory", "mpi"):
             L += trajectory_prose(by[g]) + [""]
+        if g in ("sheared_trajectory", "mpi"):
+            L += sheared_prose(by[g]) + [""]
         if g == "structure":
             L += ["freud: box centred at the origin, float32 positions; its RDF counts are "
                   "ordered pairs, as Rust's. MDAnalysis reads the dump written by LAMMPS "

@@ -1,6 +1,7 @@
 """LAMMPS on 2 MPI ranks against Rust (report section 6): one force evaluation of the
 sheared wet state (stretched bridges across the boundary, bridges ruptured) and of the
-Gamma_s = 3e-2 state, the trajectory of the kicked wet state, and the quasi-static G with
+Gamma_s = 3e-2 state, the trajectory of the kicked wet state, the sheared trajectory at
+gammadot = 1e-2 (fix wet/shear sets the tilt of every rank's box), and the quasi-static G with
 bridges forming and breaking. Atoms and their bridge histories migrate between the ranks
 (lammps/README.md)."""
 
@@ -10,6 +11,7 @@ import wj
 from conftest import kick_state
 from test_forces import forces_rows
 from test_quasistatic import qs_rows
+from test_sheared_trajectory import sheared_rows
 from test_trajectory import CASES, trajectory_rows
 
 RANKS = 2
@@ -30,6 +32,13 @@ def test_mpi_trajectory(base_states):
     d = wj.fresh_dir(wj.WORK / "mpi" / "trajectory")
     state = kick_state(base_states[name], d / "kicked.state", CASES[name], 5)
     fails = trajectory_rows("mpi", name, state, d, ranks=RANKS)
+    assert not fails, "\n".join(fails)
+
+
+def test_mpi_sheared_trajectory(base_states):
+    name = "wet_phi0.655_gd1e-2"
+    d = wj.fresh_dir(wj.WORK / "mpi" / "sheared_trajectory")
+    fails = sheared_rows("mpi", name, base_states["wet_phi0.655"], d, ranks=RANKS)
     assert not fails, "\n".join(fails)
 
 

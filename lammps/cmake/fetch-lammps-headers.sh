@@ -9,8 +9,9 @@ set -eu
 DEST=${1:?usage: fetch-lammps-headers.sh DEST}
 mkdir -p "$DEST"
 DEST=$(cd "$DEST" && pwd)
-# headers needed by the installed ones (utils.h -> fmt, neighbor users -> neigh_request.h)
-WANTED="neigh_request.h fmt/core.h fmt/format.h fmt/format-inl.h fmt/ostream.h fmt/printf.h \
+# headers needed by the installed ones (utils.h -> fmt, neighbor users -> neigh_request.h),
+# and atom_vec.h (fix wet/shear re-reads the box rate into the atom style)
+WANTED="neigh_request.h atom_vec.h fmt/core.h fmt/format.h fmt/format-inl.h fmt/ostream.h fmt/printf.h \
 fmt/chrono.h fmt/color.h fmt/compile.h fmt/locale.h fmt/os.h fmt/ranges.h"
 
 complete=1

@@ -12,7 +12,13 @@
 //! * [`Integrator::VelocityVerlet`] — kick–drift–kick as LAMMPS `fix nve`: the force at the
 //!   end of a step is evaluated with the half-step velocities, so the damping force lags by
 //!   half a step. Second order for conservative forces (`xi_n = 0`), first order in the
-//!   damping term. Used to compare step for step with LAMMPS.
+//!   damping term. Used to compare step for step with LAMMPS. Under shear it is the same map
+//!   as LAMMPS integrating the lab velocity `v = u + gammadot y e_x` (SPEC §1 written for `v`:
+//!   `dv/dt = F/m + (d gammadot/dt) y e_x`), kick, drift `r += dt v`, kick, with the box at
+//!   `gamma(t_{n+1})` and rate `gammadot(t_{n+1})` for the force evaluation of the step
+//!   (`fix wet/shear`, lammps/src/fix_wet_shear.cpp), written in peculiar velocities: the
+//!   kicks carry no SLLOD term, and `u` changes by `gammadot_n y_n - gammadot_{n+1} y_{n+1}` in
+//!   `x` at the drift, which is `-gammadot dt u_y` at a steady rate.
 //!
 //! The SLLOD terms are compiled in only when the strain rate is non-zero in the step.
 
@@ -166,12 +172,13 @@ impl System {
         }
         let t = self.state.time;
         let gd0 = self.state.bx.gammadot;
-        let gdh = drive.gammadot(t + 0.5 * dt, gd0);
-        let shear = gd0 != 0.0 || gdh != 0.0 || drive.gammadot(t + dt, gd0) != 0.0;
+        let gd1 = drive.gammadot(t + dt, gd0);
+        let shear = gd0 != 0.0 || gd1 != 0.0;
         if shear {
-            verlet_kick_drift::<true>(self, dt, gd0, gdh);
+            let gdd0 = drive.gammaddot(t);
+            verlet_kick_drift::<true>(self, dt, gd0, gd1, gdd0);
         } else {
-            verlet_kick_drift::<false>(self, dt, 0.0, 0.0);
+            verlet_kick_drift::<false>(self, dt, 0.0, 0.0, 0.0);
         }
         self.state.time = t + dt;
         self.apply_drive(drive);
@@ -183,9 +190,8 @@ impl System {
         let m = self.pair_forces(opts)?;
         self.commit_bridges();
         self.forces_current = true;
-        let gd1 = self.state.bx.gammadot;
         let u2 = if shear {
-            verlet_kick::<true>(self, dt, gd1)
+            verlet_kick::<true>(self, dt, drive.gammaddot(t + dt))
         } else {
             verlet_kick::<false>(self, dt, 0.0)
         };
@@ -276,8 +282,10 @@ impl AdamsStep {
     }
 }
 
-/// Kick `u += dt/2 a(r_n, u)` then drift `r += dt (u + gammadot y e_x)`.
-fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gdh: f64) {
+/// Kick then drift of the lab velocity `v = u + gammadot y e_x`, in peculiar velocities:
+/// `v += dt/2 (F/m + gammaddot_n y_n e_x)`, `r += dt v`, then `u = v - gammadot_{n+1} y_{n+1} e_x`
+/// for the force evaluation at `t_{n+1}` (module doc; SPEC §1).
+fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gd1: f64, gdd0: f64) {
     let inv_m = inv_masses(sys);
     let st = &mut sys.state;
     st.pos
@@ -288,27 +296,28 @@ fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gdh
         .for_each(|(((pos, vel), force), species)| {
             for k in 0..pos.len() {
                 let mut a = force[k] * inv_m[species[k] as usize];
-                let u = &mut vel[k];
+                let (u, r) = (&mut vel[k], &mut pos[k]);
                 if SHEAR {
-                    a.x -= gd0 * u.y;
+                    a.x += gdd0 * r.y;
                 }
                 *u += 0.5 * dt * a;
-                let r = &mut pos[k];
                 let y0 = r.y;
                 r.y += dt * u.y;
                 r.z += dt * u.z;
-                r.x += if SHEAR {
-                    dt * (u.x + gdh * 0.5 * (y0 + r.y))
+                if SHEAR {
+                    r.x += dt * (u.x + gd0 * y0);
+                    u.x += gd0 * y0 - gd1 * r.y;
                 } else {
-                    dt * u.x
-                };
+                    r.x += dt * u.x;
+                }
             }
         });
 }
 
-/// Second kick `u += dt/2 a(r_{n+1}, u_{n+1/2})`, fused with pass 2 of the force loop
-/// (the gather completes each chunk's forces first). Returns the largest `|u|^2`.
-fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) -> f64 {
+/// Second kick `v += dt/2 (F(r_{n+1}, v_{n+1/2})/m + gammaddot_{n+1} y_{n+1} e_x)` (the same
+/// for `u`, the rate being that of `t_{n+1}` on both sides), fused with pass 2 of the force
+/// loop (the gather completes each chunk's forces first). Returns the largest `|u|^2`.
+fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gdd1: f64) -> f64 {
     let inv_m = inv_masses(sys);
     let pass = sys.kernel.pass(sys.n());
     let (nl, pair_f) = (&sys.nlist, sys.pair_f.as_slice());
@@ -317,15 +326,16 @@ fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gd1: f64) -> f64 {
         .par_chunks_mut(CHUNK)
         .zip(st.force.par_chunks_mut(CHUNK))
         .zip(st.species.par_chunks(CHUNK))
+        .zip(st.pos.par_chunks(CHUNK))
         .enumerate()
-        .map(|(c, ((vel, force), species))| {
+        .map(|(c, (((vel, force), species), pos))| {
             gather_pass(nl, pair_f, c * CHUNK, force, pass);
             let mut umax: f64 = 0.0;
             for k in 0..vel.len() {
                 let mut a: Vec3 = force[k] * inv_m[species[k] as usize];
                 let u = &mut vel[k];
                 if SHEAR {
-                    a.x -= gd1 * u.y;
+                    a.x += gdd1 * pos[k].y;
                 }
                 *u += 0.5 * dt * a;
                 umax = umax.max(u.norm_squared());

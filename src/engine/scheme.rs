@@ -70,6 +70,16 @@ impl Drive {
         }
     }
 
+    /// `d gammadot/dt` at time `t` (0 without a drive).
+    pub fn gammaddot(&self, t: f64) -> f64 {
+        match *self {
+            Drive::Fixed | Drive::Steady { .. } => 0.0,
+            Drive::Oscillatory { gamma_0, omega, t0 } => {
+                -gamma_0 * omega * omega * (omega * (t - t0)).sin()
+            }
+        }
+    }
+
     pub(crate) fn gammadot(&self, t: f64, current: f64) -> f64 {
         self.at(t).map_or(current, |(_, gd)| gd)
     }
