@@ -125,6 +125,60 @@ def main():
         else:
             print(f"info free particle, sllod: lab v_x {v[0]:.6g}, SPEC §1 {want:.6g}, "
                   f"difference {v[0] - want:.3g}")
+    # fix wet/shear: a free atom crossing the y boundary upwards keeps its peculiar velocity
+    # u_x = v_x - gammadot (y - ylo) (its lab v_x drops by gammadot L when it is remapped),
+    # and the tilt is xy0 + gammadot L t; an orthogonal box is refused
+    sheared = dict(L=10.0, xy=-2.0, pos=[[5.0, 9.9, 5.0]], vel=[[0.003, 0.01, 0.0]],
+                   diam=[1.0])
+    write_data(sheared, os.path.join(wd, "free_shear.data"))
+    gd, nsteps = 0.02, 4000
+    with open(os.path.join(wd, "wet_shear.lmp"), "w") as fh:
+        fh.write(f"""units lj
+atom_style sphere
+boundary p p p
+comm_modify vel yes
+read_data ${{data}}
+${{ortho}}
+pair_style wet/capillary 1.0 1.0 1e-2 0.3490658503988659 1e-4 convention paper
+pair_coeff * *
+fix br all wet/bridges
+neighbor 0.1 bin
+neigh_modify every 1 delay 0 check yes
+timestep 0.005
+fix integ all nve
+fix shear all wet/shear {gd}
+run {nsteps}
+write_data ${{out}}.data
+""")
+    for np_ in (1, 2):
+        pre = [a.mpirun, "-np", str(np_)] if np_ > 1 else []
+        r = subprocess.run(pre + [a.wetlmp, "-in", "wet_shear.lmp", "-var", "data",
+                                  "free_shear.data", "-var", "ortho", "", "-var", "out",
+                                  f"free_shear_out{np_}", "-log", f"free_shear{np_}.log",
+                                  "-screen", "none"], cwd=wd, capture_output=True, text=True)
+        if r.returncode != 0:
+            check(False, f"fix wet/shear on a free atom runs (np {np_})", r.stdout + r.stderr)
+            continue
+        out = open(os.path.join(wd, f"free_shear_out{np_}.data")).read().splitlines()
+        xy = float(next(l for l in out if l.endswith("xy xz yz")).split()[0])
+        k = out.index("Atoms # sphere")
+        y = float(out[k + 2].split()[5])
+        v = velocities(os.path.join(wd, f"free_shear_out{np_}.data"))[1]
+        t = nsteps * 0.005
+        want_u = 0.003 - gd * (9.9 + 0.01 * t)  # lab v constant, y unwrapped
+        u = v[0] - gd * y
+        xy_want = -2.0 + gd * 10.0 * t
+        check(abs(u - want_u) < 1e-12 and abs(xy - xy_want) < 1e-12 and y < 1.0,
+              f"fix wet/shear, free atom across y (np {np_}): u_x {u:.12g} (want {want_u:.12g}), "
+              f"tilt {xy:.12g} (want {xy_want:.12g}), y {y:.4g} (remapped)")
+    r = subprocess.run([a.wetlmp, "-in", "wet_shear.lmp", "-var", "data", "free.data", "-var",
+                        "ortho", "change_box all ortho", "-var", "out", "free_ortho_out",
+                        "-log", "free_ortho.log", "-screen", "none"], cwd=wd,
+                       capture_output=True, text=True)
+    log = open(os.path.join(wd, "free_ortho.log")).read() if os.path.exists(
+        os.path.join(wd, "free_ortho.log")) else ""
+    check(r.returncode != 0 and "needs a triclinic box" in (log + r.stdout + r.stderr),
+          "fix wet/shear refuses an orthogonal box", log + r.stdout + r.stderr)
     # evaluate.lmp: lab-frame damping across the y boundary sees the jump gammadot L
     pair = dict(L=10.0, xy=0.0, pos=[[5.0, 0.2, 5.0], [5.5, 9.5, 5.0]],
                 vel=[[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]], diam=[1.0, 1.0])
