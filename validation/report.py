@@ -68,9 +68,11 @@ SECTIONS = [
      "set-up at every test would evaluate the damping with the full-step velocity instead "
      "of the half-step one, and the states would differ by ~1e-8 after the first step."),
     ("shear", "3. Oscillatory shear: G, G'', P, Rust vs LAMMPS",
-     "`wetjam shear --integrator verlet` vs `lammps/inputs/oscillate.lmp` (fix deform wiggle, "
-     "fix nve, the d(gammadot)/dt force), same time step; G and G'' of LAMMPS from its "
-     "sigma_xy series by the trapezoid rule of src/measure/observe/modulus.rs over the last cycle."),
+     "`wetjam shear --integrator verlet` vs `lammps/inputs/oscillate.lmp` (fix wet/shear "
+     "wiggle, which sets the tilt and box rate of each step before its forces, fix nve, the "
+     "d(gammadot)/dt force: step for step the Rust map), same time step; G and G'' of LAMMPS "
+     "from its sigma_xy series by the trapezoid rule of src/measure/observe/modulus.rs over "
+     "the last cycle."),
     ("shear_self", "3b. The Python Fourier projection on Rust's own series vs Rust's G, G''",
      "A check that the projection applied to the LAMMPS series is Rust's. The tolerance "
      "is 1e-6, not round-off, for G'': the residual shear stress of a jammed state (~50 "
@@ -275,18 +277,13 @@ def shear_prose(rows, info) -> list[str]:
         v = [(r["value"], r["state"]) for r in rows if r.get("quantity") == q]
         return max(v) if v else (float("nan"), "-")
     (g, gs), (gl, gls), (pp, ps) = worst("G"), worst("G''"), worst("P")
-    # G'' against the phase of one time step: |dG''| / (G omega dt)
-    ph = [abs(r["Gl_rust"] - r["Gl_lammps"]) / (r["G_lammps"] * r["omega"] * r["dt"])
-          for r in info]
-    tol = rows[0]["tolerance"] if rows else ""
+    ser = max((r["series_rel"], r["state"]) for r in info) if info else (float("nan"), "-")
     n_bad = sum(not r["passed"] for r in rows)
-    out = (f"G agrees to {g:.1e} relative at worst ({gs}) and P to {pp:.1e} ({ps}). "
-           f"G'' differs by up to {gl:.1e} ({gls}); |ΔG''| is {min(ph):.2f}–{max(ph):.2f} "
-           "times G·ω·dt, the difference a phase of one time step between the two drives "
-           "would make (lammps/README.md: `fix deform` updates the box and its rate at the "
-           "end of each step). ")
-    out += ("Every row is within its tolerance" if n_bad == 0 else
-            f"**{n_bad} row(s) miss their tolerance**") + f" ({tol})."
+    out = (f"G agrees to {g:.1e} relative at worst ({gs}), G'' to {gl:.1e} ({gls}) and P "
+           f"to {pp:.1e} ({ps}); the σxy series of the last cycle to {ser[0]:.1e} of "
+           f"γ0·|G*| ({ser[1]}). ")
+    out += ("Every row is within its tolerance." if n_bad == 0 else
+            f"**{n_bad} row(s) miss their tolerance**.")
     return [out]
 
 

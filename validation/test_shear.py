@@ -1,7 +1,8 @@
 """Oscillatory shear (SPEC §3.3-3.4) in both codes from the same jammed states: G, G'', P.
 
-Rust: `wetjam shear --integrator verlet` (velocity Verlet + SLLOD). LAMMPS:
-lammps/inputs/oscillate.lmp (fix deform wiggle + fix nve + the d(gammadot)/dt force), its
+Rust: `wetjam shear --integrator verlet` (velocity Verlet under shear). LAMMPS:
+lammps/inputs/oscillate.lmp (fix wet/shear wiggle + fix nve + the d(gammadot)/dt force: step
+for step the same map, the tilt and rate of each step set before its forces), its
 sigma_xy series projected here with the trapezoid rule of src/measure/observe/modulus.rs over the
 last cycle. Both use the same time step: Rust's, adjusted so that a cycle is a whole
 number of steps.
@@ -22,7 +23,8 @@ GAMMA_0 = 1e-5
 OMEGA = float(os.environ.get("WETJAM_VALIDATION_OMEGA", "0.05"))
 N_CYC = int(os.environ.get("WETJAM_VALIDATION_NCYC", "3"))
 DT = 0.005
-TOL = 0.01
+TOL = 1e-6  # G, G'': the same discrete dynamics, apart by round-off grown over the run
+TOL_P = 0.01  # P after the run (not counted: the static P of section 1 again)
 NAMES = ["dry_phi0.655", "dry_phi0.700", "wet_phi0.655", "wet_phi0.700"]
 
 
@@ -89,9 +91,10 @@ def test_shear_moduli(name, base_states):
     for q, a, b in (("G", r["G"], lm["G"]), ("G''", r["G_loss"], lm["G_loss"]),
                     ("P", r["P"], lm["P"])):
         rel = abs(a - b) / abs(b)
-        ok = rel <= TOL
+        tol = TOL_P if q == "P" else TOL
+        ok = rel <= tol
         # P after the run: at gamma_0 = 1e-5 it is the static P of section 1 again
-        wj.record("shear", f"{name}: {q}", f"<= {TOL:g} relative", wj.e(rel), ok, state=name,
+        wj.record("shear", f"{name}: {q}", f"<= {tol:g} relative", wj.e(rel), ok, state=name,
                   quantity=q, rust=a, lammps=b, value=rel,
                   uncounted="the static P again (section 1)" if q == "P" else "")
         if not ok:

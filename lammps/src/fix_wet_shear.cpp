@@ -16,11 +16,27 @@
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
-FixWetShear::FixWetShear(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg)
+FixWetShear::FixWetShear(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), wiggle(false), rate(0.0), gamma0(0.0), omega(0.0)
 {
-  if (narg != 4) error->all(FLERR, "Illegal fix wet/shear command: expected fix ID all wet/shear RATE");
-  rate = utils::numeric(FLERR, arg[3], false, lmp);
-  if (!std::isfinite(rate)) error->all(FLERR, "Fix wet/shear: RATE must be finite, not {}", arg[3]);
+  const char *usage =
+      "Illegal fix wet/shear command: expected fix ID all wet/shear RATE, or "
+      "fix ID all wet/shear wiggle GAMMA0 OMEGA";
+  if (narg == 4) {
+    rate = utils::numeric(FLERR, arg[3], false, lmp);
+    if (!std::isfinite(rate))
+      error->all(FLERR, "Fix wet/shear: RATE must be finite, not {}", arg[3]);
+  } else if (narg == 6 && strcmp(arg[3], "wiggle") == 0) {
+    wiggle = true;
+    gamma0 = utils::numeric(FLERR, arg[4], false, lmp);
+    omega = utils::numeric(FLERR, arg[5], false, lmp);
+    if (!std::isfinite(gamma0))
+      error->all(FLERR, "Fix wet/shear wiggle: GAMMA0 must be finite, not {}", arg[4]);
+    if (!(std::isfinite(omega) && omega > 0.0))
+      error->all(FLERR, "Fix wet/shear wiggle: OMEGA must be > 0, not {}", arg[5]);
+  } else {
+    error->all(FLERR, usage);
+  }
   if (!domain->triclinic)
     error->all(FLERR, "Fix wet/shear needs a triclinic box (a data file with an xy tilt)");
   if (!domain->xperiodic || !domain->yperiodic)
@@ -50,7 +66,7 @@ void FixWetShear::init()
   domain->deform_vremap = 1;
   domain->deform_groupbit = groupbit;
   for (int k = 0; k < 6; k++) domain->h_rate[k] = 0.0;
-  domain->h_rate[5] = rate * (domain->boxhi[1] - domain->boxlo[1]);
+  set_tilt();
   // the atom style copied the flags in Atom::init, before the fixes' init: copy them again,
   // so that the ghost images across y carry the jump gammadot ly in v_x
   atom->avec->init();
@@ -61,11 +77,18 @@ void FixWetShear::post_integrate()
   set_tilt();
 }
 
+// the tilt and box rate of the current step's time
 void FixWetShear::set_tilt()
 {
   const double ly = domain->boxhi[1] - domain->boxlo[1];
   const double t = static_cast<double>(update->ntimestep - step0) * update->dt;
-  domain->xy = xy0 + rate * ly * t;
+  if (wiggle) {
+    domain->xy = xy0 + gamma0 * ly * std::sin(omega * t);
+    domain->h_rate[5] = gamma0 * omega * ly * std::cos(omega * t);
+  } else {
+    domain->xy = xy0 + rate * ly * t;
+    domain->h_rate[5] = rate * ly;
+  }
   domain->set_global_box();
   domain->set_local_box();
 }
