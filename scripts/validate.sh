@@ -1,13 +1,17 @@
 #!/bin/sh
 # wetjam — cross-validation of the Rust code against LAMMPS, freud, MDAnalysis and scipy.
 #   scripts/validate.sh [--ci] [--check-committed]
+#   scripts/validate.sh --full
 # Builds what is missing (the Rust release binary, build/lammps/wetlmp), makes the Python
 # environment (scripts/setup-python.sh), runs the harness in validation/ (pytest) and
 # regenerates validation/REPORT.md and validation/plots/*.png. Exits non-zero when any
 # comparison misses its tolerance.
 #   WETJAM=path/to/wetjam   use this binary (default target/release/wetjam, built if missing)
 #   WETLMP=path/to/wetlmp   use this LAMMPS driver (default build/lammps/wetlmp)
-# --ci is the CI size (the only size so far; about 2-3 minutes on 2 cores once built).
+# --ci is the CI size (about 4-5 minutes on 2 cores once built).
+# --full: instead, the compression protocol in both codes over 8 seeds at N = 1000 (the
+# distributions of P, Z, G and the dry phi_c, two-sample tests; validation/full_compression.py)
+# into validation/REPORT-full.md; about an hour on 2 cores.
 # --check-committed: fail also when validation/REPORT.md as it was before the run (in a
 # clean clone, the committed one) disagrees with the regenerated one in a verdict, a count
 # or the code it was generated from (validation/check_report.py). scripts/test.sh passes it.
@@ -19,8 +23,9 @@ CHECK=0
 for a in "$@"; do
   case "$a" in
     --ci) MODE=ci ;;
+    --full) MODE=full ;;
     --check-committed) CHECK=1 ;;
-    *) echo "usage: scripts/validate.sh [--ci] [--check-committed]" >&2; exit 2 ;;
+    *) echo "usage: scripts/validate.sh [--ci] [--check-committed] | --full" >&2; exit 2 ;;
   esac
 done
 start=$(date +%s)
@@ -41,6 +46,10 @@ export WETLMP
 sh scripts/setup-python.sh
 
 PY="$ROOT/validation/.venv/bin/python"
+if [ "$MODE" = full ]; then
+  exec "$PY" validation/full_compression.py --jobs "$(nproc 2>/dev/null || echo 2)" \
+    --out validation/work-full
+fi
 rm -rf validation/work
 mkdir -p validation/work
 if [ -f validation/REPORT.md ]; then cp validation/REPORT.md validation/work/REPORT.before.md; fi
