@@ -11,7 +11,7 @@
 # --ci is the CI size (about 4-5 minutes on 2 cores once built).
 # --full: instead, the compression protocol in both codes over 8 seeds at N = 1000 (the
 # distributions of P, Z, G and the dry phi_c, two-sample tests; validation/full_compression.py)
-# into validation/REPORT-full.md; about an hour on 2 cores.
+# into validation/REPORT-full.md; about 75 minutes on 2 cores.
 # --check-committed: fail also when validation/REPORT.md as it was before the run (in a
 # clean clone, the committed one) disagrees with the regenerated one in a verdict, a count
 # or the code it was generated from (validation/check_report.py). scripts/test.sh passes it.
