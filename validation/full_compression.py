@@ -161,6 +161,7 @@ def compare(rows: list[dict]) -> list[dict]:
                         mean_rust=float(np.mean(a)), se_rust=float(np.std(a, ddof=1) / math.sqrt(len(a))),
                         mean_lammps=float(np.mean(b)), se_lammps=float(np.std(b, ddof=1) / math.sqrt(len(b))),
                         seed_max_rel=float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300)),
+                        seed_max_abs=float(np.max(np.abs(a - b))),
                         spread=spread, p_ks=ks, p_mw=mw))
     for name in ("p_ks", "p_mw"):
         adj = holm([r[name] for r in out])
@@ -218,13 +219,21 @@ def report(tests: list[dict], rows: list[dict], n: int, seeds: list[int], wall: 
                  f"{t['se_rust']:.2g} | {t['mean_lammps']:.5g} ± {t['se_lammps']:.2g} | "
                  f"{t['spread']:.3g} | {t['seed_max_rel']:.2e} | {t['p_ks_holm']:.3g} | "
                  f"{t['p_mw_holm']:.3g} | {t['verdict']} |")
-    same_seed = max(t["seed_max_rel"] for t in tests)
-    L += ["", f"The largest difference between the two codes for one seed is {same_seed:.1e} "
-          "relative. Where it is far below the seed-to-seed spread, the two codes followed "
-          "the same branch state by state, and the tests compare one sample with itself; "
-          "where the branches parted (a relaxation that ends one test of T earlier in one "
-          "code, chaos in the unjammed steps), the tests compare two samples of the same "
-          "protocol.", "",
+    for gs in sorted({t["gamma_s"] for t in tests}):
+        ts = [t for t in tests if t["gamma_s"] == gs and t["spread"] > 0]
+        w = max(ts, key=lambda t: t["seed_max_abs"] / t["spread"])
+        r = w["seed_max_abs"] / w["spread"]
+        phi = "φc" if math.isnan(w["phi"]) else f"{w['quantity']} at φ = {w['phi']:g}"
+        if r < 0.01:
+            L += ["", f"Γs = {gs:g}: the two codes followed the same branch seed by seed: the "
+                  f"largest per-seed difference is {r:.1e} of the seed-to-seed spread ({phi}), "
+                  "and the tests compare each sample with itself."]
+        else:
+            L += ["", f"Γs = {gs:g}: the branches of the two codes parted (per-seed differences "
+                  f"up to {r:.2g} times the seed-to-seed spread, {phi}: the unjammed steps are "
+                  "chaotic, and the round-off of the two codes grows there), so the tests "
+                  "compare two samples of the same protocol."]
+    L += ["",
           "Reproduce: `scripts/validate.sh --full` (or the command at the top of "
           "`validation/full_compression.py`).", ""]
     return "\n".join(L)
@@ -236,7 +245,21 @@ def main() -> int:
     ap.add_argument("--seeds", type=int, default=8)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", type=Path, default=wj.WORK / "full")
+    ap.add_argument("--report-only", action="store_true",
+                    help="write REPORT-full.md again from OUT/rows.csv, without running")
     a = ap.parse_args()
+    if a.report_only:
+        with open(a.out / "rows.csv") as fh:
+            rows = [dict(r, gamma_s=float(r["gamma_s"]), seed=int(r["seed"]),
+                         phi=float(r["phi"]), value=float(r["value"]),
+                         seconds=float(r["seconds"]) if r["seconds"] else "")
+                    for r in csv.DictReader(fh)]
+        tests = compare(rows)
+        write_csv(a.out / "tests.csv", tests)
+        wall = float((a.out / "wall_seconds").read_text())
+        wj.write_text_atomic(wj.VALIDATION / "REPORT-full.md",
+                             report(tests, rows, a.n, sorted({r["seed"] for r in rows}), wall))
+        return 0
     if a.n < 100 or a.seeds < 2 or a.jobs < 1:
         print("full_compression: --n >= 100, --seeds >= 2 and --jobs >= 1", file=sys.stderr)
         return 2
@@ -259,8 +282,9 @@ def main() -> int:
     write_csv(a.out / "rows.csv", rows)
     tests = compare(rows)
     write_csv(a.out / "tests.csv", tests)
-    wj.write_text_atomic(wj.VALIDATION / "REPORT-full.md",
-                         report(tests, rows, a.n, seeds, time.time() - start))
+    wall = time.time() - start
+    (a.out / "wall_seconds").write_text(f"{wall:.0f}\n")
+    wj.write_text_atomic(wj.VALIDATION / "REPORT-full.md", report(tests, rows, a.n, seeds, wall))
     print(f"full_compression: validation/REPORT-full.md written "
           f"({sum(t['verdict'] == 'differ' for t in tests)} of {len(tests)} rows differ)")
     return 0
