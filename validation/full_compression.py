@@ -37,7 +37,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import wj  # noqa: E402
 from conftest import export  # noqa: E402
 from test_forces import law_vars  # noqa: E402
-from test_quasistatic import run_lammps as qs_lammps  # noqa: E402
+from test_quasistatic import run_lammps_files as qs_lammps_files  # noqa: E402
 from test_quasistatic import run_rust as qs_rust  # noqa: E402
 
 PHI0, DPHI, STEPS = 0.60, 5e-3, 20
@@ -103,29 +103,13 @@ def unit(state: Path, d: Path, gs: float, seed: int) -> list[dict]:
         g_r = qs_rust(d / f"rust_{k}.state", qd, QS_DELTA)["G"]
         # the LAMMPS state of step k, as a wetjam state for the exporter: the data and
         # bridges files of compress.lmp go straight to quasistatic.lmp
-        g_l = qs_lammps_files(d / f"lmp_{k}.data", d / f"lmp_{k}.bridges", qd, st)
+        g_l = qs_lammps_files(d / f"lmp_{k}.data", d / f"lmp_{k}.bridges", qd, st, QS_DELTA)["G"]
         for code, br, g in (("rust", branch["rust"], g_r), ("lammps", branch["lammps"], g_l)):
             _, p, z = br[k - 1]
             for q, v in (("P", p), ("Z", z), ("G", g)):
                 rows.append(dict(code=code, gamma_s=gs, seed=seed, phi=phi, quantity=q,
                                  value=v, seconds=""))
     return rows
-
-
-def qs_lammps_files(data: Path, bridges: Path, d: Path, st) -> float:
-    import re
-
-    from test_quasistatic import F_TOL, FIRE_DT
-
-    v = law_vars(st)
-    v.pop("xi_n")
-    wj.lammps(wj.ROOT / "lammps" / "inputs" / "quasistatic.lmp", d, data=data,
-              bridges=bridges, delta=wj.fmt(QS_DELTA), f_tol=wj.fmt(F_TOL),
-              fire_dt=wj.fmt(FIRE_DT), out="lmp", **v)
-    g = re.search(r"^QS_RESULT G (\S+)", (d / "log.lammps").read_text(), re.M)
-    if not g:
-        raise RuntimeError(f"quasistatic.lmp did not finish in {d}")
-    return float(g.group(1))
 
 
 def holm(p: list[float]) -> list[float]:

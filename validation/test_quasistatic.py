@@ -48,6 +48,11 @@ def run_rust(state, d, delta):
 
 def run_lammps(state, d, st, delta, ranks=1):
     data, bridges = export(state, d / "export")
+    return run_lammps_files(data, bridges, d, st, delta, ranks)
+
+
+def run_lammps_files(data, bridges, d, st, delta, ranks=1):
+    """quasistatic.lmp on a LAMMPS data file and its bridges file (law of the state `st`)."""
     v = law_vars(st)
     v.pop("xi_n")  # the input relaxes without damping (the minima do not depend on it)
     wj.lammps(wj.ROOT / "lammps" / "inputs" / "quasistatic.lmp", d, ranks=ranks, data=data,
