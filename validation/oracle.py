@@ -13,17 +13,23 @@ import numpy as np
 import wj
 
 
-def le_pairs(pos: np.ndarray, L: float, gamma: float, cutoff: float):
-    """All pairs i < j within `cutoff` under Lees–Edwards minimum image.
-    Returns i, j, r_ij (vectors, r_i - r_j), crossings ny (image index in y)."""
-    n = len(pos)
-    i, j = np.triu_indices(n, 1)
-    d = pos[i] - pos[j]
+def le_min_image(d: np.ndarray, L: float, gamma: float) -> tuple[np.ndarray, np.ndarray]:
+    """Displacements `d` (n, 3) to their Lees–Edwards minimum image (the image above shifted
+    by gamma L in x), in place; returns them and the image index in y of each."""
     ny = np.round(d[:, 1] / L)
     d[:, 1] -= ny * L
     d[:, 0] -= ny * gamma * L
     d[:, 0] -= np.round(d[:, 0] / L) * L
     d[:, 2] -= np.round(d[:, 2] / L) * L
+    return d, ny
+
+
+def le_pairs(pos: np.ndarray, L: float, gamma: float, cutoff: float):
+    """All pairs i < j within `cutoff` under Lees–Edwards minimum image.
+    Returns i, j, r_ij (vectors, r_i - r_j), crossings ny (image index in y)."""
+    n = len(pos)
+    i, j = np.triu_indices(n, 1)
+    d, ny = le_min_image(pos[i] - pos[j], L, gamma)
     r = np.sqrt((d * d).sum(axis=1))
     keep = r < cutoff
     return i[keep], j[keep], d[keep], ny[keep]

@@ -19,6 +19,7 @@ import pytest
 
 import wj
 from conftest import export
+from oracle import le_min_image
 from test_forces import law_vars
 
 DT = 0.005
@@ -58,16 +59,12 @@ def lammps_frames(prep, d, st, rate, steps, every, ranks=1):
 
 
 def frame_diff(rs, dump, rate):
-    """max |dr| (the Rust position moved to the LAMMPS one's image under the dump's tilt) and max |du| (LAMMPS's lab v_x less gammadot (y - ylo))."""
+    """max |dr| (the Rust position moved to the LAMMPS one's image under the dump's tilt)
+    and max |du| (LAMMPS's lab v_x less gammadot (y - ylo))."""
     L = rs.L
     (_, _, tilt), (ylo, _, _), _ = dump["bounds"]  # triclinic: xlo_bound xhi_bound xy
     x = np.stack([dump["x"], dump["y"], dump["z"]], axis=1)
-    dr = rs.pos - x
-    ny = np.round(dr[:, 1] / L)
-    dr[:, 0] -= ny * tilt
-    dr[:, 1] -= ny * L
-    dr[:, 0] -= L * np.round(dr[:, 0] / L)
-    dr[:, 2] -= L * np.round(dr[:, 2] / L)
+    dr, _ = le_min_image(rs.pos - x, L, tilt / L)
     u = np.stack([dump["vx"] - rate * (dump["y"] - ylo), dump["vy"], dump["vz"]], axis=1)
     return float(np.max(np.abs(dr))), float(np.max(np.abs(rs.vel - u)))
 

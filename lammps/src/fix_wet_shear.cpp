@@ -1,4 +1,4 @@
-/* wetjam — steady Lees–Edwards shear of a triclinic box, see fix_wet_shear.h. */
+/* wetjam — Lees–Edwards shear of a triclinic box (steady or oscillatory), see fix_wet_shear.h. */
 
 #include "fix_wet_shear.h"
 
