@@ -9,9 +9,10 @@
 #   WETJAM=path/to/wetjam   use this binary (default target/release/wetjam, built if missing)
 #   WETLMP=path/to/wetlmp   use this LAMMPS driver (default build/lammps/wetlmp)
 # --ci is the CI size (about 4-5 minutes on 2 cores once built).
-# --full: instead, the compression protocol in both codes over 8 seeds at N = 1000 (the
-# distributions of P, Z, G and the dry phi_c, two-sample tests; validation/full_compression.py)
-# into validation/REPORT-full.md; about 75 minutes on 2 cores.
+# --full: instead, the compression protocol in both codes over 8 seeds at N = 1000, relaxed
+# by the paper's damped MD and by the reproduction scene's FIRE (the distributions of phi_c,
+# P, Z and G, two-sample tests; validation/full_compression.py) into
+# validation/REPORT-full.md; about 75 minutes on 2 cores.
 # --check-committed: fail also when validation/REPORT.md as it was before the run (in a
 # clean clone, the committed one) disagrees with the regenerated one in a verdict, a count
 # or the code it was generated from (validation/check_report.py). scripts/test.sh passes it.

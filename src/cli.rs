@@ -36,8 +36,9 @@ pub enum Command {
     /// the final state.
     Md(MdArgs),
     /// Compression steps from a saved state (SPEC §3.2: phi -> phi + dphi by an affine
-    /// rescaling, then damped MD until T < t_th, tested every t_check_every steps), each
-    /// relaxed state saved as PREFIX_K.state and a CSV row per step on stdout.
+    /// rescaling, then damped MD until T < t_th, tested every t_check_every steps, or FIRE
+    /// to max_i |F_i| < f_tol with `--relaxation fire`), each relaxed state saved as
+    /// PREFIX_K.state and a CSV row per step on stdout.
     Compress(CompressArgs),
     /// Oscillatory shear of a saved state: G, G'', P as CSV on stdout.
     Shear(ShearArgs),
@@ -175,6 +176,16 @@ pub struct CompressArgs {
     /// adams | verlet
     #[arg(long, default_value = "verlet")]
     integrator: String,
+    /// md (damped MD to T < t_th, the paper's) | fire (FIRE to max_i |F_i| < f_tol, the
+    /// reproduction scene's `protocol.relaxation = "fire"`)
+    #[arg(long, default_value = "md")]
+    relaxation: String,
+    /// FIRE's tolerance on max_i |F_i| (with `--relaxation fire`).
+    #[arg(long = "f-tol", default_value_t = 1e-9)]
+    f_tol: f64,
+    /// FIRE's base step, dt_max = 10 fire_dt (with `--relaxation fire`; default: --dt).
+    #[arg(long = "fire-dt")]
+    fire_dt: Option<f64>,
     /// Save the state after step K as PREFIX_K.state (K = 1 .. steps).
     #[arg(long = "out-prefix")]
     out_prefix: PathBuf,
@@ -508,18 +519,43 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 )
                 .into());
             }
+            let relaxation = match a.relaxation.as_str() {
+                "md" => wetjam::scene::Relaxation::Md,
+                "fire" => wetjam::scene::Relaxation::Fire,
+                other => {
+                    return Err(format!(
+                        "invalid parameter `--relaxation` = {other:?}: allowed values are \
+                         \"md\" and \"fire\""
+                    )
+                    .into())
+                }
+            };
+            let fire_dt = a.fire_dt.unwrap_or(a.dt);
+            if !(fire_dt.is_finite() && fire_dt > 0.0) {
+                return Err(format!(
+                    "invalid parameter `--fire-dt` = {fire_dt}: allowed range is fire_dt > 0"
+                )
+                .into());
+            }
+            if !(a.f_tol.is_finite() && a.f_tol > 0.0) {
+                return Err(format!(
+                    "invalid parameter `--f-tol` = {}: allowed range is f_tol > 0",
+                    a.f_tol
+                )
+                .into());
+            }
             let mut saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
             let spec = wetjam::protocol::compress::CompressSpec {
                 dphi: a.dphi,
-                relaxation: wetjam::scene::Relaxation::Md,
+                relaxation,
                 integrator: a.integrator.parse::<Integrator>()?,
                 dt: a.dt,
-                fire_dt: a.dt,
+                fire_dt,
                 t_th: a.t_th,
                 t_check_every: a.t_check_every,
                 fire_below: None,
                 fire_after: None,
-                f_tol: 1e-9,
+                f_tol: a.f_tol,
                 max_relax_steps: a.max_relax_steps,
             };
             let sys = &mut saved.system;

@@ -119,6 +119,83 @@ fn compress_steps_a_saved_state_and_saves_each_relaxed_state() {
 }
 
 #[test]
+fn compress_with_fire_relaxation_ends_each_step_at_force_balance() {
+    let dir = std::env::temp_dir().join(format!("wetjam-cli-compress-fire-{}", std::process::id()));
+    let state = jammed_state_file(&dir);
+    let prefix = dir.join("f");
+    let (ok, out) = wetjam(&[
+        "compress",
+        state.to_str().unwrap(),
+        "--steps",
+        "1",
+        "--dphi",
+        "1e-3",
+        "--relaxation",
+        "fire",
+        "--f-tol",
+        "1e-10",
+        "--fire-dt",
+        "0.02",
+        "--out-prefix",
+        prefix.to_str().unwrap(),
+    ]);
+    assert!(ok, "{out}");
+    let row: Vec<f64> = out
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!((row[1] - 0.661).abs() < 1e-9, "{out}");
+    assert!(
+        row[6] > 0.0 && row[7] == 0.0,
+        "FIRE iterations counted, no kinetic energy: {out}"
+    );
+    // the saved state is a minimum: every static force below f_tol
+    let forces = dir.join("f.csv");
+    let (ok, ev) = wetjam(&[
+        "evaluate",
+        dir.join("f_1.state").to_str().unwrap(),
+        "--static",
+        "--forces",
+        forces.to_str().unwrap(),
+    ]);
+    assert!(ok, "{ev}");
+    let fmax = std::fs::read_to_string(&forces)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').skip(1).map(|x| x.parse().unwrap()).collect();
+            (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()
+        })
+        .fold(0.0, f64::max);
+    assert!(fmax < 1e-10, "max |F| = {fmax:e}");
+    for (flag, value, says) in [
+        (
+            "--relaxation",
+            "sd",
+            "allowed values are \"md\" and \"fire\"",
+        ),
+        ("--f-tol", "0", "f_tol > 0"),
+        ("--fire-dt", "0", "fire_dt > 0"),
+    ] {
+        let mut args = vec!["compress", state.to_str().unwrap(), "--steps", "1"];
+        if flag != "--relaxation" {
+            args.extend(["--relaxation", "fire"]);
+        }
+        args.extend([flag, value, "--out-prefix", prefix.to_str().unwrap()]);
+        let (ok, out) = wetjam(&args);
+        assert!(
+            !ok && out.contains(&format!("`{flag}`")) && out.contains(says),
+            "{out}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn md_under_steady_shear_advances_the_strain_and_saves_every_k_steps() {
     let dir = std::env::temp_dir().join(format!("wetjam-cli-md-{}", std::process::id()));
     let state = jammed_state_file(&dir);

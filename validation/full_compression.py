@@ -1,23 +1,32 @@
 """The compression protocol in both codes over many seeds (issue item 2(b) of the harness's
-full mode): the distributions of P, Z and G at four phi per Gamma_s, and of the dry phi_c,
-from `wetjam compress` and `lammps/inputs/compress.lmp` started from the same prepared
-states, compared with two-sample tests.
+full mode): the distributions of phi_c, P, Z and G at four phi per Gamma_s, from
+`wetjam compress` and `lammps/inputs/compress.lmp` started from the same prepared states,
+compared with two-sample tests.
 
     validation/.venv/bin/python validation/full_compression.py [--n 1000] [--seeds 8]
-        [--jobs 2] [--out validation/work/full]
+        [--jobs 2] [--protocols md,fire] [--out validation/work-full] [--report-only]
 
-Protocol (SPEC §3.2, the literal relaxation): from a FIRE-prepared state at phi = 0.60 per
-(Gamma_s, seed) (`wetjam run validation/scene_ci.toml` with N, seeds and phi = [0.60]), 20
-steps of dphi = 5e-3 to phi = 0.70, each an affine rescaling then damped MD (velocity
-Verlet, dt = 0.005) until T < 1e-8, tested every 100 steps, in both codes. At phi = 0.62,
-0.64, 0.67 and 0.70 the state each code reached is measured by its own quasi-static G
+Two protocols (SPEC §3.2), each from a FIRE-prepared state per (Gamma_s, seed) (`wetjam
+run validation/scene_ci.toml` with N, seeds and phi = [phi0]), run in both codes with the
+same steps of dphi = 5e-3, each an affine rescaling then a relaxation:
+
+* `md`, the paper's relaxation: from phi0 = 0.60, 20 steps to 0.70, damped MD (velocity
+  Verlet, dt = 0.005) until T < 1e-8, tested every 100 steps. A wet state prepared at 0.60
+  is already rigid, so only the dry phi_c is measured (the literal relaxation below the wet
+  phi_c costs 1e5-2e6 MD steps per compression step).
+* `fire`, the relaxation of the reproduction scene (`protocol.relaxation = "fire"`, what
+  `scripts/reproduce-paper.sh` runs): from phi0 = 0.54 (below every FIRE phi_c), 32 steps
+  to 0.70, FIRE to max_i |F_i| < 1e-9 with the base step 0.02; phi_c of both Gamma_s.
+
+At four phi per Gamma_s the state each code reached is measured by its own quasi-static G
 (`wetjam shear --method quasistatic`, `lammps/inputs/quasistatic.lmp`, strain step 1e-5).
-The dry phi_c is the lowest phi of the branch from which P > 1e-5 at every later step; a
-wet state prepared at 0.60 is already rigid, so the wet phi_c is not measured here (the
-literal relaxation below it costs 1e5-2e6 MD steps per compression step).
+phi_c is the lowest phi of the branch from which P > 1e-5 at every later step. A jammed
+state whose G comes out negative is measured again by both codes at the step 1e-5 and 1e-6
+(a rearrangement inside the strain step, or a difference of the codes?).
 
-Writes OUT/rows.csv (one row per seed, Gamma_s, phi and code), OUT/tests.csv and
-validation/REPORT-full.md (the tables; computed from the numbers).
+Writes OUT/rows.csv (one row per protocol, seed, Gamma_s, phi and code; the rows of a
+protocol not run are kept), OUT/tests.csv and validation/REPORT-full.md (computed from the
+numbers).
 """
 
 from __future__ import annotations
@@ -25,9 +34,11 @@ from __future__ import annotations
 import argparse
 import concurrent.futures as cf
 import csv
+import json
 import math
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,22 +51,45 @@ from test_forces import law_vars  # noqa: E402
 from test_quasistatic import run_lammps_files as qs_lammps_files  # noqa: E402
 from test_quasistatic import run_rust as qs_rust  # noqa: E402
 
-PHI0, DPHI, STEPS = 0.60, 5e-3, 20
+DPHI = 5e-3
 T_TH, T_CHECK, DT = 1e-8, 100, 0.005
-MEASURE = {4: 0.62, 8: 0.64, 14: 0.67, 20: 0.70}  # step -> phi
+F_TOL, FIRE_DT = 1e-9, 0.02  # scenes/paper-reproduction.toml
 GAMMAS = (0.0, 3e-3)
 P_TH = 1e-5
 ALPHA = 0.05
 QS_DELTA = 1e-5
 
 
-def prepare(out: Path, n: int, seeds: list[int]) -> Path:
+@dataclass(frozen=True)
+class Protocol:
+    name: str
+    phi0: float
+    steps: int
+    relaxation: str
+    measure: dict  # gamma_s -> {step: phi}
+    phi_c_gammas: tuple
+
+
+def _at(phi0: float, phis: tuple) -> dict:
+    return {round((p - phi0) / DPHI): p for p in phis}
+
+
+PROTOCOLS = {
+    "md": Protocol("md", 0.60, 20, "md",
+                   {gs: _at(0.60, (0.62, 0.64, 0.67, 0.70)) for gs in GAMMAS}, (0.0,)),
+    "fire": Protocol("fire", 0.54, 32, "fire",
+                     {0.0: _at(0.54, (0.65, 0.66, 0.68, 0.70)),
+                      3e-3: _at(0.54, (0.58, 0.62, 0.66, 0.70))}, GAMMAS),
+}
+
+
+def prepare(out: Path, n: int, seeds: list[int], phi0: float) -> Path:
     run = out / "prepared"
     if (run / "summary.csv").exists():
         return run
     wj.fresh_dir(run)
     sets = [f"system.n={n}", f"system.seeds={seeds}", f"contact.gamma_s={list(GAMMAS)}",
-            f"protocol.phi=[{PHI0}]", "observe.gr=false", "observe.voronoi=false",
+            f"protocol.phi=[{phi0}]", "observe.gr=false", "observe.voronoi=false",
             "observe.configs=false", "observe.figures=false"]
     args = ["run", wj.VALIDATION / "scene_ci.toml", "--out", run, "--quiet"]
     for s in sets:
@@ -64,52 +98,100 @@ def prepare(out: Path, n: int, seeds: list[int]) -> Path:
     return run
 
 
-def state_of(run: Path, gs: float, seed: int) -> Path:
+def state_of(run: Path, gs: float, seed: int, phi0: float) -> Path:
     tag = {0.0: "gs0e0", 3e-3: "gs3e-3"}[gs]
-    return run / "states" / f"{tag}_seed{seed}" / f"phi{PHI0:.5f}.state"
+    return run / "states" / f"{tag}_seed{seed}" / f"phi{phi0:.5f}.state"
 
 
-def unit(state: Path, d: Path, gs: float, seed: int) -> list[dict]:
-    """One (Gamma_s, seed): both codes' branches, and G at the measured phi."""
+def phi_c_of(branch: list[tuple]) -> float:
+    """The lowest phi from which P > P_TH at every later step (NaN if none)."""
+    for k in range(len(branch)):
+        if all(p > P_TH for _, p, _ in branch[k:]):
+            return branch[k][0]
+    return math.nan
+
+
+def unit(pr: Protocol, state: Path, d: Path, gs: float, seed: int) -> list[dict]:
+    """One (protocol, Gamma_s, seed): both codes' branches, and G at the measured phi."""
     d.mkdir(parents=True, exist_ok=True)
+    relax_rust = ["--relaxation", pr.relaxation]
+    relax_lmp = dict(relaxation=pr.relaxation)
+    if pr.relaxation == "fire":
+        relax_rust += ["--f-tol", F_TOL, "--fire-dt", FIRE_DT]
+        relax_lmp.update(f_tol=wj.fmt(F_TOL), fire_dt=wj.fmt(FIRE_DT))
     t0 = time.time()
-    rust = wj.csv_rows(wj.wetjam("--threads", "1", "compress", state, "--steps", STEPS,
+    rust = wj.csv_rows(wj.wetjam("--threads", "1", "compress", state, "--steps", pr.steps,
                                  "--dphi", DPHI, "--t-th", T_TH, "--t-check-every", T_CHECK,
-                                 "--dt", DT, "--integrator", "verlet", "--out-prefix",
-                                 d / "rust"))
+                                 "--dt", DT, "--integrator", "verlet", *relax_rust,
+                                 "--out-prefix", d / "rust"))
     t_rust = time.time() - t0
     st = wj.read_state(state)
     data, bridges = export(state, d / "export")
     t0 = time.time()
     wj.lammps(wj.ROOT / "lammps" / "inputs" / "compress.lmp", d, data=data, bridges=bridges,
-              nsteps=STEPS, dphi=wj.fmt(DPHI), T_th=wj.fmt(T_TH), t_check_every=T_CHECK,
-              out="lmp", **law_vars(st))
+              nsteps=pr.steps, dphi=wj.fmt(DPHI), T_th=wj.fmt(T_TH), t_check_every=T_CHECK,
+              out="lmp", **relax_lmp, **law_vars(st))
     t_lmp = time.time() - t0
     tab = np.loadtxt(d / "lmp.csv", comments="#", ndmin=2)
     branch = {"rust": [(float(r["phi"]), float(r["P"]), float(r["Z"])) for r in rust],
               "lammps": [(float(r[0]), float(r[1]), float(r[2])) for r in tab]}
+    base = dict(protocol=pr.name, gamma_s=gs, seed=seed)
     rows = []
     for code, br in branch.items():
-        phi_c = math.nan
-        for k in range(len(br)):
-            if all(p > P_TH for _, p, _ in br[k:]):
-                phi_c = br[k][0]
-                break
-        rows.append(dict(code=code, gamma_s=gs, seed=seed, phi=math.nan, quantity="phi_c",
-                         value=phi_c, seconds=t_rust if code == "rust" else t_lmp))
-    for k, phi in MEASURE.items():
+        if len(br) != pr.steps:
+            raise RuntimeError(f"{d}: {code} made {len(br)} of {pr.steps} compression steps")
+        rows.append(dict(base, code=code, phi=math.nan, quantity="phi_c", value=phi_c_of(br),
+                         seconds=t_rust if code == "rust" else t_lmp))
+    for k, phi in pr.measure[gs].items():
         qd = d / f"qs_{k}"
         qd.mkdir(exist_ok=True)
         g_r = qs_rust(d / f"rust_{k}.state", qd, QS_DELTA)["G"]
         # the LAMMPS state of step k, as a wetjam state for the exporter: the data and
         # bridges files of compress.lmp go straight to quasistatic.lmp
         g_l = qs_lammps_files(d / f"lmp_{k}.data", d / f"lmp_{k}.bridges", qd, st, QS_DELTA)["G"]
-        for code, br, g in (("rust", branch["rust"], g_r), ("lammps", branch["lammps"], g_l)):
-            _, p, z = br[k - 1]
+        for code, g in (("rust", g_r), ("lammps", g_l)):
+            _, p, z = branch[code][k - 1]
             for q, v in (("P", p), ("Z", z), ("G", g)):
-                rows.append(dict(code=code, gamma_s=gs, seed=seed, phi=phi, quantity=q,
-                                 value=v, seconds=""))
+                rows.append(dict(base, code=code, phi=phi, quantity=q, value=v, seconds=""))
     return rows
+
+
+def rearranging(rows: list[dict], out: Path) -> list[dict]:
+    """Every jammed state (P > P_TH) whose quasi-static G came out negative: a strain step
+    that crossed a rearrangement, or a difference of the codes? The state is measured again
+    by both codes, at the step QS_DELTA and at QS_DELTA / 10."""
+    found = []
+    for r in rows:
+        if r["quantity"] != "G" or not r["value"] < 0:
+            continue
+        p = next(x["value"] for x in rows if x["quantity"] == "P" and x["code"] == r["code"]
+                 and x["protocol"] == r["protocol"] and x["gamma_s"] == r["gamma_s"]
+                 and x["seed"] == r["seed"] and x["phi"] == r["phi"])
+        if not p > P_TH:
+            continue
+        pr = PROTOCOLS[r["protocol"]]
+        k = next(k for k, phi in pr.measure[r["gamma_s"]].items() if round(phi, 6) == round(r["phi"], 6))
+        d = out / r["protocol"] / f"gs{r['gamma_s']:g}_seed{r['seed']}"
+        st = wj.read_state(state_of(d.parent / "prepared", r["gamma_s"], r["seed"], pr.phi0))
+        entry = dict(protocol=r["protocol"], gamma_s=r["gamma_s"], seed=r["seed"], phi=r["phi"],
+                     state_of=r["code"])
+        for delta in (QS_DELTA, QS_DELTA / 10):
+            qd = wj.fresh_dir(d / f"recheck_{r['code']}_{k}_{delta:g}")
+            if r["code"] == "rust":
+                state = d / f"rust_{k}.state"
+                g_r = qs_rust(state, qd, delta)["G"]
+                data, bridges = export(state, qd / "export")
+                g_l = qs_lammps_files(data, bridges, qd, st, delta)["G"]
+            else:
+                g_l = qs_lammps_files(d / f"lmp_{k}.data", d / f"lmp_{k}.bridges", qd, st,
+                                      delta)["G"]
+                # the LAMMPS state as a wetjam state: the data file's positions and the
+                # bridges, in the prepared state's header
+                g_r = math.nan
+            tag = "" if delta == QS_DELTA else "_small"
+            entry[f"G_rust{tag}"], entry[f"G_lammps{tag}"] = g_r, g_l
+        found.append(entry)
+    return found
 
 
 def holm(p: list[float]) -> list[float]:
@@ -123,25 +205,44 @@ def holm(p: list[float]) -> list[float]:
     return adj
 
 
+def key_of(r: dict) -> tuple:
+    """(protocol, Gamma_s, phi, quantity), with phi None for phi_c and rounded otherwise:
+    NaN is not equal to itself and a phi read back from a file is not always the same float,
+    so neither may key a comparison."""
+    phi = None if math.isnan(r["phi"]) else round(r["phi"], 6)
+    return (r.get("protocol", "md"), round(r["gamma_s"], 9), phi, r["quantity"])
+
+
 def compare(rows: list[dict]) -> list[dict]:
-    keys = sorted({(r["gamma_s"], r["phi"], r["quantity"]) for r in rows},
-                  key=lambda k: (k[0], -1 if math.isnan(k[1]) else k[1], k[2]))
+    groups: dict[tuple, dict] = {}
+    for r in rows:
+        key = key_of(r)
+        v = r["value"]
+        if r["quantity"] == "phi_c":
+            pr = PROTOCOLS.get(key[0])
+            if pr is not None and key[1] not in pr.phi_c_gammas:
+                continue  # rigid from the first step: not a phi_c of this protocol
+            # a phi of the grid: the two codes print it differently (0.6049999999999998
+            # against 0.605), which a rank test would call a difference
+            v = round(v, 6)
+        groups.setdefault(key, {"rust": {}, "lammps": {}})[r["code"]][r["seed"]] = v
+    order = sorted(groups, key=lambda k: (k[0], k[1], -1.0 if k[2] is None else k[2], k[3]))
     out = []
-    for gs, phi, q in keys:
-        if q == "phi_c" and gs > 0:
-            continue
-        sel = [r for r in rows if r["gamma_s"] == gs and r["quantity"] == q and
-               (r["phi"] == phi or (math.isnan(phi) and math.isnan(r["phi"])))]
-        by = {c: {r["seed"]: r["value"] for r in sel if r["code"] == c} for c in ("rust", "lammps")}
+    for key in order:
+        protocol, gs, phi, q = key
+        by = groups[key]
         seeds = sorted(set(by["rust"]) & set(by["lammps"]))
         a = np.array([by["rust"][s] for s in seeds])
         b = np.array([by["lammps"][s] for s in seeds])
         ok = np.isfinite(a) & np.isfinite(b)
         a, b = a[ok], b[ok]
-        ks = stats.ks_2samp(a, b).pvalue if len(a) > 1 else math.nan
-        mw = stats.mannwhitneyu(a, b).pvalue if len(a) > 1 else math.nan
-        spread = float(np.std(np.concatenate([a, b]), ddof=1)) if len(a) > 1 else math.nan
-        out.append(dict(gamma_s=gs, phi=phi, quantity=q, n=len(a),
+        if len(a) < 2:
+            continue
+        ks = stats.ks_2samp(a, b).pvalue
+        mw = stats.mannwhitneyu(a, b).pvalue
+        spread = float(np.std(np.concatenate([a, b]), ddof=1))
+        out.append(dict(protocol=protocol, gamma_s=gs, phi=math.nan if phi is None else phi,
+                        quantity=q, n=len(a), n_missing=len(seeds) - len(a),
                         mean_rust=float(np.mean(a)), se_rust=float(np.std(a, ddof=1) / math.sqrt(len(a))),
                         mean_lammps=float(np.mean(b)), se_lammps=float(np.std(b, ddof=1) / math.sqrt(len(b))),
                         seed_max_rel=float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300)),
@@ -166,10 +267,49 @@ def write_csv(path: Path, rows: list[dict]) -> None:
     tmp.replace(path)
 
 
-def report(tests: list[dict], rows: list[dict], n: int, seeds: list[int], wall: float) -> str:
+def read_rows(path: Path) -> list[dict]:
+    with open(path) as fh:
+        return [dict(r, protocol=r.get("protocol") or "md", gamma_s=float(r["gamma_s"]),
+                     seed=int(r["seed"]), phi=float(r["phi"]), value=float(r["value"]),
+                     seconds=float(r["seconds"]) if r["seconds"] else "")
+                for r in csv.DictReader(fh)]
+
+
+def _phis(pr: Protocol, gs: float) -> str:
+    return ", ".join(f"{p:g}" for p in pr.measure[gs].values())
+
+
+def setup_text(pr: Protocol) -> str:
+    start = (f"from the FIRE-prepared state at φ = {pr.phi0:.2f} of `wetjam run "
+             "validation/scene_ci.toml` with these N, seeds and φ")
+    steps = f"{pr.steps} steps of dφ = {DPHI:g} to φ = {pr.phi0 + pr.steps * DPHI:.2f}"
+    at = "; ".join(f"Γs = {gs:g}: φ = {_phis(pr, gs)}" for gs in GAMMAS)
+    if pr.relaxation == "md":
+        return (f"**`md`, the paper's relaxation.** Each (Γs, seed) starts {start}; then, in "
+                f"each code from that same state, {steps}, each an affine rescaling then damped "
+                f"MD (velocity Verlet, dt = {DT:g}) until T < {T_TH:g}, tested every {T_CHECK} "
+                f"steps. Measured at {at}. Only the dry φc is measured: the wet states are "
+                "rigid at 0.60 already, and the literal relaxation below their φc (1e5–2e6 MD "
+                "steps a compression step) is out of this mode's budget.")
+    return (f"**`fire`, the relaxation of the reproduction scene** (`protocol.relaxation = "
+            f"\"fire\"`, what `scripts/reproduce-paper.sh` runs). Each (Γs, seed) starts "
+            f"{start}, below the φc of both Γs; then, in each code, {steps}, each an affine "
+            f"rescaling then FIRE 2.0 to max_i |F_i| < {F_TOL:g} with the base step "
+            f"{FIRE_DT:g} (`wetjam compress --relaxation fire`, `compress.lmp` with "
+            f"`relaxation fire`: `min_style fire`, `min_modify norm max`). Measured at {at}; "
+            "the φc of both Γs. The two FIRE 2.0 minimisers differ in details: LAMMPS's "
+            "evaluates the forces again after a half step back, takes |v| of the mixing "
+            "before the velocity update, caps a move at `dmax` = 0.1 and keeps the bridges "
+            "formed in a configuration it abandons; wetjam's (`src/engine/fire.rs`) commits "
+            "bridges only in configurations it keeps. Their minima are the same only where "
+            "the basin is (a jammed state strained by 1e-5, section 3c of REPORT.md); along a "
+            "compression they are two samples of the same protocol.")
+
+
+def report(tests: list[dict], rows: list[dict], n: int, seeds: list[int],
+           wall: dict[str, float], recheck: list[dict] | None = None) -> str:
     n_diff = sum(t["verdict"] == "differ" for t in tests)
-    t_r = np.median([r["seconds"] for r in rows if r["quantity"] == "phi_c" and r["code"] == "rust"])
-    t_l = np.median([r["seconds"] for r in rows if r["quantity"] == "phi_c" and r["code"] == "lammps"])
+    protocols = [p for p in PROTOCOLS.values() if any(r["protocol"] == p.name for r in rows)]
     L = ["# wetjam validation, full mode: the compression protocol over seeds", "",
          "Generated by `validation/full_compression.py` (`scripts/validate.sh --full`); do not "
          "edit by hand.", "",
@@ -179,47 +319,99 @@ def report(tests: list[dict], rows: list[dict], n: int, seeds: list[int], wall: 
          f"{ALPHA}).", "",
          "## Set-up", "",
          f"N = {n}, seeds {seeds[0]}–{seeds[-1]} ({len(seeds)}), Γs = 0 and 3e-3 (paper "
-         "convention). Each (Γs, seed) starts from the FIRE-prepared state at φ = 0.60 of "
-         "`wetjam run validation/scene_ci.toml` with these N, seeds and φ; then, in each code "
-         f"from that same state, {STEPS} steps of dφ = {DPHI:g} to φ = 0.70, each an affine "
-         f"rescaling then damped MD (velocity Verlet, dt = {DT:g}) until T < {T_TH:g}, tested "
-         f"every {T_CHECK} steps: `wetjam compress` and `lammps/inputs/compress.lmp`. At φ = "
-         f"{', '.join(f'{p:g}' for p in MEASURE.values())} each code's state is measured by its "
-         f"own quasi-static G (strain step {QS_DELTA:g}; `wetjam shear --method quasistatic`, "
-         "`lammps/inputs/quasistatic.lmp`). The dry φc is the lowest φ of the branch from which "
-         f"P > {P_TH:g} at every later step; the wet states are rigid at 0.60 already, and the "
-         "literal relaxation below their φc (1e5–2e6 MD steps a compression step) is out of "
-         "this mode's budget.", "",
-         f"Cost: the compression of one unit took {t_r:.0f} s in Rust and {t_l:.0f} s in "
-         f"LAMMPS (medians, one core each); the whole mode {wall / 60:.0f} min of wall time.",
-         "",
-         "## Distributions", "",
-         "| Γs | φ | quantity | Rust mean ± s.e. | LAMMPS mean ± s.e. | seed-to-seed spread | "
-         "largest per-seed difference (relative) | p KS (Holm) | p MW (Holm) | verdict |",
-         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+         "convention), `wetjam compress` against `lammps/inputs/compress.lmp` from the same "
+         "states. At each measured φ the state each code reached is measured by its own "
+         f"quasi-static G (strain step {QS_DELTA:g}; `wetjam shear --method quasistatic`, "
+         "`lammps/inputs/quasistatic.lmp`). φc is the lowest φ of the branch from which "
+         f"P > {P_TH:g} at every later step.", ""]
+    for pr in protocols:
+        sel = [r for r in rows if r["protocol"] == pr.name and r["quantity"] == "phi_c"]
+        t_r = np.median([r["seconds"] for r in sel if r["code"] == "rust"])
+        t_l = np.median([r["seconds"] for r in sel if r["code"] == "lammps"])
+        L += [setup_text(pr), "",
+              f"Cost: the compression of one unit took {t_r:.0f} s in Rust and {t_l:.0f} s in "
+              f"LAMMPS (medians, one core each); this protocol's units "
+              f"{wall.get(pr.name, math.nan) / 60:.0f} min of wall time on the cores given.", ""]
+    L += ["## Distributions", "",
+          "| protocol | Γs | φ | quantity | Rust mean ± s.e. | LAMMPS mean ± s.e. | "
+          "seed-to-seed spread | largest per-seed difference (relative) | p KS (Holm) | "
+          "p MW (Holm) | verdict |",
+          "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for t in tests:
         phi = "—" if math.isnan(t["phi"]) else f"{t['phi']:g}"
-        L.append(f"| {t['gamma_s']:g} | {phi} | {t['quantity']} | {t['mean_rust']:.5g} ± "
-                 f"{t['se_rust']:.2g} | {t['mean_lammps']:.5g} ± {t['se_lammps']:.2g} | "
-                 f"{t['spread']:.3g} | {t['seed_max_rel']:.2e} | {t['p_ks_holm']:.3g} | "
-                 f"{t['p_mw_holm']:.3g} | {t['verdict']} |")
-    for gs in sorted({t["gamma_s"] for t in tests}):
-        ts = [t for t in tests if t["gamma_s"] == gs and t["spread"] > 0]
-        w = max(ts, key=lambda t: t["seed_max_abs"] / t["spread"])
-        r = w["seed_max_abs"] / w["spread"]
-        phi = "φc" if math.isnan(w["phi"]) else f"{w['quantity']} at φ = {w['phi']:g}"
-        if r < 0.01:
-            L += ["", f"Γs = {gs:g}: the two codes followed the same branch seed by seed: the "
-                  f"largest per-seed difference is {r:.1e} of the seed-to-seed spread ({phi}), "
-                  "and the tests compare each sample with itself."]
-        else:
-            L += ["", f"Γs = {gs:g}: the branches of the two codes parted (per-seed differences "
-                  f"up to {r:.2g} times the seed-to-seed spread, {phi}: the unjammed steps are "
-                  "chaotic, and the round-off of the two codes grows there), so the tests "
-                  "compare two samples of the same protocol."]
+        L.append(f"| {t['protocol']} | {t['gamma_s']:g} | {phi} | {t['quantity']} | "
+                 f"{t['mean_rust']:.5g} ± {t['se_rust']:.2g} | {t['mean_lammps']:.5g} ± "
+                 f"{t['se_lammps']:.2g} | {t['spread']:.3g} | {t['seed_max_rel']:.2e} | "
+                 f"{t['p_ks_holm']:.3g} | {t['p_mw_holm']:.3g} | {t['verdict']} |")
+    L += ["", "## What the numbers say", ""]
+    for pr in protocols:
+        for gs in GAMMAS:
+            ts = [t for t in tests if t["protocol"] == pr.name and t["gamma_s"] == gs
+                  and t["spread"] > 0]
+            if not ts:
+                continue
+            w = max(ts, key=lambda t: t["seed_max_abs"] / t["spread"])
+            r = w["seed_max_abs"] / w["spread"]
+            at = "φc" if math.isnan(w["phi"]) else f"{w['quantity']} at φ = {w['phi']:g}"
+            diff = [t for t in ts if t["verdict"] == "differ"]
+            verdict = (f"{len(ts) - len(diff)} of {len(ts)} distributions are the same"
+                       + ("" if not diff else " (differ: " + ", ".join(
+                           ("φc" if math.isnan(t["phi"]) else f"{t['quantity']} at {t['phi']:g}")
+                           for t in diff) + ")"))
+            if r < 0.01:
+                how = (f"the two codes followed the same branch seed by seed: the largest "
+                       f"per-seed difference is {r:.1e} of the seed-to-seed spread ({at}), and "
+                       "the tests compare each sample with itself")
+            else:
+                how = (f"the branches of the two codes parted (per-seed differences up to "
+                       f"{r:.2g} times the seed-to-seed spread, {at}: the unjammed steps are "
+                       "chaotic, and the small differences of the two codes grow there), so "
+                       "the tests compare two samples of the same protocol")
+            L.append(f"- `{pr.name}`, Γs = {gs:g}: {verdict}; {how}.")
+            if gs in pr.phi_c_gammas:
+                for code in ("rust", "lammps"):
+                    pc = [r["value"] for r in rows if r["protocol"] == pr.name
+                          and r["gamma_s"] == gs and r["quantity"] == "phi_c"
+                          and r["code"] == code]
+                    low = pr.phi0 + DPHI
+                    unb = sum(1 for v in pc if not math.isnan(v) and v <= low + 1e-9)
+                    none = sum(1 for v in pc if math.isnan(v))
+                    name = "Rust" if code == "rust" else "LAMMPS"
+                    L.append(f"  - {name}: φc from {min(pc):.3f} to {max(pc):.3f} over "
+                             f"{len(pc)} seeds; "
+                             + (f"{unb} rigid from the first step (φc an upper bound)"
+                                if unb else "every one bracketed (unjammed at the first step)")
+                             + (f", {none} never jammed" if none else "") + ".")
+    recheck = recheck or []
+    L += ["", "## Jammed states with a negative G", ""]
+    if not recheck:
+        L.append(f"No jammed state (P > {P_TH:g}) has a negative quasi-static G in either code.")
+    else:
+        L.append(f"{len(recheck)} jammed state(s) (P > {P_TH:g}) have a negative quasi-static "
+                 "G. Each is measured again by both codes (a LAMMPS state by LAMMPS alone: "
+                 f"wetjam does not read LAMMPS states), at the step {QS_DELTA:g} and at "
+                 f"{QS_DELTA / 10:g}:")
+        L += ["", "| protocol | Γs | seed | φ | state of | G Rust | G LAMMPS | "
+              f"G Rust (step {QS_DELTA / 10:g}) | G LAMMPS (step {QS_DELTA / 10:g}) | reading |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for e in recheck:
+            same = (math.isnan(e["G_rust"]) or math.isclose(e["G_rust"], e["G_lammps"],
+                                                             rel_tol=1e-4))
+            pos = e["G_lammps_small"] > 0 and (math.isnan(e["G_rust_small"])
+                                               or e["G_rust_small"] > 0)
+            both = not math.isnan(e["G_rust"])
+            reading = (("the same in both codes, and positive" if both else
+                        "positive (LAMMPS alone)") + " at the smaller step: the strain step "
+                       "crossed a rearrangement of this state" if same and pos else
+                       "**the codes disagree on this state**" if not same else
+                       "**negative at the smaller step too**")
+            L.append(f"| {e['protocol']} | {e['gamma_s']:g} | {e['seed']} | {e['phi']:g} | "
+                     f"{e['state_of']} | {e['G_rust']:.6g} | {e['G_lammps']:.6g} | "
+                     f"{e['G_rust_small']:.6g} | {e['G_lammps_small']:.6g} | {reading} |")
     L += ["",
           "Reproduce: `scripts/validate.sh --full` (or the command at the top of "
-          "`validation/full_compression.py`).", ""]
+          "`validation/full_compression.py`; `--protocols fire` runs one protocol and keeps "
+          "the other's rows).", ""]
     return "\n".join(L)
 
 
@@ -228,47 +420,72 @@ def main() -> int:
     ap.add_argument("--n", type=int, default=1000)
     ap.add_argument("--seeds", type=int, default=8)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--protocols", default="md,fire",
+                    help="comma-separated, of: " + ", ".join(PROTOCOLS))
     ap.add_argument("--out", type=Path, default=wj.WORK / "full")
     ap.add_argument("--report-only", action="store_true",
                     help="write REPORT-full.md again from OUT/rows.csv, without running")
     a = ap.parse_args()
+    a.out = a.out.resolve()  # LAMMPS runs in each unit's folder
+    wall_path = a.out / "wall_seconds.json"
     if a.report_only:
-        with open(a.out / "rows.csv") as fh:
-            rows = [dict(r, gamma_s=float(r["gamma_s"]), seed=int(r["seed"]),
-                         phi=float(r["phi"]), value=float(r["value"]),
-                         seconds=float(r["seconds"]) if r["seconds"] else "")
-                    for r in csv.DictReader(fh)]
+        rows = read_rows(a.out / "rows.csv")
         tests = compare(rows)
         write_csv(a.out / "tests.csv", tests)
-        wall = float((a.out / "wall_seconds").read_text())
+        wall = json.loads(wall_path.read_text())
+        if not (a.out / "recheck.json").exists():
+            wj.write_text_atomic(a.out / "recheck.json",
+                                 json.dumps(rearranging(rows, a.out), indent=1) + "\n")
+        recheck = json.loads((a.out / "recheck.json").read_text())
         wj.write_text_atomic(wj.VALIDATION / "REPORT-full.md",
-                             report(tests, rows, a.n, sorted({r["seed"] for r in rows}), wall))
+                             report(tests, rows, a.n, sorted({r["seed"] for r in rows}), wall,
+                                    recheck))
         return 0
+    chosen = [p.strip() for p in a.protocols.split(",") if p.strip()]
+    bad = [p for p in chosen if p not in PROTOCOLS]
+    if bad or not chosen:
+        print(f"full_compression: invalid --protocols {a.protocols!r}: allowed are "
+              f"{', '.join(PROTOCOLS)} (comma-separated)", file=sys.stderr)
+        return 2
     if a.n < 100 or a.seeds < 2 or a.jobs < 1:
         print("full_compression: --n >= 100, --seeds >= 2 and --jobs >= 1", file=sys.stderr)
         return 2
-    start = time.time()
     seeds = list(range(1, a.seeds + 1))
-    run = prepare(a.out, a.n, seeds)
-    print(f"full_compression: prepared states in {run} ({time.time() - start:.0f} s)", flush=True)
-    units = [(gs, s) for s in seeds for gs in GAMMAS]
+    kept = [r for r in read_rows(a.out / "rows.csv") if r["protocol"] not in chosen] \
+        if (a.out / "rows.csv").exists() else []
+    wall = json.loads(wall_path.read_text()) if wall_path.exists() else {}
     rows = []
-    with cf.ThreadPoolExecutor(a.jobs) as ex:
-        fut = {ex.submit(unit, state_of(run, gs, s), a.out / f"gs{gs:g}_seed{s}", gs, s): (gs, s)
-               for gs, s in units}
-        for k, f in enumerate(cf.as_completed(fut), 1):
-            rows += f.result()
-            gs, s = fut[f]
-            el = time.time() - start
-            print(f"full_compression: {k} of {len(units)} units (Γs {gs:g}, seed {s}); "
-                  f"{el / 60:.1f} min", flush=True)
-    rows.sort(key=lambda r: (r["gamma_s"], r["seed"], r["code"], r["quantity"], r["phi"]))
+    for name in chosen:
+        pr = PROTOCOLS[name]
+        start = time.time()
+        pdir = a.out / name
+        run = prepare(pdir, a.n, seeds, pr.phi0)
+        print(f"full_compression: {name}: prepared states in {run} "
+              f"({time.time() - start:.0f} s)", flush=True)
+        units = [(gs, s) for s in seeds for gs in GAMMAS]
+        with cf.ThreadPoolExecutor(a.jobs) as ex:
+            fut = {ex.submit(unit, pr, state_of(run, gs, s, pr.phi0),
+                             pdir / f"gs{gs:g}_seed{s}", gs, s): (gs, s) for gs, s in units}
+            for k, f in enumerate(cf.as_completed(fut), 1):
+                rows += f.result()
+                gs, s = fut[f]
+                el = time.time() - start
+                eta = el / k * (len(units) - k)
+                print(f"full_compression: {name}: {k} of {len(units)} units (Γs {gs:g}, seed "
+                      f"{s}); {el / 60:.1f} min, about {eta / 60:.0f} min to go", flush=True)
+        wall[name] = round(time.time() - start)
+    rows = kept + rows
+    rows.sort(key=lambda r: (r["protocol"], r["gamma_s"], r["seed"], r["code"], r["quantity"],
+                             -1.0 if math.isnan(r["phi"]) else r["phi"]))
     write_csv(a.out / "rows.csv", rows)
+    wj.write_text_atomic(wall_path, json.dumps(wall, indent=1) + "\n")
     tests = compare(rows)
     write_csv(a.out / "tests.csv", tests)
-    wall = time.time() - start
-    (a.out / "wall_seconds").write_text(f"{wall:.0f}\n")
-    wj.write_text_atomic(wj.VALIDATION / "REPORT-full.md", report(tests, rows, a.n, seeds, wall))
+    recheck = rearranging(rows, a.out)
+    wj.write_text_atomic(a.out / "recheck.json", json.dumps(recheck, indent=1) + "\n")
+    wj.write_text_atomic(wj.VALIDATION / "REPORT-full.md",
+                         report(tests, rows, a.n, sorted({r["seed"] for r in rows}), wall,
+                                recheck))
     print(f"full_compression: validation/REPORT-full.md written "
           f"({sum(t['verdict'] == 'differ' for t in tests)} of {len(tests)} rows differ)")
     return 0

@@ -78,6 +78,28 @@ def main():
     check(ok, f"compress.lmp (np 2): 2 affine steps, phi {[row[0] for row in rows]}",
           r.stdout + r.stderr)
 
+    # the FIRE relaxation (the reproduction scene's): each step converged to max_i |F_i| <
+    # f_tol, and the row's flag says so; an unknown relaxation is refused by name
+    r = lmp("compress.lmp", ["-var", "data", "relaxed.data", "-var", "bridges", "relaxed.bridges",
+                             "-var", "nsteps", "2", "-var", "dphi", "1e-3", "-var",
+                             "relaxation", "fire", "-var", "f_tol", "1e-9", "-var", "fire_dt",
+                             "0.02", "-var", "out", "fire"] + LAW, np=2, log="compress_fire")
+    rows = []
+    if os.path.exists(os.path.join(wd, "fire.csv")):
+        rows = [l.split() for l in open(os.path.join(wd, "fire.csv")) if not l.startswith("#")]
+    ok = (r.returncode == 0 and len(rows) == 2 and float(rows[1][0]) > float(rows[0][0])
+          and all(row[8] == "1" for row in rows))
+    check(ok, f"compress.lmp relaxation fire (np 2): 2 steps, converged {[row[8] for row in rows]}",
+          r.stdout + r.stderr)
+    r = lmp("compress.lmp", ["-var", "data", "relaxed.data", "-var", "nsteps", "1", "-var",
+                             "relaxation", "sd", "-var", "out", "bad"] + LAW, np=1,
+            log="compress_bad")
+    log = open(os.path.join(wd, "compress_bad.log")).read() if os.path.exists(
+        os.path.join(wd, "compress_bad.log")) else ""
+    check(r.returncode != 0 and "invalid parameter relaxation = sd:" in log
+          and not os.path.exists(os.path.join(wd, "bad.csv")),
+          "compress.lmp refuses relaxation sd by name", r.stdout + r.stderr)
+
     for integ in ["nve", "sllod"]:
         r = lmp("oscillate.lmp", ["-var", "data", "comp_2.data", "-var", "bridges",
                                   "comp_2.bridges", "-var", "gamma_0", "1e-2", "-var", "omega",
