@@ -27,6 +27,10 @@ pub enum Command {
     Analyze(AnalyzeArgs),
     /// Write a saved state as LAMMPS data + dump + bridges files.
     ExportLammps(ExportArgs),
+    /// A LAMMPS data file or text dump with its bridges file as a wetjam state (what LAMMPS
+    /// does not store, the law, masses, seed and time, from --like or from the title line
+    /// of a data file wetjam exported)
+    ImportLammps(ImportArgs),
     /// Join the shards of a run into summary.csv, phi_c.csv, inflections.csv and figures.
     Merge(MergeArgs),
     /// Forces, stress tensor and contact counts of a saved state (for cross-checks):
@@ -138,6 +142,30 @@ pub struct ExportArgs {
     /// Output stem (default: the state's path without extension).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+pub struct ImportArgs {
+    /// A LAMMPS data file (`write_data`, atom_style sphere) or text dump (its last frame).
+    file: PathBuf,
+    /// The bridges file (`fix_modify ID write FILE` of fix wet/bridges), or `none`; needed
+    /// for a wet state.
+    #[arg(long)]
+    bridges: Option<PathBuf>,
+    /// A wetjam state to take the law, species masses, seed, time, strain and strain rate
+    /// from (e.g. the state the LAMMPS run started from).
+    #[arg(long)]
+    like: Option<PathBuf>,
+    /// The Lees–Edwards strain of the box (default: the template's, if its tilt is the
+    /// file's; the tilt is (gamma - round(gamma)) L).
+    #[arg(long)]
+    gamma: Option<f64>,
+    /// The strain rate, to make the lab velocities peculiar (default: the template's).
+    #[arg(long)]
+    gammadot: Option<f64>,
+    /// Where to write the wetjam state.
+    #[arg(long)]
+    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -784,9 +812,63 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
         Command::ExportLammps(a) => {
             let saved = state_file::load(&a.state, wetjam::engine::system::DEFAULT_SKIN)?;
             let stem = a.out.unwrap_or_else(|| a.state.with_extension(""));
-            for p in lammps::export(&saved.system, &stem)? {
+            for p in lammps::export(&saved.system, saved.seed, &stem)? {
                 println!("{}", p.display());
             }
+        }
+        Command::ImportLammps(a) => {
+            let skin = wetjam::engine::system::DEFAULT_SKIN;
+            let template = match &a.like {
+                Some(p) => Some(lammps::Template::of(&state_file::load(p, skin)?)),
+                None => None,
+            };
+            for (name, v) in [("--gamma", a.gamma), ("--gammadot", a.gammadot)] {
+                if v.is_some_and(|x| !x.is_finite()) {
+                    return Err(format!("invalid parameter `{name}`: must be finite").into());
+                }
+            }
+            let bridges = match a.bridges.as_deref() {
+                Some(p) if p.as_os_str() == "none" => None,
+                Some(p) => Some(p),
+                None => {
+                    // a wet state without its bridges would lose every stretched bridge
+                    let probe = lammps::ImportOptions {
+                        template: template.clone(),
+                        gamma: a.gamma,
+                        gammadot: a.gammadot,
+                        skin,
+                    };
+                    let saved = lammps::import(&a.file, None, &probe)?;
+                    if saved.system.params.gamma_s > 0.0 {
+                        return Err(format!(
+                            "missing parameter `--bridges`: the state is wet (Gamma_s = {}); \
+                             give its bridges file (fix_modify ID write FILE of fix \
+                             wet/bridges), or `--bridges none` to import it without bridges",
+                            saved.system.params.gamma_s
+                        )
+                        .into());
+                    }
+                    None
+                }
+            };
+            let opts = lammps::ImportOptions {
+                template,
+                gamma: a.gamma,
+                gammadot: a.gammadot,
+                skin,
+            };
+            let mut saved = lammps::import(&a.file, bridges, &opts)?;
+            let seed = saved.seed;
+            state_file::save(&mut saved.system, seed, &a.out)?;
+            eprintln!(
+                "{}: {} atoms, {} bridges, L = {:e}, gamma = {:e}, Gamma_s = {:e}",
+                a.out.display(),
+                saved.system.n(),
+                saved.system.bridges().len(),
+                saved.system.state.bx.l,
+                saved.system.state.bx.gamma,
+                saved.system.params.gamma_s
+            );
         }
         Command::Analyze(a) => {
             let scene = load_scene(&a.scene)?;
@@ -866,7 +948,7 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 let t = std::time::Instant::now();
                 let mut sys = bench::bench_state(a.n, a.phi, 1)?;
                 state_file::save(&mut sys, 1, &path)?;
-                lammps::export(&sys, stem)?;
+                lammps::export(&sys, 1, stem)?;
                 eprintln!(
                     "prepared N = {} at phi = {:.4} in {:.1} s: {}",
                     sys.n(),

@@ -49,6 +49,7 @@ import wj  # noqa: E402
 from conftest import export  # noqa: E402
 from test_forces import law_vars  # noqa: E402
 from test_quasistatic import run_lammps_files as qs_lammps_files  # noqa: E402
+from test_quasistatic import F_TOL as QS_F_TOL  # noqa: E402
 from test_quasistatic import run_rust as qs_rust  # noqa: E402
 
 DPHI = 5e-3
@@ -179,17 +180,26 @@ def rearranging(rows: list[dict], out: Path) -> list[dict]:
             qd = wj.fresh_dir(d / f"recheck_{r['code']}_{k}_{delta:g}")
             if r["code"] == "rust":
                 state = d / f"rust_{k}.state"
-                g_r = qs_rust(state, qd, delta)["G"]
+                q_r = qs_rust(state, qd, delta)
                 data, bridges = export(state, qd / "export")
-                g_l = qs_lammps_files(data, bridges, qd, st, delta)["G"]
+                q_l = qs_lammps_files(data, bridges, qd, st, delta)
             else:
-                g_l = qs_lammps_files(d / f"lmp_{k}.data", d / f"lmp_{k}.bridges", qd, st,
-                                      delta)["G"]
-                # the LAMMPS state as a wetjam state: the data file's positions and the
-                # bridges, in the prepared state's header
-                g_r = math.nan
+                q_l = qs_lammps_files(d / f"lmp_{k}.data", d / f"lmp_{k}.bridges", qd, st,
+                                      delta)
+                # the LAMMPS state as a wetjam state, its law and masses the prepared one's
+                state = qd / "imported.state"
+                wj.wetjam("import-lammps", d / f"lmp_{k}.data", "--bridges",
+                          d / f"lmp_{k}.bridges", "--like",
+                          state_of(d.parent / "prepared", r["gamma_s"], r["seed"], pr.phi0),
+                          "--out", state)
+                q_r = qs_rust(state, qd, delta)
             tag = "" if delta == QS_DELTA else "_small"
-            entry[f"G_rust{tag}"], entry[f"G_lammps{tag}"] = g_r, g_l
+            entry[f"G_rust{tag}"], entry[f"G_lammps{tag}"] = q_r["G"], q_l["G"]
+        # the reference minimum each code relaxed the state to (the same for both steps)
+        entry.update(ncon_rust=q_r["n_con"], ncon_lammps=q_l["n_con"],
+                     sigma0_rust=q_r["sigma"]["ref"], sigma0_lammps=q_l["sigma"]["ref"],
+                     fmax_rust=max(q_r["max_force"].values()),
+                     fmax_lammps=max(q_l["max_force"].values()))
         found.append(entry)
     return found
 
@@ -388,23 +398,31 @@ def report(tests: list[dict], rows: list[dict], n: int, seeds: list[int],
         L.append(f"No jammed state (P > {P_TH:g}) has a negative quasi-static G in either code.")
     else:
         L.append(f"{len(recheck)} jammed state(s) (P > {P_TH:g}) have a negative quasi-static "
-                 "G. Each is measured again by both codes (a LAMMPS state by LAMMPS alone: "
-                 f"wetjam does not read LAMMPS states), at the step {QS_DELTA:g} and at "
+                 "G. Each is measured again by both codes (a LAMMPS state imported into "
+                 f"wetjam by `wetjam import-lammps`), at the step {QS_DELTA:g} and at "
                  f"{QS_DELTA / 10:g}:")
         L += ["", "| protocol | Γs | seed | φ | state of | G Rust | G LAMMPS | "
               f"G Rust (step {QS_DELTA / 10:g}) | G LAMMPS (step {QS_DELTA / 10:g}) | reading |",
               "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for e in recheck:
-            same = (math.isnan(e["G_rust"]) or math.isclose(e["G_rust"], e["G_lammps"],
-                                                             rel_tol=1e-4))
-            pos = e["G_lammps_small"] > 0 and (math.isnan(e["G_rust_small"])
-                                               or e["G_rust_small"] > 0)
-            both = not math.isnan(e["G_rust"])
-            reading = (("the same in both codes, and positive" if both else
-                        "positive (LAMMPS alone)") + " at the smaller step: the strain step "
-                       "crossed a rearrangement of this state" if same and pos else
-                       "**the codes disagree on this state**" if not same else
-                       "**negative at the smaller step too**")
+            same = math.isclose(e["G_rust"], e["G_lammps"], rel_tol=1e-4)
+            pos = e["G_lammps_small"] > 0 and e["G_rust_small"] > 0
+            minima = max(e["fmax_rust"], e["fmax_lammps"]) < QS_F_TOL
+            apart = e["ncon_rust"] != e["ncon_lammps"] or not math.isclose(
+                e["sigma0_rust"], e["sigma0_lammps"], rel_tol=1e-3, abs_tol=1e-12)
+            if same and pos:
+                reading = ("the same in both codes, and positive at the smaller step: the "
+                           "strain step crossed a rearrangement of this state")
+            elif apart and minima:
+                reading = (f"the two minimisers relaxed this state to different minima "
+                           f"(contacts {e['ncon_rust']} and {e['ncon_lammps']}, sigma_xy "
+                           f"{e['sigma0_rust']:.3g} and {e['sigma0_lammps']:.3g}; every "
+                           f"relaxed state below max_i |F_i| = {QS_F_TOL:g} in both): a "
+                           "marginal state, and G is each minimum's")
+            elif not same:
+                reading = "**the codes disagree on this state**"
+            else:
+                reading = "**negative at the smaller step too**"
             L.append(f"| {e['protocol']} | {e['gamma_s']:g} | {e['seed']} | {e['phi']:g} | "
                      f"{e['state_of']} | {e['G_rust']:.6g} | {e['G_lammps']:.6g} | "
                      f"{e['G_rust_small']:.6g} | {e['G_lammps_small']:.6g} | {reading} |")

@@ -60,7 +60,9 @@ SECTIONS = [
      "to the image under the tilt of that time; velocities are compared as peculiar ones "
      "(LAMMPS's lab v_x less R y). Each compared time is a restart in both codes (the force "
      "evaluated again with the full-step velocity, as a reload of a saved state and "
-     "`run … pre yes`)."),
+     "`run … pre yes`). LAMMPS's dump of the last time is imported into wetjam "
+     "(`wetjam import-lammps`, with the starting state as the template and Rust's strain) and "
+     "compared with Rust's state, and `wetjam evaluate` measures both."),
     ("compression", "2b. The compression protocol: `wetjam compress` vs `lammps/inputs/compress.lmp`",
      "From the same state, 10 steps of dphi = 1e-3, each an affine rescaling then damped MD "
      "(velocity Verlet, dt = 0.005) until T < 1e-8, tested every 100 steps, in both codes. "
@@ -109,13 +111,13 @@ EXPECTED = {
     "forces": 42,
     "forces_oracle": 42,
     "trajectory": 4,
-    "sheared_trajectory": 6,
-    "compression": 7,
+    "sheared_trajectory": 10,
+    "compression": 9,
     "shear": 12,
     "shear_self": 4,
     "quasistatic": 44,
     "coverage": 98,
-    "mpi": 26,
+    "mpi": 28,
     "structure": 40,
     "force_curve": 2,
 }

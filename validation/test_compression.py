@@ -8,7 +8,8 @@ After the first step the positions must agree to round-off (1e-12); after every 
 two must have run the same number of MD steps (the same test of T ended each relaxation)
 and hold the same bridges. Round-off grows where a relaxation is long (near marginal
 rigidity, rattlers in flight): the step from which positions differ by more than 1e-8 is
-reported, with the MD steps run until then.
+reported, with the MD steps run until then. LAMMPS's data file of the first step is
+imported into wetjam (`wetjam import-lammps`) and compared with Rust's first state.
 """
 
 from __future__ import annotations
@@ -110,8 +111,34 @@ def test_compression_rust_vs_lammps(name, base_states):
         b0 = st.bridges
         ok &= wj.require("compression", f"{case}: bridges formed", len(r[-1]["bridges"] - b0),
                          1, "bridges at the end that were not at the start (Rust)")
+    # the road back from a file LAMMPS wrote itself (write_data; the box rescaled about its
+    # centre, so its corner is not at 0): the first step's state imported into wetjam is
+    # Rust's first state, and wetjam measures the same on both
+    imp = d / "imported_1.state"
+    wj.wetjam("import-lammps", d / "lmp_1.data", "--bridges", d / "lmp_1.bridges", "--like",
+              state, "--out", imp)
+    im = wj.read_state(imp).sorted_by_id()
+    x = im.pos - r[0]["pos"]
+    x -= r[0]["L"] * np.round(x / r[0]["L"])
+    dr_i = float(np.abs(x).max())
+    dl = abs(im.L - r[0]["L"]) / r[0]["L"]
+    ev = [wj.csv_rows(wj.wetjam("evaluate", p, "--threads", "1"))[0]
+          for p in (d / "rust_1.state", imp)]
+    rel = max(abs(float(ev[1][q]) - float(ev[0][q])) for q in ("P", "sxx", "syy", "szz", "sxy")) \
+        / abs(float(ev[0]["P"]))
+    same_counts = all(ev[0][q] == ev[1][q] for q in ("n_con", "n_plus", "n_minus", "bridges"))
+    ok_i = dr_i <= 1e-12 and dl <= 1e-12 and im.bridges == r[0]["bridges"] and rel <= 1e-9 \
+        and same_counts
+    wj.record("compression", f"{case}: LAMMPS's data file of the first step imported "
+              "(`wetjam import-lammps`) vs Rust's state",
+              "|dr|, |dL|/L <= 1e-12, bridges identical; `wetjam evaluate`: stress <= 1e-9 of "
+              "P, counts equal",
+              f"|dr| {wj.e(dr_i)}, |dL|/L {wj.e(dl)}, {len(im.bridges ^ r[0]['bridges'])} "
+              f"bridges differ; stress {wj.e(rel)}, counts "
+              + ("equal" if same_counts else f"differ ({ev})"), ok_i, value=dr_i)
     wj.record("compression_info", case, "", "", True, state=name, first_apart=first,
               md_steps=sum(rs), rust_steps=rs, per_step=dpos)
     assert ok, "a precondition is missing"
     assert dpos[0] <= 1e-12 and rs == ls, f"apart from step {first}"
     assert not wet or nb == 0, "bridges differ"
+    assert ok_i, f"the imported LAMMPS state is not Rust's: |dr| {dr_i:.2e}, stress {rel:.2e}"

@@ -3,7 +3,9 @@ gammadot = 1e-3 and 1e-2 for 2e4 steps of velocity Verlet in both codes
 (`wetjam md --integrator verlet --gammadot R --save-every K`, validation/lammps/shear_md.lmp
 with fix nve and fix wet/shear), compared at 10 intermediate times: positions (to the image
 the tilt of that time gives), peculiar velocities and the bridge sets. Each saved time is a
-restart in both codes (the force evaluated again with the full-step velocity).
+restart in both codes (the force evaluated again with the full-step velocity). The LAMMPS
+dump of the last time is imported into wetjam (`wetjam import-lammps`) and compared with
+Rust's state there, and by `wetjam evaluate` on both.
 
 Each case starts from a state that has been sheared at the same rate by Rust for a while
 (so the flow is developed, and at 1e-2 so that the tilt runs over [-L/2, L/2] without a
@@ -25,6 +27,9 @@ from test_forces import law_vars
 DT = 0.005
 TOL_R = 1e-8  # positions, in d
 TOL_U = 1e-8  # peculiar velocities, in d (m/k_n)^(-1/2)
+# the stress of the imported state against Rust's, relative to P: positions within TOL_R
+# move a contact force by k_n TOL_R against overlaps of ~1e-2 (k_n = 1)
+TOL_EVAL = 1e-6
 # name -> (gammadot, steps of the Rust preparation at that rate from the relaxed state,
 # steps compared, steps between the times compared). At 1e-3 the run is 4e4 steps (strain
 # 0.2): over 2e4 steps too few bridges break across the boundary of this N = 500 box.
@@ -115,6 +120,34 @@ def sheared_rows(g, name, base, d, ranks=1):
               f"{n_diff} pairs differ over {nt} times ({formed} formed, {broken} broken "
               f"between them)", n_diff == 0, value=n_diff, first_divergence=first_b,
               state=name)
+    # the road back: LAMMPS's dump of the last time imported into wetjam (a sheared box, a
+    # flipped tilt, stretched bridges, atoms that crossed the boundaries) is Rust's state,
+    # and wetjam measures the same on it
+    last = max(rust)
+    rs = rust[last]
+    imp = d / "imported.state"
+    wj.wetjam("import-lammps", d / f"lmp_{last}.dump", "--bridges", d / f"lmp_{last}.bridges",
+              "--like", prep, "--gamma", rs.get("gamma"), "--gammadot", rate, "--out", imp)
+    im = wj.read_state(imp).sorted_by_id()
+    dr_i = float(np.max(np.abs(le_min_image(im.pos - rs.pos, L, rs.gamma)[0])))
+    du_i = float(np.max(np.abs(im.vel - rs.vel)))
+    nb_i = len(im.bridges ^ rs.bridges)
+    ok_i = dr_i <= TOL_R and du_i <= TOL_U and nb_i == 0 and im.gamma == rs.gamma
+    wj.record(g, f"{name}: LAMMPS's last dump imported (`wetjam import-lammps`) vs Rust's state",
+              f"|dr| <= {TOL_R:.0e}, |du| <= {TOL_U:.0e}, bridges identical",
+              f"|dr| {wj.e(dr_i)}, |du| {wj.e(du_i)}, {nb_i} bridges differ", ok_i, value=dr_i,
+              state=name)
+    ev = {k: wj.csv_rows(wj.wetjam("evaluate", p, "--threads", "1"))[0]
+          for k, p in (("rust", d / f"rust_{last}.state"), ("imported", imp))}
+    rel = max(abs(float(ev["imported"][q]) - float(ev["rust"][q])) / abs(float(ev["rust"]["P"]))
+              for q in ("P", "sxx", "syy", "szz", "sxy"))
+    counts = {q: (ev["imported"][q], ev["rust"][q]) for q in ("n_con", "n_plus", "n_minus", "bridges")}
+    same_counts = all(a == b for a, b in counts.values())
+    wj.record(g, f"{name}: `wetjam evaluate` of the imported state vs of Rust's: stress, counts",
+              f"stress <= {TOL_EVAL:.0e} of P, counts equal",
+              f"{wj.e(rel)}; n_con {counts['n_con'][0]}, bridges {counts['bridges'][0]} "
+              + ("equal" if same_counts else f"differ: {counts}"),
+              rel <= TOL_EVAL and same_counts, value=rel, state=name)
     ok = wj.require(g, f"{name}: bridges formed across the sheared boundary", formed_across, 10,
                     "bridges new at a time that join atoms on either side of y = 0")
     ok &= wj.require(g, f"{name}: bridges broken across the sheared boundary", broken_across, 10,
@@ -124,6 +157,9 @@ def sheared_rows(g, name, base, d, ranks=1):
     ok &= wj.require(g, f"{name}: neighbour-list rebuilds", builds, 10,
                      "LAMMPS neighbour-list builds over the run")
     fails = [] if ok else [f"{name}: a precondition is missing"]
+    if not (ok_i and rel <= TOL_EVAL and same_counts):
+        fails.append(f"{name}: the imported LAMMPS state is not Rust's: |dr| {dr_i:.2e}, "
+                     f"|du| {du_i:.2e}, {nb_i} bridges differ, stress {rel:.2e}, {counts}")
     if not (worst_r <= TOL_R and worst_u <= TOL_U and n_diff == 0):
         fails.append(f"{name} parted: |dr| {worst_r:.2e} (first above {TOL_R:.0e} at step "
                      f"{first_r}), |du| {worst_u:.2e}, {n_diff} bridge differences (first at "

@@ -27,6 +27,9 @@ pub enum IoError {
     },
     #[error("{path}: {source}")]
     Csv { path: PathBuf, source: csv::Error },
+    /// A file read whole whose content is inconsistent (not one line's fault).
+    #[error("{path}: {message}")]
+    Content { path: PathBuf, message: String },
 }
 
 impl IoError {

@@ -442,7 +442,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             |sys, _| {
                 state_file::save(sys, u.seed, &path)?;
                 if scene.observe.configs {
-                    lammps::export(sys, &path.with_extension(""))?;
+                    lammps::export(sys, u.seed, &path.with_extension(""))?;
                 }
                 Ok(())
             },
@@ -500,7 +500,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
                 let path = paths.state(u, phi);
                 state_file::save(sys, u.seed, &path)?;
                 if configs {
-                    lammps::export(sys, &path.with_extension(""))?;
+                    lammps::export(sys, u.seed, &path.with_extension(""))?;
                 }
                 branch.borrow().write(&branch_path)?;
                 Ok(())
