@@ -121,6 +121,14 @@ pub struct RunArgs {
     /// Override a scene key, e.g. `--set system.n=1000` (TOML values; repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// wetjam (this process) | lammps: compress each unit on LAMMPS (`mpirun -np NP
+    /// wetlmp`, lammps/inputs/compress.lmp; WETLMP, MPIRUN, WETJAM_LAMMPS_INPUTS locate
+    /// them), import the states and measure them here.
+    #[arg(long, default_value = "wetjam")]
+    engine: String,
+    /// MPI ranks of the LAMMPS engine.
+    #[arg(long, default_value_t = 1)]
+    np: usize,
 }
 
 #[derive(Args)]
@@ -459,12 +467,24 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             let scene = load_scene_with(&a.scene, &a.set)?;
             let shard = a.shard.as_deref().map(parse_shard).transpose()?;
             let out = a.out.unwrap_or_else(|| PathBuf::from(&scene.output.dir));
+            let engine = match a.engine.as_str() {
+                "wetjam" => None,
+                "lammps" => Some(wetjam::protocol::lammps_engine::LammpsEngine::new(a.np)),
+                other => {
+                    return Err(format!(
+                        "invalid parameter `--engine` = {other:?}: allowed values are \
+                         \"wetjam\" and \"lammps\""
+                    )
+                    .into())
+                }
+            };
             let opts = RunOptions {
                 out: out.clone(),
                 resume: a.resume,
                 shard,
                 quiet: a.quiet,
                 force_dt: a.force_dt,
+                engine,
             };
             let t = std::time::Instant::now();
             run_scene(&scene, &opts)?;

@@ -464,3 +464,56 @@ fn quasistatic_method_fills_the_summary() {
     );
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// `--engine lammps` refuses, before any unit starts and naming the scene key, what
+/// `lammps/inputs/compress.lmp` cannot do as the Rust compression does.
+#[test]
+fn the_lammps_engine_refuses_what_compress_lmp_cannot_do() {
+    use wetjam::protocol::lammps_engine::LammpsEngine;
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let eng = LammpsEngine {
+        ranks: 2,
+        // any executable file: the scene is refused before LAMMPS would run
+        wetlmp: PathBuf::from(env!("CARGO_BIN_EXE_wetjam")),
+        mpirun: PathBuf::from("mpirun"),
+        inputs: root.join("lammps/inputs"),
+    };
+    let scene = |from: &str, to: &str| Scene::from_toml(&TINY.replace(from, to), "s.toml").unwrap();
+    // TINY: Adams (the default integrator) with the MD relaxation
+    let e = eng.check(&scene("", "")).unwrap_err().to_string();
+    assert!(
+        e.contains("protocol.integrator") && e.contains("verlet"),
+        "{e}"
+    );
+    let fire = |s: &str| s.replace("dt = 0.01\n", "dt = 0.01\nrelaxation = \"fire\"\n");
+    assert!(eng
+        .check(&Scene::from_toml(&fire(TINY), "s.toml").unwrap())
+        .is_ok());
+    let bi = fire(TINY).replace(
+        "n = 40\n",
+        "n = 40\ndiameters = [1.0, 1.4]\nfractions = [0.5, 0.5]\n",
+    );
+    let e = eng
+        .check(&Scene::from_toml(&bi, "s.toml").unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("system.diameters"), "{e}");
+    let below = TINY.replace("dt = 0.01\n", "dt = 0.01\nfire_below = 0.55\n");
+    let e = eng
+        .check(&Scene::from_toml(&below, "s.toml").unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("fire_below"), "{e}");
+    let none = LammpsEngine {
+        wetlmp: root.join("no-such-wetlmp"),
+        ..eng.clone()
+    };
+    let e = none.check(&scene("", "")).unwrap_err().to_string();
+    assert!(
+        e.contains("no LAMMPS executable") && e.contains("WETLMP"),
+        "{e}"
+    );
+    let zero = LammpsEngine { ranks: 0, ..eng };
+    let e = zero.check(&scene("", "")).unwrap_err().to_string();
+    assert!(e.contains("`--np`"), "{e}");
+}

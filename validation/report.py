@@ -34,7 +34,10 @@ SECTIONS = [
      "|F_d| (a relaxed packing has net forces ~1e-11, far below its contact forces, so a "
      "difference relative to the net force would measure only cancellation, and so would "
      "one relative to |F_s| = |k_n D - f0| of a contact at D near delta_0); the stress "
-     "tensor relative to its largest component."),
+     "tensor relative to its largest component. LAMMPS's dump of `wet_phi0.655_sheared` "
+     "(written by LAMMPS: its tilted cell, lab velocities, stretched bridges) is imported "
+     "back (`wetjam import-lammps`) and compared with the state, and `wetjam evaluate` "
+     "measures both."),
     ("forces_oracle", "1b. The same, Rust vs an independent float64 evaluation (Python, all pairs)",
      "`validation/oracle.py`: SPEC §1-2 written again in numpy, O(N²) Lees–Edwards minimum image."),
     ("coverage", "1c. Coverage: every Γs of the paper, the Willett convention, a bidisperse "
@@ -100,6 +103,12 @@ SECTIONS = [
      "gammadot = 1e-2 of section 2a; the quasi-static G of "
      "`wet_phi0.700` at the strain step 1e-2 (bridges formed and broken). Atoms and their "
      "bridges migrate between the two ranks."),
+    ("engine", "7. The LAMMPS engine: `wetjam run --engine lammps --np 2`",
+     "A tiny scene (N = 128, Γs = 0 and 3e-3, FIRE relaxation, φ = 0.64 and 0.68) run by both "
+     "engines: LAMMPS compresses each unit (`lammps/inputs/compress.lmp` through the scene's "
+     "φ, on 2 ranks), wetjam imports each state and measures it. The two engines follow "
+     "different branches (their FIRE minimisers differ in details), so values are compared "
+     "between the engines in the full mode only (`REPORT-full.md`)."),
 ]
 
 
@@ -107,8 +116,8 @@ SECTIONS = [
 # silently stops being made (a parametrisation dropped, a test skipped) changes a count,
 # and the report fails; change a number here only together with the tests.
 EXPECTED = {
-    "preconditions": 70,
-    "forces": 42,
+    "preconditions": 72,
+    "forces": 43,
     "forces_oracle": 42,
     "trajectory": 4,
     "sheared_trajectory": 10,
@@ -117,9 +126,10 @@ EXPECTED = {
     "shear_self": 4,
     "quasistatic": 44,
     "coverage": 98,
-    "mpi": 28,
+    "mpi": 29,
     "structure": 40,
     "force_curve": 2,
+    "engine": 4,
 }
 
 

@@ -8,6 +8,7 @@ import pytest
 
 import oracle
 import wj
+from oracle import le_min_image
 from conftest import export
 
 TOL = 1e-10
@@ -118,7 +119,48 @@ def forces_rows(group, name, state, ranks=1, require_fn=None):
     ok = (require_fn or require)(name, o, st.contact_params["gamma_s"], group)
     fails = [] if ok else ["a precondition"]
     fails += compare(group, name, r, lm, o["scale"], "Rust", "LAMMPS")
+    if name == IMPORTED:
+        fails += import_rows(group, name, state, st, d)
     return fails, o, st, r
+
+
+# The state whose LAMMPS dump is imported back into wetjam (`wetjam import-lammps`): sheared,
+# with stretched bridges across the boundary and lab-frame velocities.
+IMPORTED = "wet_phi0.655_sheared"
+
+
+def import_rows(group, name, state, st, d):
+    """LAMMPS's dump of the evaluated state (written by LAMMPS: positions in its tilted cell,
+    lab velocities) and its bridges imported into wetjam: the same particles as the state,
+    and `wetjam evaluate` measures the same on both. Returns the failures."""
+    imp = d / "imported.state"
+    wj.wetjam("import-lammps", d / "lmp.dump", "--bridges", d / "lmp.bridges", "--like", state,
+              "--out", imp)
+    im, s0 = wj.read_state(imp).sorted_by_id(), st.sorted_by_id()
+    dr = float(np.max(np.abs(le_min_image(im.pos - s0.pos, s0.L, s0.gamma)[0])))
+    du = float(np.max(np.abs(im.vel - s0.vel)))
+    ev = [wj.csv_rows(wj.wetjam("evaluate", p, "--threads", "1"))[0] for p in (state, imp)]
+    rel = max(abs(float(ev[1][q]) - float(ev[0][q])) for q in ("P", "sxx", "syy", "szz", "sxy")) \
+        / abs(float(ev[0]["P"]))
+    same_counts = all(ev[0][q] == ev[1][q] for q in ("n_con", "n_plus", "n_minus", "bridges"))
+    # bridges kept by LAMMPS's evaluation whose atoms are apart
+    diam = np.array([float(sp[0]) for sp in im.species])[im.spc]
+    pairs = np.array(sorted(im.bridges))
+    sep = np.linalg.norm(le_min_image(im.pos[pairs[:, 0]] - im.pos[pairs[:, 1]], im.L,
+                                      im.gamma)[0], axis=1) \
+        - 0.5 * (diam[pairs[:, 0]] + diam[pairs[:, 1]])
+    ok = wj.require(group, f"{name}: stretched bridges in the imported LAMMPS dump",
+                    int(np.count_nonzero(sep > 0)), 10,
+                    "bridges of LAMMPS's dump whose atoms are apart (s > 0)")
+    passed = dr <= 1e-12 * s0.L and du <= 1e-12 and rel <= 1e-12 and same_counts
+    wj.record(group, f"{name}: LAMMPS's dump imported (`wetjam import-lammps`) vs the state",
+              "|dr| <= 1e-12 L, |du| <= 1e-12; `wetjam evaluate`: stress <= 1e-12 of P, "
+              "counts equal",
+              f"|dr| {wj.e(dr)}, |du| {wj.e(du)}; stress {wj.e(rel)}, counts "
+              + ("equal" if same_counts else f"differ ({ev})"), passed, value=dr)
+    fails = [] if ok else ["a precondition of the import"]
+    return fails + ([] if passed else [f"{name}: the imported LAMMPS dump is not the state: "
+                                      f"|dr| {dr:.2e}, |du| {du:.2e}, stress {rel:.2e}"])
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -2,6 +2,7 @@
 //! (or its quasi-static limit), and the whole run of a scene.
 
 pub mod compress;
+pub mod lammps_engine;
 pub mod oscillate;
 pub mod prepare;
 pub mod quasistatic;

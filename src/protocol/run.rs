@@ -34,6 +34,7 @@ use crate::io::table::{f, Table};
 use crate::io::{atomic_write, lammps, state_file};
 use crate::measure::observe;
 use crate::protocol::compress::{compress, BranchPoint, CompressSpec};
+use crate::protocol::lammps_engine::LammpsEngine;
 use crate::protocol::oscillate::{oscillate, ShearSpec};
 use crate::protocol::prepare::{random_mixture, remove_overlaps};
 use crate::protocol::quasistatic::{quasistatic, relax, QuasiStaticSpec};
@@ -51,6 +52,9 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Run even when the preflight check refuses the time step.
     pub force_dt: bool,
+    /// Compress on LAMMPS (`--engine lammps`) instead of in this process; the states are
+    /// imported back and measured by wetjam (`lammps_engine`).
+    pub engine: Option<LammpsEngine>,
 }
 
 impl RunOptions {
@@ -63,6 +67,7 @@ impl RunOptions {
             shard: None,
             quiet: true,
             force_dt: false,
+            engine: None,
         }
     }
 }
@@ -104,8 +109,17 @@ pub const SUMMARY_COLUMNS: &[&str] = &[
     "dphi",
     "t_th",
     "t_check_every",
+    "engine",
     "run_seconds",
 ];
+
+/// The `engine` column of `summary.csv`: which code compressed the states.
+fn engine_name(opts: &RunOptions) -> String {
+    match &opts.engine {
+        None => "wetjam".to_string(),
+        Some(e) => format!("lammps-np{}", e.ranks),
+    }
+}
 
 fn bar(quiet: bool, len: u64, msg: String) -> ProgressBar {
     if quiet {
@@ -164,6 +178,9 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Res<()> {
     let paths = Paths {
         out: opts.out.clone(),
     };
+    if let Some(e) = &opts.engine {
+        e.check(scene)?;
+    }
     // preflight: each unit's time step against the stiffest force of its law
     for &g in &scene.contact.gamma_s {
         let pf = crate::engine::stability::preflight(
@@ -434,19 +451,22 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             eprintln!("refine {}: phi = {phi} from {from}", u.tag());
         }
         let path = paths.state(u, phi);
-        let done = compress(
-            &mut sys,
-            &spec,
-            &[phi],
-            |_| {},
-            |sys, _| {
-                state_file::save(sys, u.seed, &path)?;
-                if scene.observe.configs {
-                    lammps::export(sys, u.seed, &path.with_extension(""))?;
-                }
-                Ok(())
-            },
-        );
+        let save = |sys: &mut System, _: f64| -> Res<()> {
+            state_file::save(sys, u.seed, &path)?;
+            if scene.observe.configs {
+                lammps::export(sys, u.seed, &path.with_extension(""))?;
+            }
+            Ok(())
+        };
+        if let Some(eng) = &opts.engine {
+            let work = paths
+                .unit(u)
+                .join("lammps")
+                .join(format!("refine_{}", phi_tag(phi)));
+            eng.compress(scene, u, &sys, &[phi], &work, save)?;
+            continue;
+        }
+        let done = compress(&mut sys, &spec, &[phi], |_| {}, save);
         let state_dir = paths.out.join("states").join(u.tag());
         done.map_err(|e| with_checkpoint(&sys, u.seed, &state_dir, e))?;
     }
@@ -479,36 +499,63 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             branch_table()
         };
         let branch = std::cell::RefCell::new(branch);
-        let phi_start = sys.state.phi();
-        let phi_end = *targets.last().expect("validated: at least one phi");
-        let nsteps = ((phi_end - phi_start) / spec.dphi).ceil().max(1.0) as u64;
-        let pb = bar(opts.quiet, nsteps, format!("compress {}", u.tag()));
-        let configs = scene.observe.configs;
-        let last_point = std::cell::Cell::new(Instant::now());
-        let done = compress(
-            &mut sys,
-            &spec,
-            &missing,
-            |p| {
-                let now = Instant::now();
-                let dt = now.duration_since(last_point.get()).as_secs_f64();
-                last_point.set(now);
-                branch.borrow_mut().push(branch_row(p, dt));
-                pb.set_position(((p.phi - phi_start) / spec.dphi).round() as u64);
-            },
-            |sys, phi| {
+        if let Some(eng) = &opts.engine {
+            let work = paths.unit(u).join("lammps").join(format!(
+                "from_{}",
+                last_saved.map_or("preparation".to_string(), phi_tag)
+            ));
+            if !opts.quiet {
+                eprintln!(
+                    "compress {} on LAMMPS ({} rank(s)) in {}",
+                    u.tag(),
+                    eng.ranks,
+                    work.display()
+                );
+            }
+            let configs = scene.observe.configs;
+            let rows = eng.compress(scene, u, &sys, &missing, &work, |sys, phi| {
                 let path = paths.state(u, phi);
                 state_file::save(sys, u.seed, &path)?;
                 if configs {
                     lammps::export(sys, u.seed, &path.with_extension(""))?;
                 }
-                branch.borrow().write(&branch_path)?;
                 Ok(())
-            },
-        );
-        pb.finish_and_clear();
-        let state_dir = paths.out.join("states").join(u.tag());
-        done.map_err(|e| with_checkpoint(&sys, u.seed, &state_dir, e))?;
+            })?;
+            let mut b = branch.into_inner();
+            b.rows.extend(rows);
+            b.write(&branch_path)?;
+        } else {
+            let phi_start = sys.state.phi();
+            let phi_end = *targets.last().expect("validated: at least one phi");
+            let nsteps = ((phi_end - phi_start) / spec.dphi).ceil().max(1.0) as u64;
+            let pb = bar(opts.quiet, nsteps, format!("compress {}", u.tag()));
+            let configs = scene.observe.configs;
+            let last_point = std::cell::Cell::new(Instant::now());
+            let done = compress(
+                &mut sys,
+                &spec,
+                &missing,
+                |p| {
+                    let now = Instant::now();
+                    let dt = now.duration_since(last_point.get()).as_secs_f64();
+                    last_point.set(now);
+                    branch.borrow_mut().push(branch_row(p, dt));
+                    pb.set_position(((p.phi - phi_start) / spec.dphi).round() as u64);
+                },
+                |sys, phi| {
+                    let path = paths.state(u, phi);
+                    state_file::save(sys, u.seed, &path)?;
+                    if configs {
+                        lammps::export(sys, u.seed, &path.with_extension(""))?;
+                    }
+                    branch.borrow().write(&branch_path)?;
+                    Ok(())
+                },
+            );
+            pb.finish_and_clear();
+            let state_dir = paths.out.join("states").join(u.tag());
+            done.map_err(|e| with_checkpoint(&sys, u.seed, &state_dir, e))?;
+        }
     }
 
     // measurement of each saved state
@@ -665,6 +712,7 @@ fn measure(
         f(scene.protocol.dphi),
         f(scene.protocol.t_th),
         scene.protocol.t_check_every.to_string(),
+        engine_name(opts),
     ])
 }
 
@@ -949,8 +997,19 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
     for u in &all {
         let mut rows = Vec::new();
         for &phi in &targets {
-            let t = Table::read(&paths.row(u, phi))?;
-            if t.header != cols {
+            let mut t = Table::read(&paths.row(u, phi))?;
+            let engine_at = cols
+                .iter()
+                .position(|c| *c == "engine")
+                .expect("known column");
+            let mut older = cols.clone();
+            older.remove(engine_at);
+            if t.header == older {
+                // a state measured before the engine was recorded: by wetjam's compression
+                for r in &mut t.rows {
+                    r.insert(engine_at, "wetjam".to_string());
+                }
+            } else if t.header != cols {
                 return Err(format!("{}: unexpected columns", paths.row(u, phi).display()).into());
             }
             rows.extend(t.rows);

@@ -1,0 +1,283 @@
+//! The compression of a scene's unit on LAMMPS (`wetjam run --engine lammps --np K`).
+//!
+//! The unit's prepared state (or the saved state a resumed run continues from) is exported
+//! (`io::lammps::export`). `lammps/inputs/compress.lmp` then makes the steps of
+//! `protocol.dphi` through the requested `phi` on `mpirun -np K wetlmp` (SPEC §3.2, each
+//! step's last one shortened to land on its target, as [`super::compress::compress`]). Each
+//! state it writes at a target is imported back (`io::lammps::import`, the exported state
+//! as the template) and saved where the Rust engine saves it. The measurement of every
+//! state (G, B, Z, Psi, g(r), Voronoi) is then the same wetjam code for both engines.
+//!
+//! What `compress.lmp` cannot do as the Rust compression does is refused before a unit
+//! starts ([`LammpsEngine::check`]): the Adams integrator (LAMMPS's MD is velocity Verlet,
+//! `fix nve`), FIRE below a `phi` or after a budget of MD steps (`protocol.fire_below`,
+//! `fire_after`), and polydisperse packings (`compress.lmp` takes `phi = N pi / (6 V)`).
+
+use std::error::Error;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use crate::engine::system::System;
+use crate::io::lammps::{self, ImportOptions, Template};
+use crate::io::table::f;
+use crate::scene::{Relaxation, Scene, Unit};
+
+type Res<T> = Result<T, Box<dyn Error>>;
+
+/// Where LAMMPS is and on how many ranks it runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LammpsEngine {
+    pub ranks: usize,
+    /// The LAMMPS executable with the wet/capillary style (`build/lammps/wetlmp`).
+    pub wetlmp: PathBuf,
+    /// `mpirun` (used when `ranks > 1`).
+    pub mpirun: PathBuf,
+    /// The folder of `compress.lmp` and `state.lmp` (`lammps/inputs`).
+    pub inputs: PathBuf,
+}
+
+impl LammpsEngine {
+    /// On `ranks` ranks, with `wetlmp` and the inputs from `WETLMP` and
+    /// `WETJAM_LAMMPS_INPUTS` when set, else the build tree of this source checkout.
+    pub fn new(ranks: usize) -> Self {
+        let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+        let env_path =
+            |k: &str, default: PathBuf| std::env::var_os(k).map(PathBuf::from).unwrap_or(default);
+        Self {
+            ranks,
+            wetlmp: env_path("WETLMP", root.join("build/lammps/wetlmp")),
+            mpirun: env_path("MPIRUN", PathBuf::from("mpirun")),
+            inputs: env_path("WETJAM_LAMMPS_INPUTS", root.join("lammps/inputs")),
+        }
+    }
+
+    /// Refuse, naming the scene key, what the LAMMPS compression cannot do as the Rust one.
+    pub fn check(&self, scene: &Scene) -> Res<()> {
+        if self.ranks < 1 {
+            return Err("invalid parameter `--np` = 0: allowed range is np >= 1".into());
+        }
+        if !self.wetlmp.is_file() {
+            return Err(format!(
+                "--engine lammps: no LAMMPS executable at {} (build it with `sh \
+                 scripts/test-lammps.sh`, or set WETLMP)",
+                self.wetlmp.display()
+            )
+            .into());
+        }
+        if !self.inputs.join("compress.lmp").is_file() {
+            return Err(format!(
+                "--engine lammps: no compress.lmp in {} (set WETJAM_LAMMPS_INPUTS)",
+                self.inputs.display()
+            )
+            .into());
+        }
+        let s = &scene.system;
+        if s.diameters.len() != 1 || s.diameters[0] != 1.0 {
+            return Err(format!(
+                "--engine lammps: system.diameters = {:?}: compress.lmp takes phi = N pi / (6 V), \
+                 monodisperse spheres of diameter 1 (allowed: [1.0])",
+                s.diameters
+            )
+            .into());
+        }
+        if scene.contact.k_n != 1.0 {
+            return Err(format!(
+                "--engine lammps: contact.k_n = {}: the LAMMPS inputs use reduced units \
+                 (allowed: 1.0)",
+                scene.contact.k_n
+            )
+            .into());
+        }
+        let p = &scene.protocol;
+        if p.fire_below.is_some() || p.fire_after.is_some() {
+            return Err(
+                "--engine lammps: protocol.fire_below and protocol.fire_after are \
+                        not in compress.lmp (allowed: unset)"
+                    .into(),
+            );
+        }
+        for &g in &scene.contact.gamma_s {
+            if scene.relaxation(g)? == Relaxation::Md
+                && scene.integrator()? != crate::engine::scheme::Integrator::VelocityVerlet
+            {
+                return Err(format!(
+                    "--engine lammps: protocol.integrator = {:?} with the MD relaxation \
+                     (Gamma_s = {g:e}): LAMMPS relaxes with velocity Verlet (fix nve); set \
+                     protocol.integrator = \"verlet\" or protocol.relaxation = \"fire\"",
+                    scene.protocol.integrator
+                )
+                .into());
+            }
+        }
+        Ok(())
+    }
+
+    /// Compress `start` (a state of unit `u`) through `targets` (ascending) in LAMMPS, in
+    /// the folder `work`; `on_target` gets each target's imported state. Returns the rows of
+    /// the branch (`compression.csv`), one per compression step.
+    pub fn compress(
+        &self,
+        scene: &Scene,
+        u: &Unit,
+        start: &System,
+        targets: &[f64],
+        work: &Path,
+        mut on_target: impl FnMut(&mut System, f64) -> Res<()>,
+    ) -> Res<Vec<Vec<String>>> {
+        std::fs::create_dir_all(work)?;
+        let seed = u.seed;
+        let stem = work.join("start");
+        lammps::export(start, seed, &stem)?;
+        let p = &scene.protocol;
+        let cp = scene.contact_params(u.gamma_s)?;
+        let relaxation = match scene.relaxation(u.gamma_s)? {
+            Relaxation::Md => "md",
+            Relaxation::Fire => "fire",
+        };
+        let max_checks = p.max_relax_steps.div_ceil(p.t_check_every.max(1)).max(1);
+        let tags: Vec<String> = targets.iter().map(|t| format!("{t}")).collect();
+        let mut cmd = if self.ranks > 1 {
+            let mut c = Command::new(&self.mpirun);
+            c.arg("-np").arg(self.ranks.to_string()).arg(&self.wetlmp);
+            c
+        } else {
+            Command::new(&self.wetlmp)
+        };
+        cmd.current_dir(work)
+            .arg("-in")
+            .arg(self.inputs.join("compress.lmp"))
+            .args([
+                "-log",
+                "log.lammps",
+                "-screen",
+                "none",
+                "-var",
+                "wetjam_inputs",
+            ])
+            .arg(&self.inputs)
+            .args([
+                "-var",
+                "data",
+                "start.data",
+                "-var",
+                "bridges",
+                "start.bridges",
+            ])
+            .args(["-var", "by_targets", "yes", "-var", "targets"])
+            .args(&tags);
+        let vars: Vec<(&str, String)> = vec![
+            ("dphi", f(p.dphi)),
+            ("relaxation", relaxation.to_string()),
+            ("T_th", f(p.t_th)),
+            ("t_check_every", p.t_check_every.to_string()),
+            ("max_checks", max_checks.to_string()),
+            ("max_iter", p.max_relax_steps.to_string()),
+            ("f_tol", f(p.f_tol)),
+            ("fire_dt", f(scene.fire_dt(u.gamma_s))),
+            ("dt", f(scene.dt(u.gamma_s))),
+            ("gamma_s", f(cp.gamma_s)),
+            ("xi_n", f(cp.xi_n)),
+            ("theta", f(cp.theta)),
+            ("v_b", f(cp.v_b)),
+            ("convention", cp.convention.name().to_string()),
+            ("d_c", cp.d_c.map_or("none".to_string(), f)),
+            ("out", "lmp".to_string()),
+        ];
+        for (k, v) in &vars {
+            cmd.arg("-var").arg(k).arg(v);
+        }
+        // the `mpirun` of Open MPI refuses to run as root unless told
+        cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+        let t0 = Instant::now();
+        let out = cmd.output().map_err(|e| {
+            format!(
+                "--engine lammps: cannot start {}: {e}",
+                self.wetlmp.display()
+            )
+        })?;
+        let seconds = t0.elapsed().as_secs_f64();
+        let log = std::fs::read_to_string(work.join("log.lammps")).unwrap_or_default();
+        if !out.status.success() {
+            let tail: Vec<&str> = log.lines().rev().take(8).collect();
+            return Err(format!(
+                "LAMMPS failed ({}) in {}: {}",
+                out.status,
+                work.display(),
+                tail.into_iter().rev().collect::<Vec<_>>().join(" | ")
+            )
+            .into());
+        }
+        // the branch: phi P Z bridges N_con N_plus N_minus step converged
+        let csv = std::fs::read_to_string(work.join("lmp.csv"))?;
+        let mut rows = Vec::new();
+        let mut last_step = 0.0;
+        let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
+        for l in &lines {
+            let v: Vec<f64> = l
+                .split_whitespace()
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect();
+            if v.len() != 9 {
+                return Err(format!(
+                    "{}: a row of 9 numbers expected: {l}",
+                    work.join("lmp.csv").display()
+                )
+                .into());
+            }
+            if v[8] != 1.0 {
+                return Err(format!(
+                    "LAMMPS's {relaxation} relaxation did not converge at phi = {:.5} within \
+                     {} (protocol.max_relax_steps); see {}",
+                    v[0],
+                    p.max_relax_steps,
+                    work.join("log.lammps").display()
+                )
+                .into());
+            }
+            rows.push(vec![
+                f(v[0]),
+                f(v[1]),
+                f(v[2]),
+                format!("{}", v[4]),
+                format!("{}", v[3]),
+                relaxation.to_string(),
+                format!("{}", v[7] - last_step),
+                "nan".to_string(),
+                // LAMMPS reports no time per step: the run's share
+                format!("{:.4}", seconds / lines.len().max(1) as f64),
+            ]);
+            last_step = v[7];
+        }
+        let template = Template {
+            params: start.params,
+            species: start.state.species_table.clone(),
+            seed,
+            time: start.state.time,
+            step: start.step,
+            gamma: start.state.bx.gamma,
+            gammadot: 0.0,
+        };
+        for (phi, tag) in targets.iter().zip(&tags) {
+            let data = work.join(format!("lmp_t{tag}.data"));
+            let bridges = work.join(format!("lmp_t{tag}.bridges"));
+            if !data.exists() {
+                return Err(format!(
+                    "LAMMPS wrote no state at phi = {tag} ({} missing)",
+                    data.display()
+                )
+                .into());
+            }
+            let opts = ImportOptions {
+                template: Some(template.clone()),
+                gamma: None,
+                gammadot: None,
+                skin: scene.system.skin,
+            };
+            let mut saved = lammps::import(&data, Some(&bridges), &opts)?;
+            on_target(&mut saved.system, *phi)?;
+        }
+        Ok(rows)
+    }
+}

@@ -1,0 +1,87 @@
+"""The LAMMPS engine (report section 7): `wetjam run --engine lammps --np 2` compresses each
+unit on LAMMPS (lammps/inputs/compress.lmp through the scene's phi), imports each state and
+measures it with wetjam's own code. On a tiny scene (N = 128, dry and wet, FIRE relaxation)
+it must write the files a Rust run of the scene writes, with the engine recorded; every
+state it saved must be the state LAMMPS reached (wetjam's evaluation of the imported state
+against LAMMPS's own branch row at that phi); and a resumed run that adds a phi compresses
+again on LAMMPS from the saved state below it.
+
+The two engines follow different branches (their FIRE minimisers differ in details; see
+validation/REPORT-full.md), so their values are not compared here; their distributions are
+the full mode's."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+
+import wj
+
+SETS = ["system.n=128", "system.seeds=[1]", "contact.gamma_s=[0.0, 3e-3]",
+        "protocol.phi_ini=0.45", "protocol.phi=[0.64, 0.68]", "protocol.dphi=5e-3",
+        "observe.figures=false", "observe.configs=false"]
+RANKS = 2
+
+
+def run(out, sets, *extra):
+    args = ["run", wj.VALIDATION / "scene_ci.toml", "--out", out, "--quiet", *extra]
+    for s in sets:
+        args += ["--set", s]
+    return wj.wetjam(*args)
+
+
+def files(d):
+    """Every file of a run folder but the LAMMPS engine's work folders."""
+    return sorted(str(p.relative_to(d)) for p in d.rglob("*")
+                  if p.is_file() and "lammps" not in p.relative_to(d).parts)
+
+
+def summary(d):
+    with open(d / "summary.csv") as fh:
+        r = csv.DictReader(fh)
+        return r.fieldnames, list(r)
+
+
+def test_lammps_engine():
+    d = wj.fresh_dir(wj.WORK / "engine")
+    rust, lmp = d / "rust", d / "lammps"
+    run(rust, SETS)
+    run(lmp, SETS, "--engine", "lammps", "--np", RANKS)
+    fr, fl = files(rust), files(lmp)
+    wj.record("engine", "the files of the run folder, Rust engine vs LAMMPS engine", "the same",
+              f"{len(fl)} / {len(fr)} files" + ("" if fl == fr else
+                                                 f"; differ: {sorted(set(fl) ^ set(fr))}"),
+              fl == fr, value=len(fl))
+    (cr, rr), (cl, rl) = summary(rust), summary(lmp)
+    keys = lambda rows: [(r["gamma_s"], r["phi"], r["seed"]) for r in rows]  # noqa: E731
+    engines = sorted({r["engine"] for r in rl}), sorted({r["engine"] for r in rr})
+    ok = cr == cl and keys(rr) == keys(rl) and engines == ([f"lammps-np{RANKS}"], ["wetjam"])
+    wj.record("engine", "summary.csv: columns, states and the engine column", "the same, engine "
+              f"lammps-np{RANKS} against wetjam", f"{len(rl)} / {len(rr)} rows, engines "
+              f"{engines[0]} / {engines[1]}", ok)
+    # every saved state is the state LAMMPS reached at that phi
+    worst, counts_ok, n = 0.0, True, 0
+    for unit in sorted((lmp / "states").iterdir()):
+        work = lmp / "units" / unit.name / "lammps" / "from_preparation"
+        branch = np.loadtxt(work / "lmp.csv", comments="#", ndmin=2)
+        for state in sorted(unit.glob("*.state")):
+            ev = wj.csv_rows(wj.wetjam("evaluate", state, "--threads", "1"))[0]
+            row = branch[np.argmin(np.abs(branch[:, 0] - float(ev["phi"])))]
+            worst = max(worst, abs(float(ev["P"]) - row[1]) / abs(row[1]))
+            counts_ok &= int(ev["n_con"]) == int(row[4]) and int(ev["bridges"]) == int(row[3])
+            n += 1
+    wj.record("engine", f"the {n} saved states against LAMMPS's branch rows: P, n_con, bridges",
+              "P to 1e-9 (printed with 10 digits), counts equal",
+              f"P {wj.e(worst)}, counts " + ("equal" if counts_ok else "differ"),
+              worst <= 1e-9 and counts_ok and n == 4, value=worst)
+    # resume with an added phi: compressed again on LAMMPS from the saved state below it
+    run(lmp, SETS[:4] + ["protocol.phi=[0.64, 0.66, 0.68]"] + SETS[5:], "--engine", "lammps",
+        "--np", RANKS, "--resume")
+    _, rl2 = summary(lmp)
+    refined = sorted((lmp / "units").glob("*/lammps/refine_*"))
+    ok = len(rl2) == 6 and len(refined) == 2 and {r["engine"] for r in rl2} == {f"lammps-np{RANKS}"}
+    wj.record("engine", "--resume adding phi = 0.66: compressed again on LAMMPS from 0.64",
+              "6 rows, 2 refinements on LAMMPS", f"{len(rl2)} rows, {len(refined)} refinements",
+              ok)
+    assert fl == fr and ok and worst <= 1e-9 and counts_ok
