@@ -6,6 +6,11 @@
 #   wetjam merge /scratch/$USER/wetjam-paper
 # A task that is killed (time limit, node failure) is simply resubmitted: --resume skips
 # every finished state and continues an interrupted compression from its last saved state.
+# With WETJAM_ENGINE=lammps each unit is compressed by LAMMPS on the task's $SLURM_NTASKS
+# ranks (srun -n; WETLMP names the wet/capillary build) and measured by wetjam on the
+# task's CPUs; validation/SCALING.md gives ranks and times per N, e.g. for N = 1e6:
+#   WETJAM_ENGINE=lammps sbatch --array=1-30 --ntasks=20 --cpus-per-task=1 \
+#       scripts/slurm-array.sh scenes/my-1e6.toml /scratch/$USER/wetjam-1e6
 #SBATCH --job-name=wetjam
 #SBATCH --cpus-per-task=8
 #SBATCH --time=7-00:00:00
@@ -14,4 +19,13 @@ SCENE=${1:?scene file}
 OUT=${2:?output folder}
 N=${SLURM_ARRAY_TASK_COUNT:?run as a job array}
 I=${SLURM_ARRAY_TASK_ID:?run as a job array}
-wetjam --threads "${SLURM_CPUS_PER_TASK:-1}" run "$SCENE" --out "$OUT" --shard "$I/$N" --resume --quiet
+ENGINE=${WETJAM_ENGINE:-wetjam}
+case "$ENGINE" in
+  wetjam) EXTRA=() ;;
+  lammps) export MPIRUN=${MPIRUN:-srun}
+          EXTRA=(--engine lammps --np "${SLURM_NTASKS:-1}") ;;
+  *) echo "slurm-array.sh: WETJAM_ENGINE=$ENGINE: allowed values are wetjam and lammps" >&2
+     exit 2 ;;
+esac
+wetjam --threads "${SLURM_CPUS_PER_TASK:-1}" run "$SCENE" --out "$OUT" --shard "$I/$N" \
+  --resume --quiet ${EXTRA[@]+"${EXTRA[@]}"}

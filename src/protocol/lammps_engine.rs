@@ -31,7 +31,8 @@ pub struct LammpsEngine {
     pub ranks: usize,
     /// The LAMMPS executable with the wet/capillary style (`build/lammps/wetlmp`).
     pub wetlmp: PathBuf,
-    /// `mpirun` (used when `ranks > 1`).
+    /// The MPI launcher, used when `ranks > 1`: `mpirun` (with `-np`), or `srun` (with `-n`)
+    /// inside a Slurm allocation.
     pub mpirun: PathBuf,
     /// The folder of `compress.lmp` and `state.lmp` (`lammps/inputs`).
     pub inputs: PathBuf,
@@ -139,7 +140,11 @@ impl LammpsEngine {
         let tags: Vec<String> = targets.iter().map(|t| format!("{t}")).collect();
         let mut cmd = if self.ranks > 1 {
             let mut c = Command::new(&self.mpirun);
-            c.arg("-np").arg(self.ranks.to_string()).arg(&self.wetlmp);
+            // Slurm's launcher takes -n, mpirun (Open MPI, MPICH) -np
+            let srun = self.mpirun.file_name().is_some_and(|f| f == "srun");
+            c.arg(if srun { "-n" } else { "-np" })
+                .arg(self.ranks.to_string())
+                .arg(&self.wetlmp);
             c
         } else {
             Command::new(&self.wetlmp)

@@ -1,0 +1,299 @@
+"""What a study at N = 1e6 and 1e7 costs on a cluster (issue: beyond one machine), from what
+was measured on this machine: validation/SCALING.md.
+
+    validation/.venv/bin/python validation/scaling.py --collect RUN [RUN ...]
+        # adds each finished run folder's units to validation/scaling-iterations.csv
+    validation/.venv/bin/python validation/scaling.py --collect-lammps-fire validation/work-full
+        # LAMMPS's FIRE iterations and seconds of the full mode: validation/scaling-lammps-fire.csv
+    validation/.venv/bin/python validation/scaling.py
+        # writes validation/SCALING.md from that file and validation/performance.csv
+
+Measured: the FIRE iterations of one unit's compression (the reproduction scene's protocol,
+0.45 to 0.70 in steps of 1e-3) and the seconds of its measurements, at N = 1e3, 3e3, 1e4
+(`--collect`); LAMMPS's cost per atom-step on 1 rank, its 2-rank efficiency and its memory
+per particle at N = 1e3 .. 1e5 (`scripts/bench`, validation/performance.csv). Extrapolated:
+the iterations to N = 1e6, 1e7 by a power law fitted over the measured sizes, and the wall
+time on R ranks at an assumed parallel efficiency. Every number of the tables says which.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import wj  # noqa: E402
+
+ITER_CSV = wj.VALIDATION / "scaling-iterations.csv"
+FIRE_CSV = wj.VALIDATION / "scaling-lammps-fire.csv"
+PERF_CSV = wj.VALIDATION / "performance.csv"
+FIELDS = ["n", "gamma_s", "seed", "compression_steps", "fire_iterations",
+          "compression_seconds", "states", "measure_seconds", "source"]
+ATOMS_PER_RANK = 5e4  # the decomposition the estimates use (LAMMPS's 1e5 rate holds there)
+EFFICIENCIES = (0.9, 0.5)  # assumed parallel efficiencies at R ranks: a band, not a measurement
+UNITS = 30  # the paper's study: 6 Gamma_s x 5 seeds
+
+
+def collect(runs: list[Path]) -> int:
+    rows = {}
+    if ITER_CSV.exists():
+        with open(ITER_CSV) as fh:
+            for r in csv.DictReader(fh):
+                rows[(r["n"], r["gamma_s"], r["seed"], r["source"])] = r
+    for run in runs:
+        scene = tomllib.loads((run / "scene.toml").read_text())
+        n = scene["system"]["n"]
+        for unit in sorted((run / "units").iterdir()):
+            if not (unit / "done").exists() or not (unit / "compression.csv").exists():
+                continue
+            with open(unit / "compression.csv") as fh:
+                br = list(csv.DictReader(fh))
+            meas = []
+            for p in sorted((unit / "rows").glob("*.csv")):
+                with open(p) as fh:
+                    meas += [float(r["run_seconds"]) for r in csv.DictReader(fh)]
+            gs, seed = unit.name.removeprefix("gs").split("_seed")
+            gs = f"{float(gs):g}"
+            key = (str(n), gs, seed, run.name)
+            rows[key] = dict(n=n, gamma_s=gs, seed=seed, compression_steps=len(br),
+                             fire_iterations=sum(int(r["relax_steps"]) for r in br),
+                             compression_seconds=round(sum(float(r["seconds"]) for r in br), 1),
+                             states=len(meas), measure_seconds=round(sum(meas), 1),
+                             source=run.name)
+    out = sorted(rows.values(), key=lambda r: (int(r["n"]), float(r["gamma_s"]), int(r["seed"])))
+    tmp = ITER_CSV.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows(out)
+    tmp.replace(ITER_CSV)
+    print(f"scaling: {len(out)} units in {ITER_CSV}")
+    return 0
+
+
+def collect_fire(full: Path) -> int:
+    """The LAMMPS FIRE compressions of the full mode (OUT/fire/*/lmp.csv and the seconds of
+    OUT/rows.csv): LAMMPS's cost per FIRE iteration, against its cost per MD step."""
+    with open(full / "rows.csv") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["protocol"] == "fire"
+                and r["quantity"] == "phi_c" and r["code"] == "lammps"]
+    out = []
+    for r in rows:
+        gs = float(r["gamma_s"])
+        tab = np.loadtxt(full / "fire" / f"gs{gs:g}_seed{r['seed']}" / "lmp.csv", comments="#",
+                         ndmin=2)
+        out.append(dict(n=1000, gamma_s=f"{gs:g}", seed=r["seed"],
+                        fire_iterations=int(tab[-1, 7]), seconds=round(float(r["seconds"]), 2)))
+    tmp = FIRE_CSV.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(out[0]))
+        w.writeheader()
+        w.writerows(out)
+    tmp.replace(FIRE_CSV)
+    print(f"scaling: {len(out)} LAMMPS FIRE compressions in {FIRE_CSV}")
+    return 0
+
+
+def med(x):
+    return float(np.median(x)) if len(x) else math.nan
+
+
+def lammps_measured(code: str = "lammps") -> list[dict]:
+    with open(PERF_CSV) as fh:
+        perf = [r for r in csv.DictReader(fh) if r["code"] == code]
+    out = []
+    for n in sorted({int(r["n"]) for r in perf}):
+        for case in ("dry", "wet"):
+            sel = [r for r in perf if int(r["n"]) == n and r["case"] == case]
+            r1 = {r["repeat"]: float(r["rate"]) for r in sel if r["threads"] == "1"}
+            r2 = {r["repeat"]: float(r["rate"]) for r in sel if r["threads"] == "2"}
+            eff = med([r2[k] / (2 * r1[k]) for k in r1 if k in r2])
+            rss = med([float(r["peak_rss_kib"]) for r in sel if r["threads"] == "1"])
+            out.append(dict(n=n, case=case, rate1=med(list(r1.values())), eff2=eff,
+                            rss_mib=rss / 1024))
+    base = {m["case"]: m for m in out if m["n"] == min(x["n"] for x in out)}
+    for m in out:
+        b = base[m["case"]]
+        m["bytes_per_particle"] = ((m["rss_mib"] - b["rss_mib"]) * 2**20 / (m["n"] - b["n"])
+                                   if m["n"] > b["n"] else math.nan)
+    return out
+
+
+def fit(ns, its):
+    """log it = a + b log n by least squares over the units; b and its standard error."""
+    x, y = np.log(ns), np.log(its)
+    A = np.vstack([np.ones_like(x), x]).T
+    coef, res, *_ = np.linalg.lstsq(A, y, rcond=None)
+    dof = max(len(x) - 2, 1)
+    s2 = float(np.sum((y - A @ coef) ** 2)) / dof
+    cov = s2 * np.linalg.inv(A.T @ A)
+    return float(coef[0]), float(coef[1]), math.sqrt(cov[1, 1])
+
+
+def hours(s):
+    return f"{s / 3600:.3g} h" if s >= 3600 else f"{s / 60:.3g} min"
+
+
+def report() -> str:
+    with open(ITER_CSV) as fh:
+        units = list(csv.DictReader(fh))
+    lmp = lammps_measured()
+    big = max(m["n"] for m in lmp)
+    with open(FIRE_CSV) as fh:
+        fire = list(csv.DictReader(fh))
+    fire_rate = med([int(r["fire_iterations"]) * int(r["n"]) / float(r["seconds"]) for r in fire])
+    md_rate = med([m["rate1"] for m in lmp if m["n"] == int(fire[0]["n"])])
+    per_iter = md_rate / fire_rate  # MD steps a FIRE iteration costs
+    # atom-iterations per second of one rank at the largest N: its MD rate over that factor
+    rate = {m["case"]: m["rate1"] / per_iter for m in lmp if m["n"] == big}
+    bpp = {m["case"]: m["bytes_per_particle"] for m in lmp if m["n"] == big}
+    base_mib = {m["case"]: m["rss_mib"] for m in lmp if m["n"] == min(x["n"] for x in lmp)}
+    L = ["# What a study beyond one machine costs", "",
+         "Generated by `validation/scaling.py` from `validation/scaling-iterations.csv` and "
+         "`validation/performance.csv`; do not edit by hand. **Measured** numbers were taken on "
+         "this 2-core machine; **extrapolated** ones follow from them by the rule stated beside "
+         "them. A study is the paper's: 6 Γs × 5 seeds = 30 units, each compressed from "
+         "φ = 0.45 to 0.70 in steps of 1e-3 with FIRE (the reproduction scene) and measured at "
+         "38 φ.", "",
+         "## Measured: LAMMPS on this machine", "",
+         "`scripts/bench` (PERFORMANCE.md): a jammed packing at φ = 0.66, `wetlmp` on 1 and 2 "
+         "ranks. The 2-rank efficiency is rate(2) / (2 rate(1)) of runs a few seconds apart "
+         "(median over the repeats); the memory is the peak RSS of one rank.", "",
+         "| N | case | atom-steps/s, 1 rank | 2-rank efficiency | peak RSS, 1 rank | bytes per particle |",
+         "| ---: | --- | ---: | ---: | ---: | ---: |"]
+    for m in lmp:
+        bp = "—" if math.isnan(m["bytes_per_particle"]) else f"{m['bytes_per_particle']:.0f}"
+        L.append(f"| {m['n']} | {m['case']} | {m['rate1']:.3e} | {100 * m['eff2']:.0f} % | "
+                 f"{m['rss_mib']:.1f} MiB | {bp} |")
+    L += ["", "## Measured: the compression's FIRE iterations per unit", "",
+          "One unit of the reproduction scene (`scenes/paper-reproduction.toml`) at each N, "
+          "by `wetjam run` (`--collect` takes them from the run folders' `compression.csv`). A "
+          "FIRE iteration is one force evaluation plus vector updates. In LAMMPS it costs "
+          f"**{per_iter:.2f} MD steps** (measured: {len(fire)} FIRE compressions of the full "
+          f"mode at N = {fire[0]['n']}, {fire_rate:.3g} atom-iterations/s against "
+          f"{md_rate:.3g} atom-steps/s of MD on 1 rank, `validation/scaling-lammps-fire.csv`).",
+          "",
+          "| N | case | units | FIRE iterations (median, min–max) | measurement s per state (median) | run |",
+          "| ---: | --- | ---: | ---: | ---: | --- |"]
+    fits = {}
+    # the power law over one Gamma_s (the sizes were run for 0 and 3e-3)
+    for case, sel in (("dry", lambda g: g == 0), ("wet", lambda g: g == 3e-3)):
+        us = [u for u in units if sel(float(u["gamma_s"]))]
+        for n in sorted({int(u["n"]) for u in us}):
+            un = [u for u in us if int(u["n"]) == n]
+            it = [int(u["fire_iterations"]) for u in un]
+            ms = [float(u["measure_seconds"]) / max(int(u["states"]), 1) for u in un]
+            src = ", ".join(sorted({u["source"] for u in un}))
+            L.append(f"| {n} | {case} (Γs {', '.join(sorted({u['gamma_s'] for u in un}))}) | "
+                     f"{len(un)} | {med(it):.3g} ({min(it):.3g}–{max(it):.3g}) | "
+                     f"{med(ms):.3g} | {src} |")
+        ns = np.array([int(u["n"]) for u in us], float)
+        if len(set(ns)) >= 2:
+            fits[case] = fit(ns, np.array([int(u["fire_iterations"]) for u in us], float)) + (
+                sorted(set(int(x) for x in ns)),)
+    L += ["", "Power law over the units, iterations = A N^b (least squares in log–log; the "
+          "standard error of b from the scatter of the units):", ""]
+    for case, (a, b, se, sizes) in fits.items():
+        L.append(f"- {case}: b = {b:.2f} ± {se:.2f} over N = {', '.join(map(str, sizes))}")
+    L += ["", "## Extrapolated: one unit and the study on a cluster", "",
+          f"Rule: ranks R = N / {ATOMS_PER_RANK:.0e} (the atoms per rank at which the 1-rank "
+          f"rate of N = {big} was measured); the compression's wall time = iterations(N) × N / "
+          f"(rate × R × E), with rate the 1-rank MD rate of N = {big} measured here over the "
+          f"{per_iter:.2f} MD steps of a FIRE iteration, and E an **assumed** "
+          f"parallel efficiency at R ranks, given at E = {EFFICIENCIES[0]} and "
+          f"{EFFICIENCIES[1]} (this machine measured the 2-rank E only; LAMMPS's own weak-"
+          "scaling benchmarks of short-range pair styles, https://www.lammps.org/bench.html, "
+          "are the reason to expect the upper end). Memory per rank = the measured bytes per "
+          "particle × N / R + the 1-rank base. The iterations per unit are the power law "
+          "above; its exponent's error is carried as a range (b ± 1 s.e.).", "",
+          "| N | case | ranks R | FIRE iterations (range) | compression wall per unit, E = "
+          f"{EFFICIENCIES[0]} / {EFFICIENCIES[1]} | core-hours per unit (E = {EFFICIENCIES[0]}) | "
+          f"the study, {UNITS} units: core-hours (E = {EFFICIENCIES[0]}) | memory per rank |",
+          "| ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    for n in (1e5, 1e6, 1e7):
+        for case, (a, b, se, _) in fits.items():
+            r = max(1, round(n / ATOMS_PER_RANK))
+            it = math.exp(a) * n ** b
+            lo, hi = math.exp(a) * n ** (b - se), math.exp(a) * n ** (b + se)
+            walls = [it * n / (rate[case] * r * e) for e in EFFICIENCIES]
+            ch = it * n / (rate[case] * EFFICIENCIES[0]) / 3600
+            mem = bpp[case] * n / r / 2**20 + base_mib[case]
+            L.append(f"| {n:.0e} | {case} | {r} | {it:.3g} ({lo:.3g}–{hi:.3g}) | "
+                     f"{hours(walls[0])} / {hours(walls[1])} | {ch:.3g} | {UNITS * ch:.3g} | "
+                     f"{mem:.0f} MiB |")
+    L += ["", f"The wall time falls as 1/R while E holds: R ranks at fewer atoms each divide "
+          f"the times above by R / (N / {ATOMS_PER_RANK:.0e}) and keep the core-hours (how far "
+          "below 5e4 atoms a rank E holds is not measured here). Most of a "
+          "unit's iterations are spent in the few steps next to φc (at N = 3000, 62 % of a "
+          "dry unit's compression in the 0.01 of φ below 0.64; validation/paper/README.md): a "
+          "grid that is coarse away from φc would cut them, and is a protocol change to be "
+          "shown harmless first (issue: the reproduction's preparation)."]
+    meas = {case: [u for u in units if (float(u["gamma_s"]) > 0) == (case == "wet")]
+            for case in ("dry", "wet")}
+    L += ["", "## What stays on one node: the measurement", "",
+          "`--engine lammps` compresses on LAMMPS; the measurement of each state (quasi-static "
+          "G, linear B, g(r), Voronoi) is wetjam's, on the threads of one node. Its cost "
+          "measured here per state (the units as run, 1–2 threads; a study has 38 states a "
+          "unit):", ""]
+    for case, us in meas.items():
+        for n in sorted({int(u["n"]) for u in us}):
+            sel = [u for u in us if int(u["n"]) == n]
+            ms = [float(u["measure_seconds"]) / max(int(u["states"]), 1) for u in sel]
+            L.append(f"- N = {n}, {case}: {med(ms):.3g} s a state (median over {len(ms)} "
+                     f"units, {sum(int(u['states']) for u in sel)} states)")
+    rust = [m for m in lammps_measured("rust") if m["n"] == big]
+    rb = max(m["bytes_per_particle"] for m in rust)
+    L += ["", f"Its memory on that node: {rb:.0f} bytes per particle measured for wetjam at "
+          f"N = {big} (PERFORMANCE.md), i.e. about {rb * 1e6 / 2**30:.1f} GiB at N = 1e6 and "
+          f"{rb * 1e7 / 2**30:.0f} GiB at 1e7 for a state (extrapolated linearly), plus the "
+          "measurement's network and sparse solves (linear B), not measured at these N."]
+    big_u = [u for u in units if int(u["n"]) == max(int(x["n"]) for x in units)]
+    share = (sum(float(u["measure_seconds"]) for u in big_u)
+             / sum(float(u["compression_seconds"]) for u in big_u))
+    L += ["",
+          f"At N = {big_u[0]['n']} the measurement took {100 * share:.0f} % of the time of the "
+          "compression (both by wetjam, on the same threads). Both are FIRE relaxations and grow "
+          "alike; with the compression spread over R ranks and the measurement on one node, "
+          "the measurement's share of the wall time grows about R-fold, so for a study at "
+          "N ≥ 1e6 the quasi-static G has to run in LAMMPS too "
+          "(`lammps/inputs/quasistatic.lmp` exists and is validated against wetjam's, report "
+          "section 3c; the engine does not use it yet).", "",
+          "## The job layout", "",
+          "`scripts/slurm-array.sh` runs one array task per share of the units; with "
+          "`WETJAM_ENGINE=lammps` each task compresses on `srun -n $SLURM_NTASKS wetlmp` and "
+          "measures on the task's CPUs:", "",
+          "```sh",
+          "# N = 1e6: 20 ranks per unit, 30 units, one unit per task",
+          "WETJAM_ENGINE=lammps sbatch --array=1-30 --ntasks=20 --cpus-per-task=1 \\",
+          "    scripts/slurm-array.sh scenes/my-1e6.toml /scratch/$USER/wetjam-1e6",
+          "wetjam merge /scratch/$USER/wetjam-1e6     # after the last task",
+          "```", "",
+          "A killed task resubmitted continues from its last saved state (`--resume`). Not "
+          "measured here: anything above 2 ranks, the interconnect, and the FIRE iterations "
+          f"above N = {max(int(u['n']) for u in units)}.", ""]
+    return "\n".join(L)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--collect", nargs="+", type=Path, metavar="RUN")
+    ap.add_argument("--collect-lammps-fire", type=Path, metavar="FULL",
+                    help="the full mode's output folder (validation/work-full)")
+    a = ap.parse_args()
+    if a.collect:
+        return collect(a.collect)
+    if a.collect_lammps_fire:
+        return collect_fire(a.collect_lammps_fire)
+    wj.write_text_atomic(wj.VALIDATION / "SCALING.md", report())
+    print("scaling: validation/SCALING.md written")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
