@@ -235,3 +235,49 @@ fn velocity_verlet_under_shear_is_the_lab_frame_map() {
     assert!(du < 1e-13, "velocities differ by {du:e}");
     assert!((sys.state.bx.gamma - half.state.bx.gamma).abs() < 1e-15);
 }
+
+/// `run` fuses each velocity-Verlet step's second kick with the next step's first kick and
+/// drift; it must give bitwise the state that as many calls of `step` give, at rest and
+/// under steady and oscillatory shear, through neighbour rebuilds and guard checks.
+#[test]
+fn a_fused_verlet_run_is_bitwise_the_steps_it_fuses() {
+    for (name, drive_of) in [
+        ("at rest", 0usize),
+        ("steady shear", 1),
+        ("oscillatory shear", 2),
+    ] {
+        let mut a = common::sheared_wet_system(300, 9);
+        let t0 = a.state.time;
+        let drive = match drive_of {
+            0 => {
+                a.state.bx.gammadot = 0.0;
+                Drive::Fixed
+            }
+            1 => Drive::Steady {
+                rate: a.state.bx.gammadot,
+                gamma_start: a.state.bx.gamma,
+                t0,
+            },
+            _ => Drive::Oscillatory {
+                gamma_0: 0.05,
+                omega: 0.3,
+                t0,
+            },
+        };
+        a.guard.config.check_every = 7; // guard checks between fused steps
+        let mut b = a.clone();
+        a.run(Integrator::VelocityVerlet, 0.005, &drive, 300)
+            .unwrap();
+        for _ in 0..300 {
+            b.step(Integrator::VelocityVerlet, 0.005, &drive, false)
+                .unwrap();
+        }
+        assert_eq!(a.step, b.step, "{name}");
+        assert_eq!(a.state.time, b.state.time, "{name}");
+        assert_eq!(a.state.bx, b.state.bx, "{name}");
+        assert!(a.state.pos == b.state.pos, "{name}: positions differ");
+        assert!(a.state.vel == b.state.vel, "{name}: velocities differ");
+        assert!(a.state.force == b.state.force, "{name}: forces differ");
+        assert_eq!(a.bridges(), b.bridges(), "{name}");
+    }
+}

@@ -97,8 +97,102 @@ impl System {
         drive: &Drive,
         steps: u64,
     ) -> Result<(), SimError> {
+        if integ == Integrator::VelocityVerlet && steps > 1 {
+            if !(dt.is_finite() && dt > 0.0) {
+                return Err(crate::engine::params::ParamError::new("dt", dt, "dt > 0").into());
+            }
+            return self.run_verlet(dt, drive, steps);
+        }
         for _ in 0..steps {
             self.step(integ, dt, drive, false)?;
+        }
+        Ok(())
+    }
+
+    /// `steps` velocity-Verlet steps. Each step's forces, second kick and the next step's
+    /// first kick and drift are one sweep over the chunks ([`System::sweep`], as the Adams
+    /// step): pass 2 and the updates find their data in cache. At N = 1e5 the separate
+    /// passes of [`Self::step`] (pass 1 of all pairs, then the gather with the kick, then
+    /// the kick and drift) cost 1.5 times an Adams step (validation/PERFORMANCE.md). The
+    /// arithmetic per particle is [`Self::step`]'s, and the sweep's forces are the two
+    /// passes', so the result is bitwise the same. The state between two steps is a full
+    /// step's wherever something looks at it: a step is not fused with the next when the
+    /// guards check after it, when one of the two is sheared and the other not, and the
+    /// last step is not fused.
+    fn run_verlet(&mut self, dt: f64, drive: &Drive, steps: u64) -> Result<(), SimError> {
+        let mut drifted = false;
+        for s in 0..steps {
+            if !drifted {
+                if !self.forces_current {
+                    self.apply_drive(drive);
+                    self.evaluate_committed(EvalOpts::MD)?;
+                    self.forces_current = true;
+                }
+                let t = self.state.time;
+                let gd0 = self.state.bx.gammadot;
+                let gd1 = drive.gammadot(t + dt, gd0);
+                if gd0 != 0.0 || gd1 != 0.0 {
+                    verlet_kick_drift::<true>(self, dt, gd0, gd1, drive.gammaddot(t));
+                } else {
+                    verlet_kick_drift::<false>(self, dt, 0.0, 0.0, 0.0);
+                }
+            }
+            // the step from t to t + dt, its drift made
+            let t = self.state.time;
+            let gd0 = self.state.bx.gammadot;
+            let gd1 = drive.gammadot(t + dt, gd0);
+            let shear = gd0 != 0.0 || gd1 != 0.0;
+            self.state.time = t + dt;
+            self.apply_drive(drive);
+            let opts = EvalOpts {
+                damping: true,
+                measure: false,
+            };
+            // the next step's rates, from t + dt
+            let t1 = self.state.time;
+            let ngd0 = self.state.bx.gammadot;
+            let ngd1 = drive.gammadot(t1 + dt, ngd0);
+            let next_shear = ngd0 != 0.0 || ngd1 != 0.0;
+            let fuse = s + 1 < steps && !self.guard.due(self.step + 1) && next_shear == shear;
+            let gdd1 = drive.gammaddot(t + dt);
+            let u2 = if fuse {
+                // forces, second kick, next kick and drift in one sweep over the chunks (as
+                // the Adams step): pass 2 and the updates find their data in cache;
+                // `state.force` is not kept, the next step needs only the drift made here
+                let k = FusedKick {
+                    inv_m: inv_masses(self),
+                    dt,
+                    gdd1,
+                    gd0: ngd0,
+                    gd1: ngd1,
+                    gdd0: gdd1,
+                };
+                let u2 = self.sweep(true, |pos, vel, f, _, species| {
+                    if shear {
+                        k.update::<true>(pos, vel, f, species)
+                    } else {
+                        k.update::<false>(pos, vel, f, species)
+                    }
+                })?;
+                self.commit_bridges();
+                self.forces_current = false;
+                u2
+            } else {
+                self.pair_forces(opts)?;
+                self.commit_bridges();
+                self.forces_current = true;
+                if shear {
+                    verlet_kick::<true>(self, dt, gdd1)
+                } else {
+                    verlet_kick::<false>(self, dt, 0.0)
+                }
+            };
+            drifted = fuse;
+            self.check_speed(u2, dt)?;
+            self.step += 1;
+            if self.guard.due(self.step) {
+                self.guard_check(Integrator::VelocityVerlet, dt)?;
+            }
         }
         Ok(())
     }
@@ -312,6 +406,59 @@ fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gd1
                 }
             }
         });
+}
+
+/// [`verlet_kick`]'s second kick, then at once the next step's [`verlet_kick_drift`], on one
+/// chunk whose forces the sweep has completed: the next step's rates are `gd0` (at
+/// `t_{n+1}`), `gd1` (at `t_{n+2}`) and `gdd0` (at `t_{n+1}`). The arithmetic per particle is
+/// those two functions'. Returns the largest `|u_{n+1}|^2` (before the next kick).
+struct FusedKick {
+    inv_m: [f64; crate::engine::law::MAX_SPECIES],
+    dt: f64,
+    gdd1: f64,
+    gd0: f64,
+    gd1: f64,
+    gdd0: f64,
+}
+
+impl FusedKick {
+    fn update<const SHEAR: bool>(
+        &self,
+        pos: &mut [Vec3],
+        vel: &mut [Vec3],
+        force: &[Vec3],
+        species: &[u8],
+    ) -> f64 {
+        let (dt, gdd1, gd0, gd1, gdd0) = (self.dt, self.gdd1, self.gd0, self.gd1, self.gdd0);
+        let mut umax: f64 = 0.0;
+        for k in 0..pos.len() {
+            let m_inv = self.inv_m[species[k] as usize];
+            let (u, r) = (&mut vel[k], &mut pos[k]);
+            // the second kick of this step (verlet_kick)
+            let mut a: Vec3 = force[k] * m_inv;
+            if SHEAR {
+                a.x += gdd1 * r.y;
+            }
+            *u += 0.5 * dt * a;
+            umax = umax.max(u.norm_squared());
+            // the first kick and drift of the next (verlet_kick_drift)
+            let mut a = force[k] * m_inv;
+            if SHEAR {
+                a.x += gdd0 * r.y;
+            }
+            *u += 0.5 * dt * a;
+            let y0 = r.y;
+            r.y += dt * u.y;
+            r.z += dt * u.z;
+            if SHEAR {
+                r.x += dt * (u.x + gd0 * y0);
+                u.x += gd0 * y0 - gd1 * r.y;
+            } else {
+                r.x += dt * u.x;
+            }
+        }
+        umax
+    }
 }
 
 /// Second kick `v += dt/2 (F(r_{n+1}, v_{n+1/2})/m + gammaddot_{n+1} y_{n+1} e_x)` (the same
