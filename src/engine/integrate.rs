@@ -376,6 +376,33 @@ impl AdamsStep {
     }
 }
 
+/// One particle's kick `u += dt/2 (F/m + gammaddot y e_x)` (`gdd` the rate's derivative at
+/// the kick's time): the arithmetic of every Verlet kick, shared so that the fused and the
+/// separate passes stay bitwise the same.
+#[inline(always)]
+fn kick_one<const SHEAR: bool>(u: &mut Vec3, r: &Vec3, f: Vec3, m_inv: f64, dt: f64, gdd: f64) {
+    let mut a = f * m_inv;
+    if SHEAR {
+        a.x += gdd * r.y;
+    }
+    *u += 0.5 * dt * a;
+}
+
+/// One particle's drift `r += dt v`, then `u = v - gammadot_{n+1} y_{n+1} e_x` (after its
+/// first kick; `gd0`, `gd1` the rates at the step's two ends).
+#[inline(always)]
+fn drift_one<const SHEAR: bool>(u: &mut Vec3, r: &mut Vec3, dt: f64, gd0: f64, gd1: f64) {
+    let y0 = r.y;
+    r.y += dt * u.y;
+    r.z += dt * u.z;
+    if SHEAR {
+        r.x += dt * (u.x + gd0 * y0);
+        u.x += gd0 * y0 - gd1 * r.y;
+    } else {
+        r.x += dt * u.x;
+    }
+}
+
 /// Kick then drift of the lab velocity `v = u + gammadot y e_x`, in peculiar velocities:
 /// `v += dt/2 (F/m + gammaddot_n y_n e_x)`, `r += dt v`, then `u = v - gammadot_{n+1} y_{n+1} e_x`
 /// for the force evaluation at `t_{n+1}` (module doc; SPEC §1).
@@ -389,21 +416,9 @@ fn verlet_kick_drift<const SHEAR: bool>(sys: &mut System, dt: f64, gd0: f64, gd1
         .zip(st.species.par_chunks(UPDATE_CHUNK))
         .for_each(|(((pos, vel), force), species)| {
             for k in 0..pos.len() {
-                let mut a = force[k] * inv_m[species[k] as usize];
                 let (u, r) = (&mut vel[k], &mut pos[k]);
-                if SHEAR {
-                    a.x += gdd0 * r.y;
-                }
-                *u += 0.5 * dt * a;
-                let y0 = r.y;
-                r.y += dt * u.y;
-                r.z += dt * u.z;
-                if SHEAR {
-                    r.x += dt * (u.x + gd0 * y0);
-                    u.x += gd0 * y0 - gd1 * r.y;
-                } else {
-                    r.x += dt * u.x;
-                }
+                kick_one::<SHEAR>(u, r, force[k], inv_m[species[k] as usize], dt, gdd0);
+                drift_one::<SHEAR>(u, r, dt, gd0, gd1);
             }
         });
 }
@@ -434,28 +449,11 @@ impl FusedKick {
         for k in 0..pos.len() {
             let m_inv = self.inv_m[species[k] as usize];
             let (u, r) = (&mut vel[k], &mut pos[k]);
-            // the second kick of this step (verlet_kick)
-            let mut a: Vec3 = force[k] * m_inv;
-            if SHEAR {
-                a.x += gdd1 * r.y;
-            }
-            *u += 0.5 * dt * a;
+            // the second kick of this step, then the first kick and drift of the next
+            kick_one::<SHEAR>(u, r, force[k], m_inv, dt, gdd1);
             umax = umax.max(u.norm_squared());
-            // the first kick and drift of the next (verlet_kick_drift)
-            let mut a = force[k] * m_inv;
-            if SHEAR {
-                a.x += gdd0 * r.y;
-            }
-            *u += 0.5 * dt * a;
-            let y0 = r.y;
-            r.y += dt * u.y;
-            r.z += dt * u.z;
-            if SHEAR {
-                r.x += dt * (u.x + gd0 * y0);
-                u.x += gd0 * y0 - gd1 * r.y;
-            } else {
-                r.x += dt * u.x;
-            }
+            kick_one::<SHEAR>(u, r, force[k], m_inv, dt, gdd0);
+            drift_one::<SHEAR>(u, r, dt, gd0, gd1);
         }
         umax
     }
@@ -479,12 +477,8 @@ fn verlet_kick<const SHEAR: bool>(sys: &mut System, dt: f64, gdd1: f64) -> f64 {
             gather_pass(nl, pair_f, c * CHUNK, force, pass);
             let mut umax: f64 = 0.0;
             for k in 0..vel.len() {
-                let mut a: Vec3 = force[k] * inv_m[species[k] as usize];
                 let u = &mut vel[k];
-                if SHEAR {
-                    a.x += gdd1 * pos[k].y;
-                }
-                *u += 0.5 * dt * a;
+                kick_one::<SHEAR>(u, &pos[k], force[k], inv_m[species[k] as usize], dt, gdd1);
                 umax = umax.max(u.norm_squared());
             }
             umax
