@@ -123,19 +123,7 @@ impl System {
         let mut drifted = false;
         for s in 0..steps {
             if !drifted {
-                if !self.forces_current {
-                    self.apply_drive(drive);
-                    self.evaluate_committed(EvalOpts::MD)?;
-                    self.forces_current = true;
-                }
-                let t = self.state.time;
-                let gd0 = self.state.bx.gammadot;
-                let gd1 = drive.gammadot(t + dt, gd0);
-                if gd0 != 0.0 || gd1 != 0.0 {
-                    verlet_kick_drift::<true>(self, dt, gd0, gd1, drive.gammaddot(t));
-                } else {
-                    verlet_kick_drift::<false>(self, dt, 0.0, 0.0, 0.0);
-                }
+                self.verlet_first_half(dt, drive)?;
             }
             // the step from t to t + dt, its drift made
             let t = self.state.time;
@@ -252,12 +240,9 @@ impl System {
         Ok(measure.then_some(m))
     }
 
-    fn step_verlet(
-        &mut self,
-        dt: f64,
-        drive: &Drive,
-        measure: bool,
-    ) -> Result<Option<Measure>, SimError> {
+    /// The first half of a Verlet step from `t`: the forces at the start if they are not
+    /// current (`F(r_0, u_0)`), then the first kick and the drift. Returns `(t, shear)`.
+    fn verlet_first_half(&mut self, dt: f64, drive: &Drive) -> Result<(f64, bool), SimError> {
         if !self.forces_current {
             // forces at the start: F(r_0, u_0)
             self.apply_drive(drive);
@@ -269,11 +254,20 @@ impl System {
         let gd1 = drive.gammadot(t + dt, gd0);
         let shear = gd0 != 0.0 || gd1 != 0.0;
         if shear {
-            let gdd0 = drive.gammaddot(t);
-            verlet_kick_drift::<true>(self, dt, gd0, gd1, gdd0);
+            verlet_kick_drift::<true>(self, dt, gd0, gd1, drive.gammaddot(t));
         } else {
             verlet_kick_drift::<false>(self, dt, 0.0, 0.0, 0.0);
         }
+        Ok((t, shear))
+    }
+
+    fn step_verlet(
+        &mut self,
+        dt: f64,
+        drive: &Drive,
+        measure: bool,
+    ) -> Result<Option<Measure>, SimError> {
+        let (t, shear) = self.verlet_first_half(dt, drive)?;
         self.state.time = t + dt;
         self.apply_drive(drive);
         let opts = EvalOpts {
