@@ -66,8 +66,16 @@ pub fn random_mixture(
     State::with_species(pos, species, table, LeBox::cubic(l))
 }
 
+/// The largest overlap `D` (units of d) that counts as removed. FIRE stops at
+/// `max|F| < 1e-14`, where the pairs still touching overlap by `D = |F| / k_n`, a few ulps
+/// of a coordinate (5.7e-14 at most at N = 1e4, phi = 0.55; none at phi = 0.45): above
+/// phi ~ 0.5 at N >= 1e4 thousands of pairs end so, and counting them as overlaps refused
+/// every preparation there.
+pub const OVERLAP_TOL: f64 = 1e-12;
+
 /// Remove all overlaps (SPEC §3.1): FIRE on the dry repulsive law, then clear bridges and
-/// velocities. Fails if overlaps remain (the packing fraction is too high to unjam).
+/// velocities. Fails if a pair overlaps by more than [`OVERLAP_TOL`] (the packing fraction
+/// is too high to unjam).
 pub fn remove_overlaps(sys: &mut System, dt: f64) -> Result<FireReport, SimError> {
     let wet_params = sys.params;
     let dry = ContactParams {
@@ -79,11 +87,12 @@ pub fn remove_overlaps(sys: &mut System, dt: f64) -> Result<FireReport, SimError
     fp.max_iter = 200_000;
     let rep = minimize(sys, &fp)?;
     let m = sys.evaluate_committed(crate::engine::system::EvalOpts::STATIC_MEASURE)?;
-    if m.n_con > 0 {
+    if m.n_con > 0 && m.max_overlap > OVERLAP_TOL {
         return Err(SimError::Failed(format!(
-            "overlap removal left {} overlapping pairs after {} FIRE iterations (phi = {:.4}); \
-             lower phi_ini",
+            "overlap removal left {} overlapping pairs, the largest by {:.3e} (more than \
+             {OVERLAP_TOL:e}), after {} FIRE iterations (phi = {:.4}); lower phi_ini",
             m.n_con,
+            m.max_overlap,
             rep.iterations,
             sys.state.phi()
         )));
@@ -114,4 +123,53 @@ pub fn jammed_state(
     fp.max_iter = max_iter;
     minimize(&mut sys, &fp)?;
     Ok(sys)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// At phi = 0.55 FIRE ends with ~1300 pairs touching by a few ulps (N = 1000): they are
+    /// removed overlaps, the state is force-free, and its pressure is round-off.
+    #[test]
+    fn overlap_removal_accepts_pairs_touching_at_round_off() {
+        let st = random_state(1000, 0.55, 1).unwrap();
+        let params = ContactParams {
+            gamma_s: 3e-3,
+            ..ContactParams::default()
+        };
+        let mut sys = System::new(st, params, crate::engine::system::DEFAULT_SKIN).unwrap();
+        let rep = remove_overlaps(&mut sys, 0.05).unwrap();
+        assert!(rep.converged, "{rep:?}");
+        assert_eq!(sys.params, params, "the wet law is restored");
+        sys.set_params(ContactParams {
+            gamma_s: 0.0,
+            ..params
+        })
+        .unwrap();
+        let m = sys
+            .evaluate_committed(crate::engine::system::EvalOpts::STATIC_MEASURE)
+            .unwrap();
+        assert!(m.n_con > 0, "the case must leave touching pairs");
+        assert!(m.max_overlap <= OVERLAP_TOL, "{}", m.max_overlap);
+        let p = m.pressure(sys.state.bx.volume());
+        assert!(p.abs() < 1e-12, "P = {p:e}");
+    }
+
+    /// Where the packing cannot unjam, the error names the overlap and phi_ini.
+    #[test]
+    fn overlap_removal_refuses_a_jammed_placement() {
+        let st = random_state(500, 0.70, 1).unwrap();
+        let mut sys = System::new(
+            st,
+            ContactParams::default(),
+            crate::engine::system::DEFAULT_SKIN,
+        )
+        .unwrap();
+        let e = remove_overlaps(&mut sys, 0.05).unwrap_err().to_string();
+        assert!(
+            e.contains("overlap removal left") && e.contains("phi_ini"),
+            "{e}"
+        );
+    }
 }
