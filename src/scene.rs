@@ -611,8 +611,12 @@ impl Scene {
                 return Err(ParamError::new("protocol.phi", phi, "phi_ini < phi < 1"));
             }
         }
-        if !(p.dphi.is_finite() && p.dphi > 0.0 && p.dphi <= 0.05) {
-            return Err(ParamError::new("protocol.dphi", p.dphi, "0 < dphi <= 0.05"));
+        if !(p.dphi.is_finite() && p.dphi > 0.0 && p.dphi < 0.1) {
+            return Err(ParamError::new(
+                "protocol.dphi",
+                p.dphi,
+                "0 < dphi < 0.1 (as `wetjam compress --dphi`)",
+            ));
         }
         check_min("protocol.t_th", p.t_th, 0.0, false, "t_th > 0")?;
         check_min("protocol.f_tol", p.f_tol, 0.0, false, "f_tol > 0")?;
@@ -879,6 +883,25 @@ mod tests {
                 .unwrap_err()
                 .to_string();
             assert!(e.contains("shear.qs_fire_dt"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn dphi_is_below_one_tenth_as_in_compress() {
+        let s = Scene::from_toml_with(DEFAULT_SCENE, "d", &["protocol.dphi=0.07".into()]).unwrap();
+        assert_eq!(s.protocol.dphi, 0.07);
+        for bad in [
+            "protocol.dphi=0.1",
+            "protocol.dphi=0",
+            "protocol.dphi=-1e-3",
+        ] {
+            let e = Scene::from_toml_with(DEFAULT_SCENE, "d", &[bad.into()])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("protocol.dphi") && e.contains("dphi < 0.1"),
+                "{bad}: {e}"
+            );
         }
     }
 
