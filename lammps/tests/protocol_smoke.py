@@ -91,6 +91,20 @@ def main():
           and all(row[8] == "1" for row in rows))
     check(ok, f"compress.lmp relaxation fire (np 2): 2 steps, converged {[row[8] for row in rows]}",
           r.stdout + r.stderr)
+    # a scene's d_c (the reproduction scene sets 5e-4) reaches the pair: state.lmp's test
+    # of "none" must also parse when d_c is a number
+    r = lmp("compress.lmp", ["-var", "data", "relaxed.data", "-var", "bridges", "relaxed.bridges",
+                             "-var", "nsteps", "1", "-var", "dphi", "1e-3", "-var",
+                             "relaxation", "fire", "-var", "f_tol", "1e-9", "-var", "fire_dt",
+                             "0.02", "-var", "d_c", "5e-4", "-var", "out", "fire_dc"] + LAW, np=1,
+            log="compress_dc")
+    log = open(os.path.join(wd, "compress_dc.log")).read() if os.path.exists(
+        os.path.join(wd, "compress_dc.log")) else ""
+    check(r.returncode == 0 and os.path.exists(os.path.join(wd, "fire_dc.csv"))
+          and any(l.startswith("pair_style wet/capillary") and " d_c 5e-4 " in l
+                  for l in log.splitlines()),
+          "compress.lmp with -var d_c 5e-4: the pair is defined with that d_c",
+          r.stdout + r.stderr + log)
     r = lmp("compress.lmp", ["-var", "data", "relaxed.data", "-var", "nsteps", "1", "-var",
                              "relaxation", "sd", "-var", "out", "bad"] + LAW, np=1,
             log="compress_bad")

@@ -186,7 +186,8 @@ impl LammpsEngine {
             ("theta", f(cp.theta)),
             ("v_b", f(cp.v_b)),
             ("convention", cp.convention.name().to_string()),
-            ("d_c", cp.d_c.map_or("none".to_string(), f)),
+            // 0: the law's formula (state.lmp); d_c > 0 is checked with the scene
+            ("d_c", cp.d_c.map_or("0".to_string(), f)),
             ("out", "lmp".to_string()),
         ];
         for (k, v) in &vars {
