@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The LAMMPS engine at scale: scenes/engine-demo.toml (N = 1e5, Gamma_s = 0 and 3e-3,
+# phi = 0.66, 0.68, 0.70) on LAMMPS over MPI, and the same scene on the Rust engine at
+# N = 1e4 over several seeds for the sample-to-sample spread; then validation/engine_demo.py
+# writes validation/engine-demo/ (README.md, comparison.csv).
+#
+#   scripts/engine-demo.sh                     the two runs, then the report
+#   scripts/engine-demo.sh --same-n            also the Rust engine at N = 1e5 (from the same
+#                                              prepared states as the LAMMPS run)
+#   scripts/engine-demo.sh --lammps-shard 2/2  the LAMMPS run of one unit only (2/2: the wet
+#                                              one; 1/2: the dry one); the report covers
+#                                              what has run
+# Options: --np K (LAMMPS ranks, default 2), --out DIR (the run folders; default
+# runs/engine-demo), --seeds LIST (seeds at N = 1e4, default [1,2,3,4]), --report DIR.
+# Every run is resumable: invoked again, each continues where it stopped. Wall time and
+# peak memory of each run are recorded by /usr/bin/time -v in DIR/<run>.time.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+
+np=2
+out=runs/engine-demo
+seeds="[1,2,3,4]"
+shard=""
+same_n=0
+report=validation/engine-demo
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --np) np="${2:?--np needs a number}"; shift ;;
+    --out) out="${2:?--out needs a folder}"; shift ;;
+    --seeds) seeds="${2:?--seeds needs a list}"; shift ;;
+    --lammps-shard) shard="${2:?--lammps-shard needs I/K}"; shift ;;
+    --report) report="${2:?--report needs a folder}"; shift ;;
+    --same-n) same_n=1 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    *) echo "engine-demo: unknown option $1 (see --help)" >&2; exit 64 ;;
+  esac
+  shift
+done
+
+cargo build --release --quiet
+[ -x build/lammps/wetlmp ] || sh scripts/test-lammps.sh
+mkdir -p "$out"
+bin="$out/wetjam"
+cp target/release/wetjam "$bin.tmp" && mv "$bin.tmp" "$bin"
+scene=scenes/engine-demo.toml
+timed() { # name, then the command
+  local name=$1; shift
+  local resume=()
+  [ -f "$out/$name/scene.toml" ] && resume=(--resume)
+  echo "engine-demo: $name: $* ${resume[*]}"
+  /usr/bin/time -v -o "$out/$name.time" "$@" "${resume[@]}" --out "$out/$name" --quiet || {
+    echo "engine-demo: $name stopped (status $?); see $out/$name/units.csv" >&2; }
+}
+
+timed lammps "$bin" run "$scene" --engine lammps --np "$np" ${shard:+--shard "$shard"}
+# a shard writes no tables: join what has run
+[ -z "$shard" ] || "$bin" merge "$out/lammps" --quiet
+timed spread "$bin" run "$scene" --set system.n=10000 --set "system.seeds=$seeds"
+rust=()
+if [ "$same_n" = 1 ]; then
+  timed rust "$bin" run "$scene"
+  rust=(--rust "$out/rust")
+fi
+
+py=python3
+[ -x validation/.venv/bin/python ] && py=validation/.venv/bin/python
+"$py" validation/engine_demo.py --lammps "$out/lammps" "${rust[@]}" \
+  --spread "$out/spread" --time-dir "$out" --out "$report"
