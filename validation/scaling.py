@@ -5,8 +5,11 @@ was measured on this machine: validation/SCALING.md.
         # adds each finished run folder's units to validation/scaling-iterations.csv
     validation/.venv/bin/python validation/scaling.py --collect-lammps-fire validation/work-full
         # LAMMPS's FIRE iterations and seconds of the full mode: validation/scaling-lammps-fire.csv
+    validation/.venv/bin/python validation/scaling.py --collect-lammps-logs RUN
+        # LAMMPS's FIRE loops of an `--engine lammps` run folder (its units' log.lammps):
+        # validation/scaling-lammps-fire-large.csv
     validation/.venv/bin/python validation/scaling.py
-        # writes validation/SCALING.md from that file and validation/performance.csv
+        # writes validation/SCALING.md from those files and validation/performance.csv
 
 Measured: the FIRE iterations of one unit's compression (the reproduction scene's protocol,
 0.45 to 0.70 in steps of 1e-3) and the seconds of its measurements, at N = 1e3, 3e3, 1e4
@@ -21,6 +24,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import re
 import sys
 import tomllib
 from pathlib import Path
@@ -32,6 +36,7 @@ import wj  # noqa: E402
 
 ITER_CSV = wj.VALIDATION / "scaling-iterations.csv"
 FIRE_CSV = wj.VALIDATION / "scaling-lammps-fire.csv"
+LARGE_CSV = wj.VALIDATION / "scaling-lammps-fire-large.csv"
 PERF_CSV = wj.VALIDATION / "performance.csv"
 FIELDS = ["n", "gamma_s", "seed", "compression_steps", "fire_iterations",
           "compression_seconds", "states", "measure_seconds", "source"]
@@ -100,6 +105,34 @@ def collect_fire(full: Path) -> int:
     return 0
 
 
+def collect_logs(run: Path) -> int:
+    """LAMMPS's FIRE loops in the units of an `--engine lammps` run: per unit, the iterations
+    and seconds of its minimisations (the `Loop time of T on R procs for K steps with N
+    atoms` lines with K > 0) and the ranks."""
+    loop = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+    out = []
+    for log in sorted(run.glob("units/*/lammps/*/log.lammps")):
+        unit = log.parts[-4]
+        ls = [m.groups() for m in loop.finditer(log.read_text()) if int(m.group(3)) > 0]
+        if not ls:
+            continue
+        gs = f"{float(unit.removeprefix('gs').split('_seed')[0]):g}"
+        out.append(dict(n=int(ls[0][3]), gamma_s=gs, seed=unit.split("_seed")[1],
+                        ranks=int(ls[0][1]), fire_iterations=sum(int(x[2]) for x in ls),
+                        loop_seconds=round(sum(float(x[0]) for x in ls), 2), source=run.name))
+    if not out:
+        print(f"scaling: no LAMMPS minimisation in {run}/units/*/lammps/*/log.lammps")
+        return 1
+    tmp = LARGE_CSV.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(out[0]))
+        w.writeheader()
+        w.writerows(out)
+    tmp.replace(LARGE_CSV)
+    print(f"scaling: {len(out)} LAMMPS FIRE compressions in {LARGE_CSV}")
+    return 0
+
+
 def med(x):
     return float(np.median(x)) if len(x) else math.nan
 
@@ -149,7 +182,22 @@ def report() -> str:
         fire = list(csv.DictReader(fh))
     fire_rate = med([int(r["fire_iterations"]) * int(r["n"]) / float(r["seconds"]) for r in fire])
     md_rate = med([m["rate1"] for m in lmp if m["n"] == int(fire[0]["n"])])
-    per_iter = md_rate / fire_rate  # MD steps a FIRE iteration costs
+    per_iter_small = md_rate / fire_rate  # MD steps a FIRE iteration costs at that N
+    per_iter, large = per_iter_small, []
+    if LARGE_CSV.exists():
+        with open(LARGE_CSV) as fh:
+            large = list(csv.DictReader(fh))
+    for r in large:
+        # against LAMMPS's MD on as many ranks at that N (2: 2 rate(1) E(2) of the bench)
+        m = next(x for x in lmp if x["n"] == int(r["n"]) and x["case"] == "wet")
+        ranks = int(r["ranks"])
+        md_r = m["rate1"] * (1 if ranks == 1 else 2 * m["eff2"])
+        r["fire_rate"] = int(r["fire_iterations"]) * int(r["n"]) / float(r["loop_seconds"])
+        r["md_rate"] = md_r
+        r["per_iter"] = md_r / r["fire_rate"]
+    if large:
+        # the extrapolation is to N >= 1e5: it takes the cost measured at the largest N
+        per_iter = max(r["per_iter"] for r in large if int(r["n"]) == max(int(x["n"]) for x in large))
     # atom-iterations per second of one rank at the largest N: its MD rate over that factor
     rate = {m["case"]: m["rate1"] / per_iter for m in lmp if m["n"] == big}
     bpp = {m["case"]: m["bytes_per_particle"] for m in lmp if m["n"] == big}
@@ -175,9 +223,18 @@ def report() -> str:
           "One unit of the reproduction scene (`scenes/paper-reproduction.toml`) at each N, "
           "by `wetjam run` (`--collect` takes them from the run folders' `compression.csv`). A "
           "FIRE iteration is one force evaluation plus vector updates. In LAMMPS it costs "
-          f"**{per_iter:.2f} MD steps** (measured: {len(fire)} FIRE compressions of the full "
-          f"mode at N = {fire[0]['n']}, {fire_rate:.3g} atom-iterations/s against "
-          f"{md_rate:.3g} atom-steps/s of MD on 1 rank, `validation/scaling-lammps-fire.csv`).",
+          f"**{per_iter_small:.2f} MD steps** at N = {fire[0]['n']} (measured: {len(fire)} FIRE "
+          f"compressions of the full mode, {fire_rate:.3g} atom-iterations/s against "
+          f"{md_rate:.3g} atom-steps/s of MD on 1 rank, `validation/scaling-lammps-fire.csv`)"
+          + ("" if not large else "; at larger N it costs more (measured: "
+             + "; ".join(f"N = {int(r['n']):.0e}, Γs = {r['gamma_s']}, {r['ranks']} ranks: "
+                         f"{r['fire_iterations']} iterations in {float(r['loop_seconds']):.0f} s, "
+                         f"{r['fire_rate']:.3g} atom-iterations/s against {r['md_rate']:.3g} "
+                         f"atom-steps/s of MD on as many ranks, **{r['per_iter']:.2f} MD steps**"
+                         for r in large)
+             + ", `validation/scaling-lammps-fire-large.csv` from `scripts/engine-demo.sh`; "
+               "the cause is not found, validation/engine-demo/). The extrapolation below "
+               f"takes **{per_iter:.2f}**, the cost at the largest N measured") + ".",
           "",
           "| N | case | units | FIRE iterations (median, min–max) | measurement s per state (median) | run |",
           "| ---: | --- | ---: | ---: | ---: | --- |"]
@@ -252,7 +309,13 @@ def report() -> str:
     L += ["", f"Its memory on that node: {rb:.0f} bytes per particle measured for wetjam at "
           f"N = {big} (PERFORMANCE.md), i.e. about {rb * 1e6 / 2**30:.1f} GiB at N = 1e6 and "
           f"{rb * 1e7 / 2**30:.0f} GiB at 1e7 for a state (extrapolated linearly), plus the "
-          "measurement's network and sparse solves (linear B), not measured at these N."]
+          "measurement's network and sparse solves. The linear-response B (a sparse Cholesky "
+          "of the reduced Hessian) does not scale so: at N = 1e5 its fill took the process to "
+          "16.5 GB and it had not finished one state in 16 min (validation/engine-demo/), so "
+          "a study at N >= 1e5 measures B along the branch until an iterative solve exists. "
+          "The quasi-static G's strain step must shrink with N: at N = 1e5 the step 1e-5 "
+          "crossed small rearrangements in 3 of 6 states, and 1e-6 did not "
+          "(validation/engine-demo/)."]
     big_u = [u for u in units if int(u["n"]) == max(int(x["n"]) for x in units)]
     share = (sum(float(u["measure_seconds"]) for u in big_u)
              / sum(float(u["compression_seconds"]) for u in big_u))
@@ -285,11 +348,15 @@ def main() -> int:
     ap.add_argument("--collect", nargs="+", type=Path, metavar="RUN")
     ap.add_argument("--collect-lammps-fire", type=Path, metavar="FULL",
                     help="the full mode's output folder (validation/work-full)")
+    ap.add_argument("--collect-lammps-logs", type=Path, metavar="RUN",
+                    help="an --engine lammps run folder (runs/engine-demo/lammps)")
     a = ap.parse_args()
     if a.collect:
         return collect(a.collect)
     if a.collect_lammps_fire:
         return collect_fire(a.collect_lammps_fire)
+    if a.collect_lammps_logs:
+        return collect_logs(a.collect_lammps_logs)
     wj.write_text_atomic(wj.VALIDATION / "SCALING.md", report())
     print("scaling: validation/SCALING.md written")
     return 0
