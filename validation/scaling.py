@@ -45,6 +45,16 @@ EFFICIENCIES = (0.9, 0.5)  # assumed parallel efficiencies at R ranks: a band, n
 UNITS = 30  # the paper's study: 6 Gamma_s x 5 seeds
 
 
+def write_csv(path: Path, rows: list[dict], fields: list[str]) -> None:
+    """`rows` as a CSV file, written atomically (a temporary beside it, then renamed)."""
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
+    tmp.replace(path)
+
+
 def collect(runs: list[Path]) -> int:
     rows = {}
     if ITER_CSV.exists():
@@ -72,12 +82,7 @@ def collect(runs: list[Path]) -> int:
                              states=len(meas), measure_seconds=round(sum(meas), 1),
                              source=run.name)
     out = sorted(rows.values(), key=lambda r: (int(r["n"]), float(r["gamma_s"]), int(r["seed"])))
-    tmp = ITER_CSV.with_suffix(".tmp")
-    with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=FIELDS)
-        w.writeheader()
-        w.writerows(out)
-    tmp.replace(ITER_CSV)
+    write_csv(ITER_CSV, out, FIELDS)
     print(f"scaling: {len(out)} units in {ITER_CSV}")
     return 0
 
@@ -95,12 +100,7 @@ def collect_fire(full: Path) -> int:
                          ndmin=2)
         out.append(dict(n=1000, gamma_s=f"{gs:g}", seed=r["seed"],
                         fire_iterations=int(tab[-1, 7]), seconds=round(float(r["seconds"]), 2)))
-    tmp = FIRE_CSV.with_suffix(".tmp")
-    with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(out[0]))
-        w.writeheader()
-        w.writerows(out)
-    tmp.replace(FIRE_CSV)
+    write_csv(FIRE_CSV, out, list(out[0]))
     print(f"scaling: {len(out)} LAMMPS FIRE compressions in {FIRE_CSV}")
     return 0
 
@@ -123,12 +123,7 @@ def collect_logs(run: Path) -> int:
     if not out:
         print(f"scaling: no LAMMPS minimisation in {run}/units/*/lammps/*/log.lammps")
         return 1
-    tmp = LARGE_CSV.with_suffix(".tmp")
-    with open(tmp, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(out[0]))
-        w.writeheader()
-        w.writerows(out)
-    tmp.replace(LARGE_CSV)
+    write_csv(LARGE_CSV, out, list(out[0]))
     print(f"scaling: {len(out)} LAMMPS FIRE compressions in {LARGE_CSV}")
     return 0
 
