@@ -170,6 +170,11 @@ fn keep(s: &str) -> String {
 }
 
 /// The text with the line starting with `start` replaced by `by`.
+/// The first line of `text` that `pred` accepts.
+fn line(text: &str, pred: impl Fn(&str) -> bool) -> String {
+    text.lines().find(|l| pred(l)).unwrap().to_string()
+}
+
 fn replace_line(text: &str, start: &str, by: &str) -> String {
     let mut done = false;
     text.lines()
@@ -190,9 +195,9 @@ fn bad_files_are_refused_by_name() {
     // an atom renumbered out of 1..N: atom 5 is missing
     let e = refused(
         |t| {
-            let line = t.lines().find(|l| l.starts_with("5 ")).unwrap().to_string();
-            let rest = line.split_once(' ').unwrap().1;
-            t.replacen(&line, &format!("100000 {rest}"), 1)
+            let atom = line(t, |l| l.starts_with("5 "));
+            let rest = atom.split_once(' ').unwrap().1;
+            t.replacen(&atom, &format!("100000 {rest}"), 1)
         },
         keep,
     );
@@ -209,11 +214,7 @@ fn bad_files_are_refused_by_name() {
     // a box that is not cubic
     let e = refused(
         |t| {
-            let z = t
-                .lines()
-                .find(|l| l.ends_with("zlo zhi"))
-                .unwrap()
-                .to_string();
+            let z = line(t, |l| l.ends_with("zlo zhi"));
             let hi: f64 = z.split_whitespace().nth(1).unwrap().parse().unwrap();
             t.replacen(&z, &format!("0 {:e} zlo zhi", hi * 1.01), 1)
         },
@@ -223,11 +224,7 @@ fn bad_files_are_refused_by_name() {
     // a tilt the strain does not give
     let e = refused(
         |t| {
-            let xy = t
-                .lines()
-                .find(|l| l.ends_with("xy xz yz"))
-                .unwrap()
-                .to_string();
+            let xy = line(t, |l| l.ends_with("xy xz yz"));
             t.replacen(&xy, "0.5 0 0 xy xz yz", 1)
         },
         keep,
@@ -236,11 +233,7 @@ fn bad_files_are_refused_by_name() {
     // a tilt wetjam does not shear in
     let e = refused(
         |t| {
-            let xy = t
-                .lines()
-                .find(|l| l.ends_with("xy xz yz"))
-                .unwrap()
-                .to_string();
+            let xy = line(t, |l| l.ends_with("xy xz yz"));
             let a = xy.split_whitespace().next().unwrap().to_string();
             t.replacen(&xy, &format!("{a} 0.25 0 xy xz yz"), 1)
         },
@@ -250,12 +243,8 @@ fn bad_files_are_refused_by_name() {
     // a type the template has no species for
     let e = refused(
         |t| {
-            let line = t
-                .lines()
-                .find(|l| l.starts_with("7 1 "))
-                .unwrap()
-                .to_string();
-            t.replacen(&line, &line.replacen("7 1 ", "7 2 ", 1), 1)
+            let atom = line(t, |l| l.starts_with("7 1 "));
+            t.replacen(&atom, &atom.replacen("7 1 ", "7 2 ", 1), 1)
         },
         keep,
     );
