@@ -122,11 +122,7 @@ def test_compression_rust_vs_lammps(name, base_states):
     x -= r[0]["L"] * np.round(x / r[0]["L"])
     dr_i = float(np.abs(x).max())
     dl = abs(im.L - r[0]["L"]) / r[0]["L"]
-    ev = [wj.csv_rows(wj.wetjam("evaluate", p, "--threads", "1"))[0]
-          for p in (d / "rust_1.state", imp)]
-    rel = max(abs(float(ev[1][q]) - float(ev[0][q])) for q in ("P", "sxx", "syy", "szz", "sxy")) \
-        / abs(float(ev[0]["P"]))
-    same_counts = all(ev[0][q] == ev[1][q] for q in ("n_con", "n_plus", "n_minus", "bridges"))
+    rel, same_counts, ev = wj.evaluate_pair(d / "rust_1.state", imp)
     ok_i = dr_i <= 1e-12 and dl <= 1e-12 and im.bridges == r[0]["bridges"] and rel <= 1e-9 \
         and same_counts
     wj.record("compression", f"{case}: LAMMPS's data file of the first step imported "

@@ -139,10 +139,7 @@ def import_rows(group, name, state, st, d):
     im, s0 = wj.read_state(imp).sorted_by_id(), st.sorted_by_id()
     dr = float(np.max(np.abs(le_min_image(im.pos - s0.pos, s0.L, s0.gamma)[0])))
     du = float(np.max(np.abs(im.vel - s0.vel)))
-    ev = [wj.csv_rows(wj.wetjam("evaluate", p, "--threads", "1"))[0] for p in (state, imp)]
-    rel = max(abs(float(ev[1][q]) - float(ev[0][q])) for q in ("P", "sxx", "syy", "szz", "sxy")) \
-        / abs(float(ev[0]["P"]))
-    same_counts = all(ev[0][q] == ev[1][q] for q in ("n_con", "n_plus", "n_minus", "bridges"))
+    rel, same_counts, ev = wj.evaluate_pair(state, imp)
     # bridges kept by LAMMPS's evaluation whose atoms are apart
     diam = np.array([float(sp[0]) for sp in im.species])[im.spc]
     pairs = np.array(sorted(im.bridges))

@@ -137,12 +137,8 @@ def sheared_rows(g, name, base, d, ranks=1):
               f"|dr| <= {TOL_R:.0e}, |du| <= {TOL_U:.0e}, bridges identical",
               f"|dr| {wj.e(dr_i)}, |du| {wj.e(du_i)}, {nb_i} bridges differ", ok_i, value=dr_i,
               state=name)
-    ev = {k: wj.csv_rows(wj.wetjam("evaluate", p, "--threads", "1"))[0]
-          for k, p in (("rust", d / f"rust_{last}.state"), ("imported", imp))}
-    rel = max(abs(float(ev["imported"][q]) - float(ev["rust"][q])) / abs(float(ev["rust"]["P"]))
-              for q in ("P", "sxx", "syy", "szz", "sxy"))
-    counts = {q: (ev["imported"][q], ev["rust"][q]) for q in ("n_con", "n_plus", "n_minus", "bridges")}
-    same_counts = all(a == b for a, b in counts.values())
+    rel, same_counts, (ev_rust, ev_imp) = wj.evaluate_pair(d / f"rust_{last}.state", imp)
+    counts = {q: (ev_imp[q], ev_rust[q]) for q in wj.COUNTS}
     wj.record(g, f"{name}: `wetjam evaluate` of the imported state vs of Rust's: stress, counts",
               f"stress <= {TOL_EVAL:.0e} of P, counts equal",
               f"{wj.e(rel)}; n_con {counts['n_con'][0]}, bridges {counts['bridges'][0]} "

@@ -77,6 +77,20 @@ def csv_rows(text: str) -> list[dict]:
     return [dict(zip(head, ln.split(","))) for ln in lines[1:]]
 
 
+STRESS = ("P", "sxx", "syy", "szz", "sxy")
+COUNTS = ("n_con", "n_plus", "n_minus", "bridges")
+
+
+def evaluate_pair(a, b) -> tuple[float, bool, list[dict]]:
+    """`wetjam evaluate` of two state files (one thread): the largest difference of the
+    stress components relative to a's P, whether the contact and bridge counts are equal,
+    and the two rows (a's, b's). The check of a state imported from LAMMPS against the one
+    it should be."""
+    ev = [csv_rows(wetjam("evaluate", p, "--threads", "1"))[0] for p in (a, b)]
+    rel = max(abs(float(ev[1][q]) - float(ev[0][q])) for q in STRESS) / abs(float(ev[0]["P"]))
+    return rel, all(ev[0][q] == ev[1][q] for q in COUNTS), ev
+
+
 # ---------------------------------------------------------------------------------------
 # wetjam state files (src/io/state_file.rs)
 
