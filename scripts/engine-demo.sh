@@ -11,7 +11,8 @@
 #                                              one; 1/2: the dry one); the report covers
 #                                              what has run
 # Options: --np K (LAMMPS ranks, default 2), --out DIR (the run folders; default
-# runs/engine-demo), --seeds LIST (seeds at N = 1e4, default [1,2,3,4]), --report DIR.
+# runs/engine-demo), --seeds LIST (seeds at N = 1e4, default [1,2,3,4]), --report DIR,
+# --n N (the scene's N instead of 1e5, the spread at N / 10: e.g. --n 2000 for a trial).
 # Every run is resumable: invoked again, each continues where it stopped. Wall time and
 # peak memory of each run are recorded by /usr/bin/time -v in DIR/<run>.time.
 set -euo pipefail
@@ -19,6 +20,7 @@ cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 
 np=2
+n=""
 out=runs/engine-demo
 seeds="[1,2,3,4]"
 shard=""
@@ -32,7 +34,8 @@ while [ $# -gt 0 ]; do
     --lammps-shard) shard="${2:?--lammps-shard needs I/K}"; shift ;;
     --report) report="${2:?--report needs a folder}"; shift ;;
     --same-n) same_n=1 ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    --n) n="${2:?--n needs a number}"; shift ;;
+    -h|--help) sed -n '2,20p' "$0" | grep '^#'; exit 0 ;;
     *) echo "engine-demo: unknown option $1 (see --help)" >&2; exit 64 ;;
   esac
   shift
@@ -44,6 +47,12 @@ mkdir -p "$out"
 bin="$out/wetjam"
 cp target/release/wetjam "$bin.tmp" && mv "$bin.tmp" "$bin"
 scene=scenes/engine-demo.toml
+if [ -n "$n" ]; then
+  case "$n" in *[!0-9]*|[0-9]|[0-9][0-9]) echo "engine-demo: --n must be an integer >= 100, not '$n'" >&2; exit 64 ;; esac
+  "$bin" scene "$scene" --set "system.n=$n" > "$out/scene.toml"
+  scene="$out/scene.toml"
+fi
+n_spread=$(( ${n:-100000} / 10 ))
 timed() { # name, then the command
   local name=$1; shift
   local resume=()
@@ -56,7 +65,7 @@ timed() { # name, then the command
 timed lammps "$bin" run "$scene" --engine lammps --np "$np" ${shard:+--shard "$shard"}
 # a shard writes no tables: join what has run
 [ -z "$shard" ] || "$bin" merge "$out/lammps" --quiet
-timed spread "$bin" run "$scene" --set system.n=10000 --set "system.seeds=$seeds"
+timed spread "$bin" run "$scene" --set "system.n=$n_spread" --set "system.seeds=$seeds"
 rust=()
 if [ "$same_n" = 1 ]; then
   timed rust "$bin" run "$scene"
