@@ -14,7 +14,8 @@
 # runs/engine-demo), --seeds LIST (seeds at N = 1e4, default [1,2,3,4]), --report DIR,
 # --n N (the scene's N instead of 1e5, the spread at N / 10: e.g. --n 2000 for a trial).
 # Every run is resumable: invoked again, each continues where it stopped. Wall time and
-# peak memory of each run are recorded by /usr/bin/time -v in DIR/<run>.time.
+# peak memory of each run are recorded by GNU time (/usr/bin/time -v, where installed) in
+# DIR/<run>.time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
@@ -58,7 +59,9 @@ timed() { # name, then the command
   local resume=()
   [ -f "$out/$name/scene.toml" ] && resume=(--resume)
   echo "engine-demo: $name: $* ${resume[*]}"
-  /usr/bin/time -v -o "$out/$name.time" "$@" "${resume[@]}" --out "$out/$name" --quiet || {
+  local timer=()  # GNU time, where installed, records the wall time and peak memory
+  [ -x /usr/bin/time ] && timer=(/usr/bin/time -v -o "$out/$name.time")
+  "${timer[@]}" "$@" "${resume[@]}" --out "$out/$name" --quiet || {
     echo "engine-demo: $name stopped (status $?); see $out/$name/units.csv" >&2; }
 }
 

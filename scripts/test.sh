@@ -16,3 +16,17 @@ smoke=$(mktemp -d)
 bash scripts/reproduce-paper.sh --smoke "$smoke" --jobs 2
 validation/.venv/bin/python validation/check_paper_outputs.py "$smoke" validation/paper-quick
 rm -rf "$smoke"
+# the LAMMPS engine's demonstration end to end at N = 2000 on 2 ranks (both engines, the
+# spread at N / 10, the report); at this N its verdicts are not the point (status 1 when a
+# row differs), the report and every row of its table are
+demo=$(mktemp -d)
+bash scripts/engine-demo.sh --n 2000 --np 2 --same-n --out "$demo" --report "$demo/report" || [ $? = 1 ]
+validation/.venv/bin/python - "$demo/report" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/comparison.csv")))
+assert "## Observables" in open(sys.argv[1] + "/README.md").read()
+# 2 Gamma_s x 3 phi x 7 observables, each compared (both units ran, so B_branch too)
+assert len(rows) == 42 and all(r["verdict"] in ("agree", "differ") for r in rows), rows
+print(f"engine-demo smoke: {len(rows)} rows, {sum(r['verdict'] == 'agree' for r in rows)} agree")
+PY
+rm -rf "$demo"
