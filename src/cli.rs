@@ -123,7 +123,8 @@ pub struct RunArgs {
     set: Vec<String>,
     /// wetjam (this process) | lammps: compress each unit on LAMMPS (`mpirun -np NP
     /// wetlmp`, lammps/inputs/compress.lmp; WETLMP, MPIRUN, WETJAM_LAMMPS_INPUTS locate
-    /// them), import the states and measure them here.
+    /// them) and measure the quasi-static G there too (quasistatic.lmp), import the states
+    /// and measure the rest here.
     #[arg(long, default_value = "wetjam")]
     engine: String,
     /// MPI ranks of the LAMMPS engine.

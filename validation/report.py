@@ -106,9 +106,11 @@ SECTIONS = [
     ("engine", "7. The LAMMPS engine: `wetjam run --engine lammps --np 2`",
      "A tiny scene (N = 128, Γs = 0 and 3e-3, FIRE relaxation, φ = 0.64 and 0.68) run by both "
      "engines: LAMMPS compresses each unit (`lammps/inputs/compress.lmp` through the scene's "
-     "φ, on 2 ranks), wetjam imports each state and measures it. The two engines follow "
-     "different branches (their FIRE minimisers differ in details), so values are compared "
-     "between the engines in the full mode only (`REPORT-full.md`)."),
+     "φ, on 2 ranks) and measures its quasi-static G (`lammps/inputs/quasistatic.lmp`), and "
+     "wetjam imports each state and measures the rest. The two engines follow different "
+     "branches (their FIRE minimisers differ in details), so the values of the two runs are "
+     "compared in the full mode only (`REPORT-full.md`); the LAMMPS engine's G is compared "
+     "with wetjam's quasi-static G of the same saved states."),
 ]
 
 
@@ -129,7 +131,7 @@ EXPECTED = {
     "mpi": 29,
     "structure": 40,
     "force_curve": 2,
-    "engine": 4,
+    "engine": 5,
 }
 
 

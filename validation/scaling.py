@@ -289,10 +289,10 @@ def report() -> str:
     meas = {case: [u for u in units if (float(u["gamma_s"]) > 0) == (case == "wet")]
             for case in ("dry", "wet")}
     L += ["", "## What stays on one node: the measurement", "",
-          "`--engine lammps` compresses on LAMMPS; the measurement of each state (quasi-static "
-          "G, linear B, g(r), Voronoi) is wetjam's, on the threads of one node. Its cost "
-          "measured here per state (the units as run, 1–2 threads; a study has 38 states a "
-          "unit):", ""]
+          "`--engine lammps` compresses on LAMMPS and measures the quasi-static G there; the "
+          "rest of the measurement of each state (linear B, g(r), Voronoi) is wetjam's, on the "
+          "threads of one node. The cost of the whole measurement by wetjam, measured here per "
+          "state (the units as run, 1–2 threads; a study has 38 states a unit):", ""]
     for case, us in meas.items():
         for n in sorted({int(u["n"]) for u in us}):
             sel = [u for u in us if int(u["n"]) == n]
@@ -318,10 +318,11 @@ def report() -> str:
           f"At N = {big_u[0]['n']} the measurement took {100 * share:.0f} % of the time of the "
           "compression (both by wetjam, on the same threads). Both are FIRE relaxations and grow "
           "alike; with the compression spread over R ranks and the measurement on one node, "
-          "the measurement's share of the wall time grows about R-fold, so for a study at "
-          "N ≥ 1e6 the quasi-static G has to run in LAMMPS too "
-          "(`lammps/inputs/quasistatic.lmp` exists and is validated against wetjam's, report "
-          "section 3c; the engine does not use it yet).", "",
+          "the measurement's share of the wall time would grow about R-fold; so on the LAMMPS "
+          "engine the quasi-static G runs in LAMMPS too, on the same R ranks "
+          "(`lammps/inputs/quasistatic.lmp`, validated against wetjam's in report sections 3c "
+          "and 7), and what stays on the node is the rest: the structure, and B where it is "
+          "measured by linear response.", "",
           "## The job layout", "",
           "`scripts/slurm-array.sh` runs one array task per share of the units; with "
           "`WETJAM_ENGINE=lammps` each task compresses on `srun -n $SLURM_NTASKS wetlmp` and "

@@ -1,9 +1,11 @@
 """The LAMMPS engine (report section 7): `wetjam run --engine lammps --np 2` compresses each
-unit on LAMMPS (lammps/inputs/compress.lmp through the scene's phi), imports each state and
-measures it with wetjam's own code. On a tiny scene (N = 128, dry and wet, FIRE relaxation)
+unit on LAMMPS (lammps/inputs/compress.lmp through the scene's phi), imports each state,
+measures its quasi-static G on LAMMPS too (lammps/inputs/quasistatic.lmp) and the rest with
+wetjam's own code. On a tiny scene (N = 128, dry and wet, FIRE relaxation)
 it must write the files a Rust run of the scene writes, with the engine recorded; every
 state it saved must be the state LAMMPS reached (wetjam's evaluation of the imported state
-against LAMMPS's own branch row at that phi); and a resumed run that adds a phi compresses
+against LAMMPS's own branch row at that phi); the G of every row must be the G wetjam's
+quasi-static method measures on the same saved state; and a resumed run that adds a phi compresses
 again on LAMMPS from the saved state below it.
 
 The two engines follow different branches (their FIRE minimisers differ in details; see
@@ -20,7 +22,7 @@ import wj
 
 SETS = ["system.n=128", "system.seeds=[1]", "contact.gamma_s=[0.0, 3e-3]",
         "protocol.phi_ini=0.45", "protocol.phi=[0.64, 0.68]", "protocol.dphi=5e-3",
-        "observe.figures=false", "observe.configs=false"]
+        "observe.figures=false", "observe.configs=false", 'shear.g_method="quasistatic"']
 RANKS = 2
 
 
@@ -75,6 +77,23 @@ def test_lammps_engine():
               "P to 1e-9 (printed with 10 digits), counts equal",
               f"P {wj.e(worst)}, counts " + ("equal" if counts_ok else "differ"),
               worst <= 1e-9 and counts_ok and n == 4, value=worst)
+    # the G of each row, measured by quasistatic.lmp, against wetjam's quasi-static method on
+    # the same saved state (the FIRE minimisers differ in details: to 1e-4, as section 3c)
+    g_rows = {(float(r["gamma_s"]), round(float(r["phi"]), 6)): float(r["G"]) for r in rl}
+    worst_g, lammps_qs, n_g = 0.0, 0, 0
+    for unit in sorted((lmp / "states").iterdir()):
+        gs = float(unit.name.removeprefix("gs").split("_seed")[0])
+        for state in sorted(unit.glob("*.state")):
+            phi = round(float(state.stem.removeprefix("phi")), 6)
+            g = float(wj.csv_rows(wj.wetjam("shear", state, "--method", "quasistatic",
+                                            "--threads", "1"))[0]["G"])
+            worst_g = max(worst_g, abs(g_rows[(gs, phi)] - g) / abs(g))
+            n_g += 1
+        lammps_qs += len(list((lmp / "units" / unit.name / "lammps").glob("qs_*/log.lammps")))
+    ok_g = worst_g <= 1e-4 and n_g == 4 and lammps_qs == n_g
+    wj.record("engine", f"G of the {n_g} rows (quasistatic.lmp, {lammps_qs} LAMMPS runs) vs "
+              "wetjam's quasi-static G of the same saved states", "relative difference <= 1e-4",
+              wj.e(worst_g), ok_g, value=worst_g)
     # resume with an added phi: compressed again on LAMMPS from the saved state below it
     run(lmp, SETS[:4] + ["protocol.phi=[0.64, 0.66, 0.68]"] + SETS[5:], "--engine", "lammps",
         "--np", RANKS, "--resume")
@@ -84,4 +103,4 @@ def test_lammps_engine():
     wj.record("engine", "--resume adding phi = 0.66: compressed again on LAMMPS from 0.64",
               "6 rows, 2 refinements on LAMMPS", f"{len(rl2)} rows, {len(refined)} refinements",
               ok)
-    assert fl == fr and ok and worst <= 1e-9 and counts_ok
+    assert fl == fr and ok and worst <= 1e-9 and counts_ok and ok_g

@@ -1,12 +1,17 @@
-//! The compression of a scene's unit on LAMMPS (`wetjam run --engine lammps --np K`).
+//! The compression of a scene's unit, and the quasi-static `G` of its states, on LAMMPS
+//! (`wetjam run --engine lammps --np K`).
 //!
 //! The unit's prepared state (or the saved state a resumed run continues from) is exported
 //! (`io::lammps::export`). `lammps/inputs/compress.lmp` then makes the steps of
 //! `protocol.dphi` through the requested `phi` on `mpirun -np K wetlmp` (SPEC §3.2, each
 //! step's last one shortened to land on its target, as [`super::compress::compress`]). Each
 //! state it writes at a target is imported back (`io::lammps::import`, the exported state
-//! as the template) and saved where the Rust engine saves it. The measurement of every
-//! state (G, B, Z, Psi, g(r), Voronoi) is then the same wetjam code for both engines.
+//! as the template) and saved where the Rust engine saves it. With `shear.g_method =
+//! "quasistatic"` the `G` of each state is measured by `lammps/inputs/quasistatic.lmp` on
+//! the same ranks ([`LammpsEngine::quasistatic`]), its relaxed unstrained state imported
+//! back; the rest of the measurement (the event rule of `qs_events`, B, Z, Psi, g(r),
+//! Voronoi) is the same wetjam code for both engines. Other `g_method`s are measured by
+//! wetjam.
 //!
 //! What `compress.lmp` cannot do as the Rust compression does is refused before a unit
 //! starts ([`LammpsEngine::check`]): the Adams integrator (LAMMPS's MD is velocity Verlet,
@@ -18,9 +23,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+use crate::engine::params::ContactParams;
 use crate::engine::system::System;
 use crate::io::lammps::{self, ImportOptions, Template};
 use crate::io::table::f;
+use crate::protocol::quasistatic::{QuasiStaticResult, QuasiStaticSpec};
 use crate::scene::{Relaxation, Scene, Unit};
 
 type Res<T> = Result<T, Box<dyn Error>>;
@@ -66,12 +73,18 @@ impl LammpsEngine {
             )
             .into());
         }
-        if !self.inputs.join("compress.lmp").is_file() {
-            return Err(format!(
-                "--engine lammps: no compress.lmp in {} (set WETJAM_LAMMPS_INPUTS)",
-                self.inputs.display()
-            )
-            .into());
+        let mut inputs = vec!["compress.lmp"];
+        if scene.shear.g_method == "quasistatic" {
+            inputs.push("quasistatic.lmp");
+        }
+        for input in inputs {
+            if !self.inputs.join(input).is_file() {
+                return Err(format!(
+                    "--engine lammps: no {input} in {} (set WETJAM_LAMMPS_INPUTS)",
+                    self.inputs.display()
+                )
+                .into());
+            }
         }
         let s = &scene.system;
         if s.diameters.len() != 1 || s.diameters[0] != 1.0 {
@@ -114,6 +127,183 @@ impl LammpsEngine {
         Ok(())
     }
 
+    /// `wetlmp -in INPUTS/script` in `work` (on `mpirun -np K` when K > 1), logging to
+    /// `work/log.lammps`, with the inputs folder passed as `wetjam_inputs`.
+    fn command(&self, work: &Path, script: &str) -> Command {
+        let mut cmd = if self.ranks > 1 {
+            let mut c = Command::new(&self.mpirun);
+            // Slurm's launcher takes -n, mpirun (Open MPI, MPICH) -np
+            let srun = self.mpirun.file_name().is_some_and(|f| f == "srun");
+            c.arg(if srun { "-n" } else { "-np" })
+                .arg(self.ranks.to_string())
+                .arg(&self.wetlmp);
+            c
+        } else {
+            Command::new(&self.wetlmp)
+        };
+        cmd.current_dir(work)
+            .arg("-in")
+            .arg(self.inputs.join(script))
+            .args([
+                "-log",
+                "log.lammps",
+                "-screen",
+                "none",
+                "-var",
+                "wetjam_inputs",
+            ])
+            .arg(&self.inputs)
+            // the `mpirun` of Open MPI refuses to run as root unless told
+            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+        cmd
+    }
+
+    /// Run `cmd` to the end; a failure reports the last lines of `work/log.lammps`.
+    fn run(&self, mut cmd: Command, work: &Path) -> Res<String> {
+        let out = cmd.output().map_err(|e| {
+            format!(
+                "--engine lammps: cannot start {}: {e}",
+                self.wetlmp.display()
+            )
+        })?;
+        let log = std::fs::read_to_string(work.join("log.lammps")).unwrap_or_default();
+        if !out.status.success() {
+            let tail: Vec<&str> = log.lines().rev().take(8).collect();
+            return Err(format!(
+                "LAMMPS failed ({}) in {}: {}",
+                out.status,
+                work.display(),
+                tail.into_iter().rev().collect::<Vec<_>>().join(" | ")
+            )
+            .into());
+        }
+        Ok(log)
+    }
+
+    /// The quasi-static `G` of `sys` (SPEC §3.4) by `lammps/inputs/quasistatic.lmp` in
+    /// `work`: FIRE to `spec.f_tol`, then `-strain` and `+strain` steps each relaxed again,
+    /// as [`crate::protocol::quasistatic::quasistatic`] does in this process. Returns the
+    /// measurement and the relaxed unstrained state, imported (the state the other
+    /// observables are measured on, as after the Rust measurement).
+    pub fn quasistatic(
+        &self,
+        sys: &System,
+        seed: u64,
+        spec: &QuasiStaticSpec,
+        work: &Path,
+    ) -> Res<(QuasiStaticResult, System)> {
+        std::fs::create_dir_all(work)?;
+        lammps::export(sys, seed, &work.join("qs_in"))?;
+        let mut cmd = self.command(work, "quasistatic.lmp");
+        let mut vars: Vec<(&str, String)> = vec![
+            ("data", "qs_in.data".to_string()),
+            ("bridges", "qs_in.bridges".to_string()),
+            ("delta", f(spec.strain)),
+            ("f_tol", f(spec.f_tol)),
+            ("fire_dt", f(spec.fire_dt)),
+            ("max_iter", spec.max_iter.to_string()),
+            ("out", "qs".to_string()),
+        ];
+        vars.extend(law_vars(&sys.params));
+        for (k, v) in &vars {
+            cmd.arg("-var").arg(k).arg(v);
+        }
+        let log = self.run(cmd, work)?;
+        // QS_STATE side S iterations I max_force F sigma_xy X P P n_con C bridges B
+        let mut sides: Vec<(String, u64, f64, f64, f64)> = Vec::new();
+        for l in log.lines().filter(|l| l.starts_with("QS_STATE ")) {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            let num = |k: &str| -> Res<f64> {
+                let i = w
+                    .iter()
+                    .position(|x| *x == k)
+                    .ok_or(format!("no {k} in: {l}"))?;
+                Ok(w.get(i + 1)
+                    .ok_or(format!("no {k} value in: {l}"))?
+                    .parse::<f64>()?)
+            };
+            let side = w.get(2).ok_or(format!("no side in: {l}"))?.to_string();
+            sides.push((
+                side,
+                num("iterations")? as u64,
+                num("max_force")?,
+                num("sigma_xy")?,
+                num("P")?,
+            ));
+        }
+        let get = |s: &str| {
+            sides.iter().find(|x| x.0 == s).cloned().ok_or_else(|| {
+                format!(
+                    "quasistatic.lmp reported no relaxed {s} state; see {}",
+                    work.join("log.lammps").display()
+                )
+            })
+        };
+        let (m, r, p) = (get("minus")?, get("ref")?, get("plus")?);
+        for x in [&m, &r, &p] {
+            if x.2.is_nan() || x.2 >= spec.f_tol {
+                return Err(format!(
+                    "LAMMPS's FIRE did not reach max|F| < {:e} at the {} side (max|F| = {:e} \
+                     after {} iterations, shear.qs_f_tol); see {}",
+                    spec.f_tol,
+                    x.0,
+                    x.2,
+                    x.1,
+                    work.join("log.lammps").display()
+                )
+                .into());
+            }
+        }
+        let template = Template {
+            params: sys.params,
+            species: sys.state.species_table.clone(),
+            seed,
+            time: sys.state.time,
+            step: sys.step,
+            gamma: sys.state.bx.gamma,
+            gammadot: 0.0,
+        };
+        let state = |side: &str, gamma: f64| -> Res<System> {
+            let opts = ImportOptions {
+                template: Some(template.clone()),
+                gamma: Some(gamma),
+                gammadot: Some(0.0),
+                skin: sys.nlist.skin,
+            };
+            let b = work.join(format!("qs_{side}.bridges"));
+            Ok(lammps::import(&work.join(format!("qs_{side}.dump")), Some(&b), &opts)?.system)
+        };
+        let g0 = sys.state.bx.gamma;
+        let relaxed = state("ref", g0)?;
+        let bs = [
+            state("minus", g0 - spec.strain)?.bridges(),
+            relaxed.bridges(),
+            state("plus", g0 + spec.strain)?.bridges(),
+        ];
+        let before = sys.bridges();
+        let res = QuasiStaticResult {
+            strain: spec.strain,
+            g: (p.3 - m.3) / (2.0 * spec.strain),
+            sigma: [m.3, r.3, p.3],
+            pressure: r.4,
+            formed: [
+                bs[0].difference(&bs[1]).len(),
+                bs[2].difference(&bs[1]).len(),
+            ],
+            broken: [
+                bs[1].difference(&bs[0]).len(),
+                bs[1].difference(&bs[2]).len(),
+            ],
+            formed_ref: bs[1].difference(&before).len(),
+            broken_ref: before.difference(&bs[1]).len(),
+            iterations: [m.1, r.1, p.1],
+            max_force: [m.2, r.2, p.2],
+            bridges: bs,
+        };
+        Ok((res, relaxed))
+    }
+
     /// Compress `start` (a state of unit `u`) through `targets` (ascending) in LAMMPS, in
     /// the folder `work`; `on_target` gets each target's imported state. Returns the rows of
     /// the branch (`compression.csv`), one per compression step.
@@ -138,40 +328,18 @@ impl LammpsEngine {
         };
         let max_checks = p.max_relax_steps.div_ceil(p.t_check_every.max(1)).max(1);
         let tags: Vec<String> = targets.iter().map(|t| format!("{t}")).collect();
-        let mut cmd = if self.ranks > 1 {
-            let mut c = Command::new(&self.mpirun);
-            // Slurm's launcher takes -n, mpirun (Open MPI, MPICH) -np
-            let srun = self.mpirun.file_name().is_some_and(|f| f == "srun");
-            c.arg(if srun { "-n" } else { "-np" })
-                .arg(self.ranks.to_string())
-                .arg(&self.wetlmp);
-            c
-        } else {
-            Command::new(&self.wetlmp)
-        };
-        cmd.current_dir(work)
-            .arg("-in")
-            .arg(self.inputs.join("compress.lmp"))
-            .args([
-                "-log",
-                "log.lammps",
-                "-screen",
-                "none",
-                "-var",
-                "wetjam_inputs",
-            ])
-            .arg(&self.inputs)
-            .args([
-                "-var",
-                "data",
-                "start.data",
-                "-var",
-                "bridges",
-                "start.bridges",
-            ])
-            .args(["-var", "by_targets", "yes", "-var", "targets"])
-            .args(&tags);
-        let vars: Vec<(&str, String)> = vec![
+        let mut cmd = self.command(work, "compress.lmp");
+        cmd.args([
+            "-var",
+            "data",
+            "start.data",
+            "-var",
+            "bridges",
+            "start.bridges",
+        ])
+        .args(["-var", "by_targets", "yes", "-var", "targets"])
+        .args(&tags);
+        let mut vars: Vec<(&str, String)> = vec![
             ("dphi", f(p.dphi)),
             ("relaxation", relaxation.to_string()),
             ("T_th", f(p.t_th)),
@@ -181,40 +349,15 @@ impl LammpsEngine {
             ("f_tol", f(p.f_tol)),
             ("fire_dt", f(scene.fire_dt(u.gamma_s))),
             ("dt", f(scene.dt(u.gamma_s))),
-            ("gamma_s", f(cp.gamma_s)),
-            ("xi_n", f(cp.xi_n)),
-            ("theta", f(cp.theta)),
-            ("v_b", f(cp.v_b)),
-            ("convention", cp.convention.name().to_string()),
-            // 0: the law's formula (state.lmp); d_c > 0 is checked with the scene
-            ("d_c", cp.d_c.map_or("0".to_string(), f)),
             ("out", "lmp".to_string()),
         ];
+        vars.extend(law_vars(&cp));
         for (k, v) in &vars {
             cmd.arg("-var").arg(k).arg(v);
         }
-        // the `mpirun` of Open MPI refuses to run as root unless told
-        cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
         let t0 = Instant::now();
-        let out = cmd.output().map_err(|e| {
-            format!(
-                "--engine lammps: cannot start {}: {e}",
-                self.wetlmp.display()
-            )
-        })?;
+        self.run(cmd, work)?;
         let seconds = t0.elapsed().as_secs_f64();
-        let log = std::fs::read_to_string(work.join("log.lammps")).unwrap_or_default();
-        if !out.status.success() {
-            let tail: Vec<&str> = log.lines().rev().take(8).collect();
-            return Err(format!(
-                "LAMMPS failed ({}) in {}: {}",
-                out.status,
-                work.display(),
-                tail.into_iter().rev().collect::<Vec<_>>().join(" | ")
-            )
-            .into());
-        }
         // the branch: phi P Z bridges N_con N_plus N_minus step converged
         let csv = std::fs::read_to_string(work.join("lmp.csv"))?;
         let mut rows = Vec::new();
@@ -286,4 +429,17 @@ impl LammpsEngine {
         }
         Ok(rows)
     }
+}
+
+/// The law of `cp` as the variables of `lammps/inputs/state.lmp`.
+fn law_vars(cp: &ContactParams) -> Vec<(&'static str, String)> {
+    vec![
+        ("gamma_s", f(cp.gamma_s)),
+        ("xi_n", f(cp.xi_n)),
+        ("theta", f(cp.theta)),
+        ("v_b", f(cp.v_b)),
+        ("convention", cp.convention.name().to_string()),
+        // 0: the law's formula (state.lmp); d_c > 0 is checked with the scene
+        ("d_c", cp.d_c.map_or("0".to_string(), f)),
+    ]
 }

@@ -640,7 +640,22 @@ fn measure(
     let res = if sh.g_method == "linear" {
         linear_moduli(scene, u.gamma_s, sys)?
     } else if sh.g_method == "quasistatic" {
-        let (res, elastic) = quasistatic_moduli(scene, u.gamma_s, sys)?;
+        let qs = qs_spec(scene, u.gamma_s);
+        let r = match &opts.engine {
+            // on the LAMMPS engine the quasi-static G is LAMMPS's too (quasistatic.lmp);
+            // the state measured from here on is the one its FIRE relaxed
+            Some(eng) => {
+                let work = paths
+                    .unit(u)
+                    .join("lammps")
+                    .join(format!("qs_{}", phi_tag(phi)));
+                let (r, relaxed) = eng.quasistatic(sys, u.seed, &qs, &work)?;
+                *sys = relaxed;
+                r
+            }
+            None => quasistatic(sys, &qs)?,
+        };
+        let (res, elastic) = quasistatic_moduli(scene, r, sys)?;
         event = elastic;
         res
     } else {
@@ -764,18 +779,18 @@ fn qs_spec(scene: &Scene, gamma_s: f64) -> QuasiStaticSpec {
     }
 }
 
-/// `G` from `± shear.qs_strain` steps each relaxed with FIRE ([`quasistatic`]); `G'' = NaN`
-/// and `sigma_drift = NaN` (no frequency, no cycle), `P` of the relaxed unstrained state,
-/// which `sys` holds on return. Bridges formed and broken count both strained states against
-/// the relaxed unstrained one; the steps are the FIRE iterations of the three relaxations.
-/// With `shear.qs_events = "elastic"`, a measurement whose strain step crossed a
-/// rearrangement reports the elastic `G` instead (and `true`).
+/// The moduli of a quasi-static measurement `r` (`± shear.qs_strain` steps each relaxed with
+/// FIRE, by [`quasistatic`] or on the LAMMPS engine): `G`; `G'' = NaN` and
+/// `sigma_drift = NaN` (no frequency, no cycle); `P` of the relaxed unstrained state, which
+/// `sys` holds. Bridges formed and broken count both strained states against the relaxed
+/// unstrained one; the steps are the FIRE iterations of the three relaxations. With
+/// `shear.qs_events = "elastic"`, a measurement whose strain step crossed a rearrangement
+/// reports the elastic `G` instead (and `true`).
 fn quasistatic_moduli(
     scene: &Scene,
-    gamma_s: f64,
+    r: crate::protocol::quasistatic::QuasiStaticResult,
     sys: &mut System,
 ) -> Res<(crate::protocol::oscillate::ShearResult, bool)> {
-    let r = quasistatic(sys, &qs_spec(scene, gamma_s))?;
     let mut g = r.g;
     let mut event = false;
     if scene.shear.qs_events == "elastic" && r.has_event(scene.observe.g_th) {
