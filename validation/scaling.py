@@ -5,9 +5,9 @@ was measured on this machine: validation/SCALING.md.
         # adds each finished run folder's units to validation/scaling-iterations.csv
     validation/.venv/bin/python validation/scaling.py --collect-lammps-fire validation/work-full
         # LAMMPS's FIRE iterations and seconds of the full mode: validation/scaling-lammps-fire.csv
-    validation/.venv/bin/python validation/scaling.py --collect-lammps-logs RUN
-        # LAMMPS's FIRE loops of an `--engine lammps` run folder (its units' log.lammps):
-        # validation/scaling-lammps-fire-large.csv
+    validation/.venv/bin/python validation/scaling.py --collect-fire-vs-md MD.log FIRE.log ...
+        # LAMMPS's FIRE iteration against its MD step, back to back at N = 1e5
+        # (lammps/bench/fire_vs_md.lmp): validation/scaling-lammps-fire-large.csv
     validation/.venv/bin/python validation/scaling.py
         # writes validation/SCALING.md from those files and validation/performance.csv
 
@@ -105,26 +105,28 @@ def collect_fire(full: Path) -> int:
     return 0
 
 
-def collect_logs(run: Path) -> int:
-    """LAMMPS's FIRE loops in the units of an `--engine lammps` run: per unit, the iterations
-    and seconds of its minimisations (the `Loop time of T on R procs for K steps with N
-    atoms` lines with K > 0) and the ranks."""
+def collect_fire_vs_md(logs: list[Path]) -> int:
+    """LAMMPS's FIRE iterations against its MD steps, back to back on one state
+    (`lammps/bench/fire_vs_md.lmp`): the logs in run order, each MD log followed by its FIRE
+    log; per pair, the last loop of each (the timed one)."""
     loop = re.compile(r"Loop time of ([\d.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+    timed = []
+    for log in logs:
+        text = log.read_text()
+        mode = re.search(r"FIRE_VS_MD mode (\w+)", text)
+        last = list(loop.finditer(text))[-1].groups()
+        timed.append((mode.group(1) if mode else "?", last))
     out = []
-    for log in sorted(run.glob("units/*/lammps/*/log.lammps")):
-        unit = log.parts[-4]
-        ls = [m.groups() for m in loop.finditer(log.read_text()) if int(m.group(3)) > 0]
-        if not ls:
-            continue
-        gs = f"{float(unit.removeprefix('gs').split('_seed')[0]):g}"
-        out.append(dict(n=int(ls[0][3]), gamma_s=gs, seed=unit.split("_seed")[1],
-                        ranks=int(ls[0][1]), fire_iterations=sum(int(x[2]) for x in ls),
-                        loop_seconds=round(sum(float(x[0]) for x in ls), 2), source=run.name))
-    if not out:
-        print(f"scaling: no LAMMPS minimisation in {run}/units/*/lammps/*/log.lammps")
-        return 1
+    for k in range(0, len(timed) - 1, 2):
+        (m1, a), (m2, b) = timed[k], timed[k + 1]
+        if (m1, m2) != ("md", "fire"):
+            print(f"scaling: expected an md log then a fire log, got {m1}, {m2}")
+            return 1
+        out.append(dict(n=int(a[3]), ranks=int(a[1]), md_steps=int(a[2]),
+                        md_seconds=float(a[0]), fire_iterations=int(b[2]),
+                        fire_seconds=float(b[0]), pair=k // 2 + 1))
     write_csv(LARGE_CSV, out, list(out[0]))
-    print(f"scaling: {len(out)} LAMMPS FIRE compressions in {LARGE_CSV}")
+    print(f"scaling: {len(out)} back-to-back pairs in {LARGE_CSV}")
     return 0
 
 
@@ -183,16 +185,11 @@ def report() -> str:
         with open(LARGE_CSV) as fh:
             large = list(csv.DictReader(fh))
     for r in large:
-        # against LAMMPS's MD on as many ranks at that N (2: 2 rate(1) E(2) of the bench)
-        m = next(x for x in lmp if x["n"] == int(r["n"]) and x["case"] == "wet")
-        ranks = int(r["ranks"])
-        md_r = m["rate1"] * (1 if ranks == 1 else 2 * m["eff2"])
-        r["fire_rate"] = int(r["fire_iterations"]) * int(r["n"]) / float(r["loop_seconds"])
-        r["md_rate"] = md_r
-        r["per_iter"] = md_r / r["fire_rate"]
+        r["per_iter"] = (float(r["fire_seconds"]) / int(r["fire_iterations"])) / (
+            float(r["md_seconds"]) / int(r["md_steps"]))
     if large:
-        # the extrapolation is to N >= 1e5: it takes the cost measured at the largest N
-        per_iter = max(r["per_iter"] for r in large if int(r["n"]) == max(int(x["n"]) for x in large))
+        # the extrapolation is to N >= 1e5: it takes the cost measured there
+        per_iter = med([r["per_iter"] for r in large])
     # atom-iterations per second of one rank at the largest N: its MD rate over that factor
     rate = {m["case"]: m["rate1"] / per_iter for m in lmp if m["n"] == big}
     bpp = {m["case"]: m["bytes_per_particle"] for m in lmp if m["n"] == big}
@@ -221,15 +218,16 @@ def report() -> str:
           f"**{per_iter_small:.2f} MD steps** at N = {fire[0]['n']} (measured: {len(fire)} FIRE "
           f"compressions of the full mode, {fire_rate:.3g} atom-iterations/s against "
           f"{md_rate:.3g} atom-steps/s of MD on 1 rank, `validation/scaling-lammps-fire.csv`)"
-          + ("" if not large else "; at larger N it costs more (measured: "
-             + "; ".join(f"N = {int(r['n']):.0e}, Γs = {r['gamma_s']}, {r['ranks']} ranks: "
-                         f"{r['fire_iterations']} iterations in {float(r['loop_seconds']):.0f} s, "
-                         f"{r['fire_rate']:.3g} atom-iterations/s against {r['md_rate']:.3g} "
-                         f"atom-steps/s of MD on as many ranks, **{r['per_iter']:.2f} MD steps**"
-                         for r in large)
-             + ", `validation/scaling-lammps-fire-large.csv` from `scripts/engine-demo.sh`; "
-               "the cause is not found, validation/engine-demo/). The extrapolation below "
-               f"takes **{per_iter:.2f}**, the cost at the largest N measured") + ".",
+          + ("" if not large else
+             f"; at N = {int(large[0]['n']):.0e} on {large[0]['ranks']} ranks, measured back "
+             f"to back on one state (`lammps/bench/fire_vs_md.lmp`, {len(large)} pairs of "
+             f"{large[0]['md_steps']} MD steps and as many FIRE iterations, "
+             f"`validation/scaling-lammps-fire-large.csv`), **"
+             + ", ".join(f"{r['per_iter']:.2f}" for r in large)
+             + f" MD steps**; the extrapolation below takes their median, {per_iter:.2f}. Rates "
+               "measured at different times do not give this ratio on this machine: LAMMPS's "
+               "MD rate at N = 1e5 on 2 ranks fell from 7.0e6 to 2.9e6 atom-steps/s between "
+               "02:55 and 04:52 UTC of one day, with the same input") + ".",
           "",
           "| N | case | units | FIRE iterations (median, min–max) | measurement s per state (median) | run |",
           "| ---: | --- | ---: | ---: | ---: | --- |"]
@@ -344,15 +342,15 @@ def main() -> int:
     ap.add_argument("--collect", nargs="+", type=Path, metavar="RUN")
     ap.add_argument("--collect-lammps-fire", type=Path, metavar="FULL",
                     help="the full mode's output folder (validation/work-full)")
-    ap.add_argument("--collect-lammps-logs", type=Path, metavar="RUN",
-                    help="an --engine lammps run folder (runs/engine-demo/lammps)")
+    ap.add_argument("--collect-fire-vs-md", nargs="+", type=Path, metavar="LOG",
+                    help="logs of lammps/bench/fire_vs_md.lmp, md then fire, pair by pair")
     a = ap.parse_args()
     if a.collect:
         return collect(a.collect)
     if a.collect_lammps_fire:
         return collect_fire(a.collect_lammps_fire)
-    if a.collect_lammps_logs:
-        return collect_logs(a.collect_lammps_logs)
+    if a.collect_fire_vs_md:
+        return collect_fire_vs_md(a.collect_fire_vs_md)
     wj.write_text_atomic(wj.VALIDATION / "SCALING.md", report())
     print("scaling: validation/SCALING.md written")
     return 0
