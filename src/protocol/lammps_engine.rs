@@ -211,7 +211,7 @@ impl LammpsEngine {
         }
         let log = self.run(cmd, work)?;
         // QS_STATE side S iterations I max_force F sigma_xy X P P n_con C bridges B
-        let mut sides: Vec<(String, u64, f64, f64, f64)> = Vec::new();
+        let mut sides: Vec<QsSide> = Vec::new();
         for l in log.lines().filter(|l| l.starts_with("QS_STATE ")) {
             let w: Vec<&str> = l.split_whitespace().collect();
             let num = |k: &str| -> Res<f64> {
@@ -224,16 +224,16 @@ impl LammpsEngine {
                     .parse::<f64>()?)
             };
             let side = w.get(2).ok_or(format!("no side in: {l}"))?.to_string();
-            sides.push((
+            sides.push(QsSide {
                 side,
-                num("iterations")? as u64,
-                num("max_force")?,
-                num("sigma_xy")?,
-                num("P")?,
-            ));
+                iterations: num("iterations")? as u64,
+                max_force: num("max_force")?,
+                sigma_xy: num("sigma_xy")?,
+                pressure: num("P")?,
+            });
         }
         let get = |s: &str| {
-            sides.iter().find(|x| x.0 == s).cloned().ok_or_else(|| {
+            sides.iter().find(|x| x.side == s).cloned().ok_or_else(|| {
                 format!(
                     "quasistatic.lmp reported no relaxed {s} state; see {}",
                     work.join("log.lammps").display()
@@ -242,14 +242,14 @@ impl LammpsEngine {
         };
         let (m, r, p) = (get("minus")?, get("ref")?, get("plus")?);
         for x in [&m, &r, &p] {
-            if x.2.is_nan() || x.2 >= spec.f_tol {
+            if x.max_force.is_nan() || x.max_force >= spec.f_tol {
                 return Err(format!(
                     "LAMMPS's FIRE did not reach max|F| < {:e} at the {} side (max|F| = {:e} \
                      after {} iterations, shear.qs_f_tol); see {}",
                     spec.f_tol,
-                    x.0,
-                    x.2,
-                    x.1,
+                    x.side,
+                    x.max_force,
+                    x.iterations,
                     work.join("log.lammps").display()
                 )
                 .into());
@@ -284,9 +284,9 @@ impl LammpsEngine {
         let before = sys.bridges();
         let res = QuasiStaticResult {
             strain: spec.strain,
-            g: (p.3 - m.3) / (2.0 * spec.strain),
-            sigma: [m.3, r.3, p.3],
-            pressure: r.4,
+            g: (p.sigma_xy - m.sigma_xy) / (2.0 * spec.strain),
+            sigma: [m.sigma_xy, r.sigma_xy, p.sigma_xy],
+            pressure: r.pressure,
             formed: [
                 bs[0].difference(&bs[1]).len(),
                 bs[2].difference(&bs[1]).len(),
@@ -297,8 +297,8 @@ impl LammpsEngine {
             ],
             formed_ref: bs[1].difference(&before).len(),
             broken_ref: before.difference(&bs[1]).len(),
-            iterations: [m.1, r.1, p.1],
-            max_force: [m.2, r.2, p.2],
+            iterations: [m.iterations, r.iterations, p.iterations],
+            max_force: [m.max_force, r.max_force, p.max_force],
             bridges: bs,
         };
         Ok((res, relaxed))
@@ -442,4 +442,15 @@ fn law_vars(cp: &ContactParams) -> Vec<(&'static str, String)> {
         // 0: the law's formula (state.lmp); d_c > 0 is checked with the scene
         ("d_c", cp.d_c.map_or("0".to_string(), f)),
     ]
+}
+
+/// One relaxed state of `quasistatic.lmp` (its `QS_STATE` line).
+#[derive(Debug, Clone)]
+struct QsSide {
+    /// `minus`, `ref` or `plus`.
+    side: String,
+    iterations: u64,
+    max_force: f64,
+    sigma_xy: f64,
+    pressure: f64,
 }
