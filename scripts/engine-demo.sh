@@ -6,7 +6,9 @@
 #
 #   scripts/engine-demo.sh                     the two runs, then the report
 #   scripts/engine-demo.sh --same-n            also the Rust engine at N = 1e5 (from the same
-#                                              prepared states as the LAMMPS run)
+#                                              prepared states as the LAMMPS run: its overlap
+#                                              removal then stays in wetjam, --prepare wetjam;
+#                                              without --same-n it runs on LAMMPS)
 #   scripts/engine-demo.sh --lammps-shard 2/2  the LAMMPS run of one unit only (2/2: the wet
 #                                              one; 1/2: the dry one); the report covers
 #                                              what has run
@@ -65,7 +67,9 @@ timed() { # name, then the command
     echo "engine-demo: $name stopped (status $?); see $out/$name/units.csv" >&2; }
 }
 
-timed lammps "$bin" run "$scene" --engine lammps --np "$np" ${shard:+--shard "$shard"}
+prepare=lammps
+[ "$same_n" = 1 ] && prepare=wetjam
+timed lammps "$bin" run "$scene" --engine lammps --np "$np" --prepare "$prepare" ${shard:+--shard "$shard"}
 # a shard writes no tables: join what has run
 [ -z "$shard" ] || "$bin" merge "$out/lammps" --quiet
 timed spread "$bin" run "$scene" --set "system.n=$n_spread" --set "system.seeds=$seeds"

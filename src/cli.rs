@@ -121,15 +121,20 @@ pub struct RunArgs {
     /// Override a scene key, e.g. `--set system.n=1000` (TOML values; repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// wetjam (this process) | lammps: compress each unit on LAMMPS (`mpirun -np NP
-    /// wetlmp`, lammps/inputs/compress.lmp; WETLMP, MPIRUN, WETJAM_LAMMPS_INPUTS locate
-    /// them) and measure the quasi-static G there too (quasistatic.lmp), import the states
-    /// and measure the rest here.
+    /// wetjam (this process) | lammps: remove each unit's overlaps and compress it on
+    /// LAMMPS (`mpirun -np NP wetlmp`, lammps/inputs/prepare.lmp and compress.lmp; WETLMP,
+    /// MPIRUN, WETJAM_LAMMPS_INPUTS locate them) and measure the quasi-static G there too
+    /// (quasistatic.lmp), import the states and measure the rest here.
     #[arg(long, default_value = "wetjam")]
     engine: String,
     /// MPI ranks of the LAMMPS engine.
     #[arg(long, default_value_t = 1)]
     np: usize,
+    /// With `--engine lammps`, where the preparation's overlap removal runs: lammps
+    /// (lammps/inputs/prepare.lmp, on the same ranks) | wetjam (this process: the two engines
+    /// then start each unit from the same state). The random placement is wetjam's on both.
+    #[arg(long, default_value = "lammps")]
+    prepare: String,
 }
 
 #[derive(Args)]
@@ -468,9 +473,23 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             let scene = load_scene_with(&a.scene, &a.set)?;
             let shard = a.shard.as_deref().map(parse_shard).transpose()?;
             let out = a.out.unwrap_or_else(|| PathBuf::from(&scene.output.dir));
+            let prepare_on_lammps = match a.prepare.as_str() {
+                "lammps" => true,
+                "wetjam" => false,
+                other => {
+                    return Err(format!(
+                        "invalid parameter `--prepare` = {other:?}: allowed values are \
+                         \"lammps\" and \"wetjam\""
+                    )
+                    .into())
+                }
+            };
             let engine = match a.engine.as_str() {
                 "wetjam" => None,
-                "lammps" => Some(wetjam::protocol::lammps_engine::LammpsEngine::new(a.np)),
+                "lammps" => Some(wetjam::protocol::lammps_engine::LammpsEngine {
+                    prepare: prepare_on_lammps,
+                    ..wetjam::protocol::lammps_engine::LammpsEngine::new(a.np)
+                }),
                 other => {
                     return Err(format!(
                         "invalid parameter `--engine` = {other:?}: allowed values are \

@@ -112,6 +112,47 @@ fn under_shear_the_peculiar_velocity_is_one_rounding_away() {
     std::fs::remove_dir_all(&d).ok();
 }
 
+/// LAMMPS's `write_data` adds image flags to the position in its cell. They change nothing:
+/// under shear the positions come back bit for bit and the velocities as without flags (an
+/// unwrap by the flags, then wetjam's wrap, moved positions by a rounding of L, and took
+/// the peculiar velocity from the unwrapped y, off by gammadot L per y image).
+#[test]
+fn image_flags_of_a_lammps_data_file_change_nothing() {
+    let d = dir("images");
+    let sys = wet_state(0.01);
+    let stem = export(&sys, &d);
+    let data = std::fs::read_to_string(with_ext(&stem, "data")).unwrap();
+    let mut in_atoms = false;
+    let flagged: Vec<String> = data
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if l.starts_with("Atoms") || l.starts_with("Velocities") {
+                in_atoms = l.starts_with("Atoms");
+            }
+            let fields = l.split_whitespace().count();
+            if in_atoms && fields == 7 {
+                let flags = ["1 -1 2", "0 3 0", "-2 0 -1"][k % 3];
+                format!("{l} {flags}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    let with_flags = d.join("flags.data");
+    std::fs::write(&with_flags, flagged.join("\n") + "\n").unwrap();
+    assert!(flagged.iter().any(|l| l.ends_with(" 0 3 0")));
+    let bridges = with_ext(&stem, "bridges");
+    let plain = lammps::import(&with_ext(&stem, "data"), Some(&bridges), &opts(None)).unwrap();
+    let flags = lammps::import(&with_flags, Some(&bridges), &opts(None)).unwrap();
+    let (x, y) = (by_id(&plain.system), by_id(&flags.system));
+    for (id, (p, q)) in x.iter().zip(&y).enumerate() {
+        assert!(p == q, "id {id}: {p:?} -> {q:?}");
+    }
+    assert_eq!(plain.system.bridges(), flags.system.bridges());
+    std::fs::remove_dir_all(&d).ok();
+}
+
 #[test]
 fn a_dump_in_the_triclinic_cell_comes_back_to_the_same_particles() {
     let d = dir("dump");

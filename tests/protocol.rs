@@ -477,6 +477,7 @@ fn the_lammps_engine_refuses_what_compress_lmp_cannot_do() {
         wetlmp: PathBuf::from(env!("CARGO_BIN_EXE_wetjam")),
         mpirun: PathBuf::from("mpirun"),
         inputs: root.join("lammps/inputs"),
+        prepare: true,
     };
     let scene = |from: &str, to: &str| Scene::from_toml(&TINY.replace(from, to), "s.toml").unwrap();
     // TINY: Adams (the default integrator) with the MD relaxation

@@ -105,9 +105,10 @@ SECTIONS = [
      "bridges migrate between the two ranks."),
     ("engine", "7. The LAMMPS engine: `wetjam run --engine lammps --np 2`",
      "A tiny scene (N = 128, Γs = 0 and 3e-3, FIRE relaxation, φ = 0.64 and 0.68) run by both "
-     "engines: LAMMPS compresses each unit (`lammps/inputs/compress.lmp` through the scene's "
-     "φ, on 2 ranks) and measures its quasi-static G (`lammps/inputs/quasistatic.lmp`), and "
-     "wetjam imports each state and measures the rest. The two engines follow different "
+     "engines: LAMMPS removes the overlaps of wetjam's random placement of each unit "
+     "(`lammps/inputs/prepare.lmp`), compresses it (`lammps/inputs/compress.lmp` through the "
+     "scene's φ, on 2 ranks) and measures its quasi-static G (`lammps/inputs/quasistatic.lmp`), "
+     "and wetjam imports each state and measures the rest. The two engines follow different "
      "branches (their FIRE minimisers differ in details), so the values of the two runs are "
      "compared in the full mode only (`REPORT-full.md`); the LAMMPS engine's G is compared "
      "with wetjam's quasi-static G of the same saved states."),
@@ -131,7 +132,7 @@ EXPECTED = {
     "mpi": 29,
     "structure": 40,
     "force_curve": 2,
-    "engine": 5,
+    "engine": 7,
 }
 
 

@@ -287,7 +287,10 @@ def report() -> str:
     meas = {case: [u for u in units if (float(u["gamma_s"]) > 0) == (case == "wet")]
             for case in ("dry", "wet")}
     L += ["", "## What stays on one node: the measurement", "",
-          "`--engine lammps` compresses on LAMMPS and measures the quasi-static G there; the "
+          "`--engine lammps` removes the overlaps of the initial placement "
+          "(`lammps/inputs/prepare.lmp`) and compresses on LAMMPS, and measures the "
+          "quasi-static G there; the random placement itself is drawn by wetjam (O(N), one "
+          "placement per seed on both engines); the "
           "rest of the measurement of each state (linear B, g(r), Voronoi) is wetjam's, on the "
           "threads of one node. The cost of the whole measurement by wetjam, measured here per "
           "state (the units as run, 1–2 threads; a study has 38 states a unit):", ""]

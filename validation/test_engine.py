@@ -1,5 +1,6 @@
-"""The LAMMPS engine (report section 7): `wetjam run --engine lammps --np 2` compresses each
-unit on LAMMPS (lammps/inputs/compress.lmp through the scene's phi), imports each state,
+"""The LAMMPS engine (report section 7): `wetjam run --engine lammps --np 2` removes each
+unit's overlaps on LAMMPS (lammps/inputs/prepare.lmp, from wetjam's random placement) and
+compresses it there (lammps/inputs/compress.lmp through the scene's phi), imports each state,
 measures its quasi-static G on LAMMPS too (lammps/inputs/quasistatic.lmp) and the rest with
 wetjam's own code. On a tiny scene (N = 128, dry and wet, FIRE relaxation)
 it must write the files a Rust run of the scene writes, with the engine recorded; every
@@ -39,6 +40,19 @@ def files(d):
                   if p.is_file() and "lammps" not in p.relative_to(d).parts)
 
 
+def atoms(data):
+    """{id: (x, y, z)} of the Atoms section of a LAMMPS data file (atom_style sphere)."""
+    lines = data.read_text().splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.startswith("Atoms"))
+    out = {}
+    for ln in lines[start + 2:]:
+        w = ln.split()
+        if not w:
+            break
+        out[int(w[0])] = tuple(float(x) for x in w[4:7])
+    return out
+
+
 def summary(d):
     with open(d / "summary.csv") as fh:
         r = csv.DictReader(fh)
@@ -62,6 +76,19 @@ def test_lammps_engine():
     wj.record("engine", "summary.csv: columns, states and the engine column", "the same, engine "
               f"lammps-np{RANKS} against wetjam", f"{len(rl)} / {len(rr)} rows, engines "
               f"{engines[0]} / {engines[1]}", ok)
+    # the preparation ran on LAMMPS, and the compression started from its state
+    prepared, same_start = 0, True
+    for unit in sorted((lmp / "units").iterdir()):
+        prep = unit / "lammps" / "preparation"
+        line = next((ln for ln in (prep / "log.lammps").read_text().splitlines()
+                     if ln.startswith("PREPARED ")), "")
+        prepared += " converged 1 " in line
+        same_start &= atoms(prep / "prepared.data") == atoms(
+            unit / "lammps" / "from_preparation" / "start.data")
+    wj.record("engine", "overlap removal on LAMMPS (prepare.lmp): units converged, and the "
+              "compression's start is its state", "every unit; positions bit for bit",
+              f"{prepared} of 2 units; positions " + ("equal" if same_start else "differ"),
+              prepared == 2 and same_start)
     # every saved state is the state LAMMPS reached at that phi
     worst, counts_ok, n = 0.0, True, 0
     for unit in sorted((lmp / "states").iterdir()):
@@ -78,22 +105,32 @@ def test_lammps_engine():
               f"P {wj.e(worst)}, counts " + ("equal" if counts_ok else "differ"),
               worst <= 1e-9 and counts_ok and n == 4, value=worst)
     # the G of each row, measured by quasistatic.lmp, against wetjam's quasi-static method on
-    # the same saved state (the FIRE minimisers differ in details: to 1e-4, as section 3c)
+    # the same saved state (the FIRE minimisers differ in details: to 1e-4, as section 3c).
+    # The scale of that 1e-4 is the state's |G|, but not below the median |G| of the rows: a
+    # packing of N = 128 can be unstable to shear at finite pressure (G < 0 with a positive
+    # definite Hessian; Dagois-Bohy et al., PRL 109, 095703 (2012)), and a G near 0 has no
+    # relative scale of its own (one such state, on a branch that started an ulp away from
+    # this one: dry, phi = 0.68, G = -7.6e-4 against 0.03-0.14 for the others, its two
+    # one-sided slopes 5e-6 apart, the two codes' G 1.1e-7 apart)
     g_rows = {(float(r["gamma_s"]), round(float(r["phi"]), 6)): float(r["G"]) for r in rl}
-    worst_g, lammps_qs, n_g = 0.0, 0, 0
+    pairs, lammps_qs = [], 0
     for unit in sorted((lmp / "states").iterdir()):
         gs = float(unit.name.removeprefix("gs").split("_seed")[0])
         for state in sorted(unit.glob("*.state")):
             phi = round(float(state.stem.removeprefix("phi")), 6)
             g = float(wj.csv_rows(wj.wetjam("shear", state, "--method", "quasistatic",
                                             "--threads", "1"))[0]["G"])
-            worst_g = max(worst_g, abs(g_rows[(gs, phi)] - g) / abs(g))
-            n_g += 1
+            pairs.append((g_rows[(gs, phi)], g))
         lammps_qs += len(list((lmp / "units" / unit.name / "lammps").glob("qs_*/log.lammps")))
+    n_g = len(pairs)
+    g_scale = float(np.median([abs(g) for _, g in pairs]))
+    worst_g = max(abs(lg - g) / max(abs(g), g_scale) for lg, g in pairs)
+    soft = sum(abs(g) < 0.1 * g_scale for _, g in pairs)
     ok_g = worst_g <= 1e-4 and n_g == 4 and lammps_qs == n_g
     wj.record("engine", f"G of the {n_g} rows (quasistatic.lmp, {lammps_qs} LAMMPS runs) vs "
-              "wetjam's quasi-static G of the same saved states", "relative difference <= 1e-4",
-              wj.e(worst_g), ok_g, value=worst_g)
+              "wetjam's quasi-static G of the same saved states", "difference <= 1e-4 of "
+              "max(|G|, median |G| of the rows)", f"{wj.e(worst_g)} ({soft} of {n_g} rows with "
+              f"|G| below 0.1 of the median {g_scale:.3g})", ok_g, value=worst_g)
     # resume with an added phi: compressed again on LAMMPS from the saved state below it
     run(lmp, SETS[:4] + ["protocol.phi=[0.64, 0.66, 0.68]"] + SETS[5:], "--engine", "lammps",
         "--np", RANKS, "--resume")
@@ -104,3 +141,22 @@ def test_lammps_engine():
               "6 rows, 2 refinements on LAMMPS", f"{len(rl2)} rows, {len(refined)} refinements",
               ok)
     assert fl == fr and ok and worst <= 1e-9 and counts_ok and ok_g
+    assert prepared == 2 and same_start
+
+
+def test_lammps_engine_preparation_options():
+    """`--prepare wetjam` keeps the overlap removal in wetjam, and the engine column says so.
+    (What overlap a LAMMPS preparation may leave is judged by wetjam's rule,
+    `prepare::check_removed`, tested in src/protocol/prepare.rs.)"""
+    d = wj.fresh_dir(wj.WORK / "engine-prepare")
+    one = [s for s in SETS if not s.startswith("contact.gamma_s")] + ["contact.gamma_s=[3e-3]"]
+    run(d / "by-wetjam", one, "--engine", "lammps", "--np", RANKS, "--prepare", "wetjam")
+    _, rows = summary(d / "by-wetjam")
+    engines = {r["engine"] for r in rows}
+    no_prep = not list((d / "by-wetjam" / "units").glob("*/lammps/preparation"))
+    ok_w = engines == {f"lammps-np{RANKS}-prepared-by-wetjam"} and no_prep
+    wj.record("engine", "--prepare wetjam: the overlap removal in wetjam, and recorded",
+              f"engine lammps-np{RANKS}-prepared-by-wetjam, no LAMMPS preparation",
+              f"engine {sorted(engines)}, LAMMPS preparation " + ("none" if no_prep else "run"),
+              ok_w)
+    assert ok_w

@@ -11,6 +11,7 @@ gamma_0 omega p_y T (p_y the peculiar y momentum, T the period).
 import argparse
 import math
 import os
+import random
 import subprocess
 import sys
 
@@ -30,6 +31,19 @@ def velocities(path):
         if not t:
             break
         out[int(t[0])] = [float(v) for v in t[1:4]]
+    return out
+
+
+def read_positions(path):
+    """{id: [x, y, z]} of the Atoms section of a data file (atom_style sphere)."""
+    lines = open(path).read().splitlines()
+    k = next(i for i, l in enumerate(lines) if l.startswith("Atoms"))
+    out = {}
+    for l in lines[k + 2:]:
+        t = l.split()
+        if not t:
+            break
+        out[int(t[0])] = [float(v) for v in t[4:7]]
     return out
 
 
@@ -60,6 +74,32 @@ def main():
     write_data(st, os.path.join(wd, "state.data"))
     pairs = [(i + 1, j + 1) for i in range(n) for j in range(i + 1, n) if separation(st, i, j) <= 0]
     write_bridges(pairs, os.path.join(wd, "state.bridges"))
+
+    # prepare.lmp: the overlaps of a random placement at phi = 0.45 removed on 2 ranks, with
+    # the dry undamped law whatever the law variables say (LAW is wet); no pair overlaps by
+    # more than the round-off wetjam accepts (prepare.rs, OVERLAP_TOL = 1e-12)
+    rng = random.Random(3)
+    n_r = 200
+    L_r = (n_r * math.pi / (6.0 * 0.45)) ** (1.0 / 3.0)
+    placed = {"L": L_r, "xy": 0.0, "diam": [1.0] * n_r,
+              "pos": [[rng.random() * L_r for _ in range(3)] for _ in range(n_r)],
+              "vel": [[0.0, 0.0, 0.0]] * n_r}
+    write_data(placed, os.path.join(wd, "placed.data"))
+    overlaps0 = sum(separation(placed, i, j) < 0 for i in range(n_r) for j in range(i + 1, n_r))
+    r = lmp("prepare.lmp", ["-var", "data", "placed.data", "-var", "out", "prepared"] + LAW,
+            np=2, log="prepare")
+    log = open(os.path.join(wd, "prepare.log")).read() if os.path.exists(
+        os.path.join(wd, "prepare.log")) else ""
+    line = next((l for l in log.splitlines() if l.startswith("PREPARED ")), "")
+    worst = float("nan")
+    if r.returncode == 0 and os.path.exists(os.path.join(wd, "prepared.data")):
+        got = read_positions(os.path.join(wd, "prepared.data"))
+        done = dict(placed, pos=[got[k + 1] for k in range(n_r)])
+        worst = min(separation(done, i, j) for i in range(n_r) for j in range(i + 1, n_r))
+    check(r.returncode == 0 and " converged 1 " in line and overlaps0 > 50 and worst >= -1e-12
+          and any(l.startswith("pair_style wet/capillary 1.0 0.0 0.0 ") for l in log.splitlines()),
+          f"prepare.lmp (np 2): {overlaps0} overlaps of a random placement removed "
+          f"(min separation {worst:.3g}), dry and undamped: {line}", r.stdout + r.stderr)
 
     r = lmp("relax.lmp", ["-var", "data", "state.data", "-var", "bridges", "state.bridges",
                           "-var", "T_th", "1e-7", "-var", "t_check_every", "200", "-var", "max_checks",

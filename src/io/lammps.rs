@@ -383,25 +383,20 @@ fn parse_data(text: &str, path: &Path) -> Result<(String, LmpBox, Vec<LmpAtom>),
                 }
                 let d = num(path, ln, f[2], "a diameter")?;
                 let rho = num(path, ln, f[3], "a density")?;
-                let mut r = Vec3::new(
+                let r = Vec3::new(
                     num(path, ln, f[4], "x")?,
                     num(path, ln, f[5], "y")?,
                     num(path, ln, f[6], "z")?,
                 );
                 if f.len() == 10 {
-                    // unwrap by the image flags (the tilt moves x with the y image)
-                    let im = [
-                        num(path, ln, f[7], "an image flag")?,
-                        num(path, ln, f[8], "an image flag")?,
-                        num(path, ln, f[9], "an image flag")?,
-                    ];
-                    if im != [0.0; 3] {
-                        let l = [
-                            bx.hi[0] - bx.lo[0],
-                            bx.hi[1] - bx.lo[1],
-                            bx.hi[2] - bx.lo[2],
-                        ];
-                        r += Vec3::new(im[0] * l[0] + im[1] * bx.xy, im[1] * l[1], im[2] * l[2]);
+                    // The image flags are read (a malformed one is refused) and not applied:
+                    // wetjam holds positions wrapped into its box, which the position in
+                    // LAMMPS's cell gives bit for bit where it lies inside [0, L)^3 (an
+                    // unwrap and wrap would move it by a rounding of L), and the lab
+                    // velocity belongs to the wrapped position (`fix deform remap v` jumps
+                    // it as the atom crosses y), so the peculiar one is taken from that y.
+                    for c in &f[7..10] {
+                        num(path, ln, c, "an image flag")?;
                     }
                 }
                 atoms.push(LmpAtom {

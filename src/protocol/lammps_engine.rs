@@ -1,7 +1,11 @@
-//! The compression of a scene's unit, and the quasi-static `G` of its states, on LAMMPS
-//! (`wetjam run --engine lammps --np K`).
+//! The preparation and compression of a scene's unit, and the quasi-static `G` of its
+//! states, on LAMMPS (`wetjam run --engine lammps --np K`).
 //!
-//! The unit's prepared state (or the saved state a resumed run continues from) is exported
+//! The unit's random placement is drawn by wetjam from its seed (one placement per seed on
+//! both engines; O(N), a negligible part of the preparation), and its overlaps are removed
+//! on LAMMPS by `lammps/inputs/prepare.lmp` ([`LammpsEngine::prepare`]; with `--prepare
+//! wetjam`, by wetjam, for a comparison of the engines from the same start). The prepared
+//! state (or the saved state a resumed run continues from) is exported
 //! (`io::lammps::export`). `lammps/inputs/compress.lmp` then makes the steps of
 //! `protocol.dphi` through the requested `phi` on `mpirun -np K wetlmp` (SPEC §3.2, each
 //! step's last one shortened to land on its target, as [`super::compress::compress`]). Each
@@ -24,9 +28,13 @@ use std::process::Command;
 use std::time::Instant;
 
 use crate::engine::params::ContactParams;
+use crate::engine::state::BridgeSet;
 use crate::engine::system::System;
 use crate::io::lammps::{self, ImportOptions, Template};
 use crate::io::table::f;
+use crate::protocol::prepare::{
+    check_removed, dry, PREPARE_FIRE_DT, PREPARE_F_TOL, PREPARE_MAX_ITER,
+};
 use crate::protocol::quasistatic::{QuasiStaticResult, QuasiStaticSpec};
 use crate::scene::{Relaxation, Scene, Unit};
 
@@ -43,6 +51,10 @@ pub struct LammpsEngine {
     pub mpirun: PathBuf,
     /// The folder of `compress.lmp` and `state.lmp` (`lammps/inputs`).
     pub inputs: PathBuf,
+    /// The preparation's overlap removal runs on LAMMPS too (`--prepare lammps`, the
+    /// default); `false` (`--prepare wetjam`): wetjam prepares, and the two engines start a
+    /// unit from the same state.
+    pub prepare: bool,
 }
 
 impl LammpsEngine {
@@ -57,6 +69,7 @@ impl LammpsEngine {
             wetlmp: env_path("WETLMP", root.join("build/lammps/wetlmp")),
             mpirun: env_path("MPIRUN", PathBuf::from("mpirun")),
             inputs: env_path("WETJAM_LAMMPS_INPUTS", root.join("lammps/inputs")),
+            prepare: true,
         }
     }
 
@@ -74,6 +87,9 @@ impl LammpsEngine {
             .into());
         }
         let mut inputs = vec!["compress.lmp"];
+        if self.prepare {
+            inputs.push("prepare.lmp");
+        }
         if scene.shear.g_method == "quasistatic" {
             inputs.push("quasistatic.lmp");
         }
@@ -181,6 +197,62 @@ impl LammpsEngine {
         Ok(log)
     }
 
+    /// The overlap removal of SPEC §3.1 on LAMMPS: `placed` (a unit's random placement at
+    /// `phi_ini`, drawn by wetjam from `seed`, so that a seed is one placement on both
+    /// engines) is minimised by `lammps/inputs/prepare.lmp` in `work`, with the FIRE of
+    /// [`remove_overlaps`](crate::protocol::prepare::remove_overlaps), and imported back.
+    /// The verdict on what overlap is left is wetjam's ([`check_removed`]); the returned
+    /// state has the unit's law, no bridges and zero velocities, as the Rust preparation's.
+    pub fn prepare(&self, placed: &System, seed: u64, work: &Path) -> Res<System> {
+        std::fs::create_dir_all(work)?;
+        lammps::export(placed, seed, &work.join("placed"))?;
+        let mut cmd = self.command(work, "prepare.lmp");
+        let mut vars: Vec<(&str, String)> = vec![
+            ("data", "placed.data".to_string()),
+            ("f_tol", f(PREPARE_F_TOL)),
+            ("max_iter", PREPARE_MAX_ITER.to_string()),
+            ("fire_dt", f(PREPARE_FIRE_DT)),
+            ("out", "prepared".to_string()),
+        ];
+        // prepare.lmp sets gamma_s = xi_n = 0 itself; the rest of the law is the unit's
+        vars.extend(law_vars(&placed.params));
+        for (k, v) in &vars {
+            cmd.arg("-var").arg(k).arg(v);
+        }
+        let log = self.run(cmd, work)?;
+        let line = log
+            .lines()
+            .find(|l| l.starts_with("PREPARED "))
+            .ok_or_else(|| {
+                format!(
+                    "prepare.lmp reported no PREPARED line; see {}",
+                    work.join("log.lammps").display()
+                )
+            })?;
+        let iterations = log_value(line, "iterations")? as u64;
+        let template = Template {
+            params: dry(placed.params),
+            species: placed.state.species_table.clone(),
+            seed,
+            time: 0.0,
+            step: 0,
+            gamma: 0.0,
+            gammadot: 0.0,
+        };
+        let opts = ImportOptions {
+            template: Some(template),
+            gamma: Some(0.0),
+            gammadot: Some(0.0),
+            skin: placed.nlist.skin,
+        };
+        let mut sys = lammps::import(&work.join("prepared.data"), None, &opts)?.system;
+        check_removed(&mut sys, iterations, "LAMMPS FIRE")?;
+        sys.set_params(placed.params)?;
+        sys.set_bridges(BridgeSet::default());
+        sys.touch();
+        Ok(sys)
+    }
+
     /// The quasi-static `G` of `sys` (SPEC §3.4) by `lammps/inputs/quasistatic.lmp` in
     /// `work`: FIRE to `spec.f_tol`, then `-strain` and `+strain` steps each relaxed again,
     /// as [`crate::protocol::quasistatic::quasistatic`] does in this process. Returns the
@@ -213,17 +285,12 @@ impl LammpsEngine {
         // QS_STATE side S iterations I max_force F sigma_xy X P P n_con C bridges B
         let mut sides: Vec<QsSide> = Vec::new();
         for l in log.lines().filter(|l| l.starts_with("QS_STATE ")) {
-            let w: Vec<&str> = l.split_whitespace().collect();
-            let num = |k: &str| -> Res<f64> {
-                let i = w
-                    .iter()
-                    .position(|x| *x == k)
-                    .ok_or(format!("no {k} in: {l}"))?;
-                Ok(w.get(i + 1)
-                    .ok_or(format!("no {k} value in: {l}"))?
-                    .parse::<f64>()?)
-            };
-            let side = w.get(2).ok_or(format!("no side in: {l}"))?.to_string();
+            let num = |k: &str| log_value(l, k);
+            let side = l
+                .split_whitespace()
+                .nth(2)
+                .ok_or(format!("no side in: {l}"))?
+                .to_string();
             sides.push(QsSide {
                 side,
                 iterations: num("iterations")? as u64,
@@ -429,6 +496,18 @@ impl LammpsEngine {
         }
         Ok(rows)
     }
+}
+
+/// The number after the word `key` in a line the inputs print (`QS_STATE ... max_force F`).
+fn log_value(line: &str, key: &str) -> Res<f64> {
+    let w: Vec<&str> = line.split_whitespace().collect();
+    let i = w
+        .iter()
+        .position(|x| *x == key)
+        .ok_or(format!("no {key} in: {line}"))?;
+    Ok(w.get(i + 1)
+        .ok_or(format!("no {key} value in: {line}"))?
+        .parse::<f64>()?)
 }
 
 /// The law of `cp` as the variables of `lammps/inputs/state.lmp`.

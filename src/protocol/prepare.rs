@@ -73,34 +73,49 @@ pub fn random_mixture(
 /// every preparation there.
 pub const OVERLAP_TOL: f64 = 1e-12;
 
+/// The FIRE of the overlap removal (SPEC §3.1), the same on both engines
+/// (`lammps/inputs/prepare.lmp` takes these values from `wetjam run --engine lammps`):
+/// the initial step, the tolerance on `max_i |F_i|` and the iteration budget.
+pub const PREPARE_FIRE_DT: f64 = 0.05;
+pub const PREPARE_F_TOL: f64 = 1e-14;
+pub const PREPARE_MAX_ITER: u64 = 200_000;
+
 /// Remove all overlaps (SPEC §3.1): FIRE on the dry repulsive law, then clear bridges and
 /// velocities. Fails if a pair overlaps by more than [`OVERLAP_TOL`] (the packing fraction
 /// is too high to unjam).
 pub fn remove_overlaps(sys: &mut System, dt: f64) -> Result<FireReport, SimError> {
     let wet_params = sys.params;
-    let dry = ContactParams {
-        gamma_s: 0.0,
-        ..wet_params
-    };
-    sys.set_params(dry)?;
-    let mut fp = FireParams::new(dt, 1e-14);
-    fp.max_iter = 200_000;
+    sys.set_params(dry(wet_params))?;
+    let mut fp = FireParams::new(dt, PREPARE_F_TOL);
+    fp.max_iter = PREPARE_MAX_ITER;
     let rep = minimize(sys, &fp)?;
-    let m = sys.evaluate_committed(crate::engine::system::EvalOpts::STATIC_MEASURE)?;
-    if m.n_con > 0 && m.max_overlap > OVERLAP_TOL {
-        return Err(SimError::Failed(format!(
-            "overlap removal left {} overlapping pairs, the largest by {:.3e} (more than \
-             {OVERLAP_TOL:e}), after {} FIRE iterations (phi = {:.4}); lower phi_ini",
-            m.n_con,
-            m.max_overlap,
-            rep.iterations,
-            sys.state.phi()
-        )));
-    }
+    check_removed(sys, rep.iterations, "FIRE")?;
     sys.set_params(wet_params)?;
     sys.set_bridges(BridgeSet::default());
     sys.touch();
     Ok(rep)
+}
+
+/// The law of `p` without bridges: the purely repulsive one of the overlap removal.
+pub fn dry(p: ContactParams) -> ContactParams {
+    ContactParams { gamma_s: 0.0, ..p }
+}
+
+/// The overlap removal's verdict, the same for both engines: no pair of `sys` (evaluated
+/// with its current law) overlaps by more than [`OVERLAP_TOL`]. `iterations` of `by` (the
+/// minimiser that ran) are named in the error.
+pub fn check_removed(sys: &mut System, iterations: u64, by: &str) -> Result<(), SimError> {
+    let m = sys.evaluate_committed(crate::engine::system::EvalOpts::STATIC_MEASURE)?;
+    if m.n_con > 0 && m.max_overlap > OVERLAP_TOL {
+        return Err(SimError::Failed(format!(
+            "overlap removal left {} overlapping pairs, the largest by {:.3e} (more than \
+             {OVERLAP_TOL:e}), after {iterations} {by} iterations (phi = {:.4}); lower phi_ini",
+            m.n_con,
+            m.max_overlap,
+            sys.state.phi()
+        )));
+    }
+    Ok(())
 }
 
 /// A jammed dry state: random placement at `phi` minimised with FIRE to `max|F| < f_tol`
@@ -154,6 +169,26 @@ mod tests {
         assert!(m.max_overlap <= OVERLAP_TOL, "{}", m.max_overlap);
         let p = m.pressure(sys.state.bx.volume());
         assert!(p.abs() < 1e-12, "P = {p:e}");
+    }
+
+    /// The verdict on a state another minimiser prepared (the LAMMPS engine's): a placement
+    /// at phi = 0.70, not minimised at all, is refused, naming the minimiser and phi_ini.
+    #[test]
+    fn the_overlap_verdict_refuses_an_unjammed_state_from_any_minimiser() {
+        let st = random_state(500, 0.70, 1).unwrap();
+        let mut sys = System::new(
+            st,
+            ContactParams::default(),
+            crate::engine::system::DEFAULT_SKIN,
+        )
+        .unwrap();
+        let e = check_removed(&mut sys, 7, "LAMMPS FIRE")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("after 7 LAMMPS FIRE iterations") && e.contains("phi_ini"),
+            "{e}"
+        );
     }
 
     /// Where the packing cannot unjam, the error names the overlap and phi_ini.

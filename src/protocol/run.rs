@@ -36,7 +36,7 @@ use crate::measure::observe;
 use crate::protocol::compress::{compress, BranchPoint, CompressSpec};
 use crate::protocol::lammps_engine::LammpsEngine;
 use crate::protocol::oscillate::{oscillate, ShearSpec};
-use crate::protocol::prepare::{random_mixture, remove_overlaps};
+use crate::protocol::prepare::{random_mixture, remove_overlaps, PREPARE_FIRE_DT};
 use crate::protocol::quasistatic::{quasistatic, relax, QuasiStaticSpec};
 use crate::scene::{phi_tag, units, Scene, Unit};
 
@@ -113,11 +113,12 @@ pub const SUMMARY_COLUMNS: &[&str] = &[
     "run_seconds",
 ];
 
-/// The `engine` column of `summary.csv`: which code compressed the states.
+/// The `engine` column of `summary.csv`: which code prepared and compressed the states.
 fn engine_name(opts: &RunOptions) -> String {
     match &opts.engine {
         None => "wetjam".to_string(),
-        Some(e) => format!("lammps-np{}", e.ranks),
+        Some(e) if e.prepare => format!("lammps-np{}", e.ranks),
+        Some(e) => format!("lammps-np{}-prepared-by-wetjam", e.ranks),
     }
 }
 
@@ -311,8 +312,15 @@ pub fn compress_spec(scene: &Scene, gamma_s: f64) -> Res<CompressSpec> {
     })
 }
 
-/// The initial state of SPEC §3.1 for one unit.
+/// The initial state of SPEC §3.1 for one unit: the random placement, and the removal of
+/// its overlaps in this process.
 pub fn prepare(scene: &Scene, u: &Unit) -> Res<System> {
+    prepare_on(scene, u, None)
+}
+
+/// [`prepare`], with the overlaps removed on LAMMPS when `on` (the engine and a work folder)
+/// is given and the engine prepares (`LammpsEngine::prepare`).
+pub fn prepare_on(scene: &Scene, u: &Unit, on: Option<(&LammpsEngine, PathBuf)>) -> Res<System> {
     let s = &scene.system;
     let st = random_mixture(
         s.n,
@@ -322,8 +330,22 @@ pub fn prepare(scene: &Scene, u: &Unit) -> Res<System> {
         &s.fractions,
     )?;
     let mut sys = System::new(st, scene.contact_params(u.gamma_s)?, s.skin)?;
-    remove_overlaps(&mut sys, 0.05)?;
+    match on {
+        Some((eng, work)) if eng.prepare => return eng.prepare(&sys, u.seed, &work),
+        _ => remove_overlaps(&mut sys, PREPARE_FIRE_DT)?,
+    };
     Ok(sys)
+}
+
+/// The LAMMPS engine of `opts` with the work folder of a unit's preparation.
+fn on_lammps<'a>(
+    opts: &'a RunOptions,
+    paths: &Paths,
+    u: &Unit,
+) -> Option<(&'a LammpsEngine, PathBuf)> {
+    opts.engine
+        .as_ref()
+        .map(|e| (e, paths.unit(u).join("lammps").join("preparation")))
 }
 
 /// Arm the scene's guards on a system, keeping the state of the last passed check.
@@ -443,7 +465,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             .rfind(|&p| p < phi && paths.state(u, p).exists());
         let mut sys = match below {
             Some(p) => state_file::load(&paths.state(u, p), skin)?.system,
-            None => prepare(scene, u)?,
+            None => prepare_on(scene, u, on_lammps(opts, paths, u))?,
         };
         arm(scene, &mut sys);
         if !opts.quiet {
@@ -484,7 +506,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             .rfind(|&phi| paths.state(u, phi).exists());
         let mut sys = match last_saved {
             Some(phi) => state_file::load(&paths.state(u, phi), skin)?.system,
-            None => prepare(scene, u)?,
+            None => prepare_on(scene, u, on_lammps(opts, paths, u))?,
         };
         arm(scene, &mut sys);
         let branch_path = paths.unit(u).join("compression.csv");
