@@ -22,29 +22,21 @@ from statefiles import fcc_state, separation, write_bridges, write_data  # noqa:
 LAW = ["-var", "gamma_s", "1e-2", "-var", "v_b", "1e-4"]
 
 
+def section(path, name, cols):
+    """{id: [values of columns cols]} of a section (`Atoms`, `Velocities`) of a data file."""
+    lines = open(path).read().splitlines()
+    k = next(i for i, l in enumerate(lines) if l.split("#")[0].strip() == name)
+    out = {}
+    for l in lines[k + 2:]:
+        t = l.split()
+        if not t:
+            break
+        out[int(t[0])] = [float(t[c]) for c in cols]
+    return out
+
+
 def velocities(path):
-    lines = open(path).read().splitlines()
-    k = lines.index("Velocities")
-    out = {}
-    for l in lines[k + 2:]:
-        t = l.split()
-        if not t:
-            break
-        out[int(t[0])] = [float(v) for v in t[1:4]]
-    return out
-
-
-def read_positions(path):
-    """{id: [x, y, z]} of the Atoms section of a data file (atom_style sphere)."""
-    lines = open(path).read().splitlines()
-    k = next(i for i, l in enumerate(lines) if l.startswith("Atoms"))
-    out = {}
-    for l in lines[k + 2:]:
-        t = l.split()
-        if not t:
-            break
-        out[int(t[0])] = [float(v) for v in t[4:7]]
-    return out
+    return section(path, "Velocities", range(1, 4))
 
 
 def main():
@@ -93,7 +85,7 @@ def main():
     line = next((l for l in log.splitlines() if l.startswith("PREPARED ")), "")
     worst = float("nan")
     if r.returncode == 0 and os.path.exists(os.path.join(wd, "prepared.data")):
-        got = read_positions(os.path.join(wd, "prepared.data"))
+        got = section(os.path.join(wd, "prepared.data"), "Atoms", range(4, 7))
         done = dict(placed, pos=[got[k + 1] for k in range(n_r)])
         worst = min(separation(done, i, j) for i in range(n_r) for j in range(i + 1, n_r))
     check(r.returncode == 0 and " converged 1 " in line and overlaps0 > 50 and worst >= -1e-12

@@ -171,17 +171,22 @@ mod tests {
         assert!(p.abs() < 1e-12, "P = {p:e}");
     }
 
-    /// The verdict on a state another minimiser prepared (the LAMMPS engine's): a placement
-    /// at phi = 0.70, not minimised at all, is refused, naming the minimiser and phi_ini.
-    #[test]
-    fn the_overlap_verdict_refuses_an_unjammed_state_from_any_minimiser() {
+    /// 500 unit spheres placed at random at phi = 0.70, too dense to unjam (dry law).
+    fn jammed_placement() -> System {
         let st = random_state(500, 0.70, 1).unwrap();
-        let mut sys = System::new(
+        System::new(
             st,
             ContactParams::default(),
             crate::engine::system::DEFAULT_SKIN,
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    /// The verdict on a state another minimiser prepared (the LAMMPS engine's): a placement
+    /// at phi = 0.70, not minimised at all, is refused, naming the minimiser and phi_ini.
+    #[test]
+    fn the_overlap_verdict_refuses_an_unjammed_state_from_any_minimiser() {
+        let mut sys = jammed_placement();
         let e = check_removed(&mut sys, 7, "LAMMPS FIRE")
             .unwrap_err()
             .to_string();
@@ -194,13 +199,7 @@ mod tests {
     /// Where the packing cannot unjam, the error names the overlap and phi_ini.
     #[test]
     fn overlap_removal_refuses_a_jammed_placement() {
-        let st = random_state(500, 0.70, 1).unwrap();
-        let mut sys = System::new(
-            st,
-            ContactParams::default(),
-            crate::engine::system::DEFAULT_SKIN,
-        )
-        .unwrap();
+        let mut sys = jammed_placement();
         let e = remove_overlaps(&mut sys, 0.05).unwrap_err().to_string();
         assert!(
             e.contains("overlap removal left") && e.contains("phi_ini"),

@@ -331,10 +331,12 @@ pub fn prepare_on(scene: &Scene, u: &Unit, on: Option<(&LammpsEngine, PathBuf)>)
     )?;
     let mut sys = System::new(st, scene.contact_params(u.gamma_s)?, s.skin)?;
     match on {
-        Some((eng, work)) if eng.prepare => return eng.prepare(&sys, u.seed, &work),
-        _ => remove_overlaps(&mut sys, PREPARE_FIRE_DT)?,
-    };
-    Ok(sys)
+        Some((eng, work)) if eng.prepare => eng.prepare(&sys, u.seed, &work),
+        _ => {
+            remove_overlaps(&mut sys, PREPARE_FIRE_DT)?;
+            Ok(sys)
+        }
+    }
 }
 
 /// The LAMMPS engine of `opts` with the work folder of a unit's preparation.
