@@ -131,10 +131,11 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 1)]
     np: usize,
     /// With `--engine lammps`, where the preparation's overlap removal runs: lammps
-    /// (lammps/inputs/prepare.lmp, on the same ranks) | wetjam (this process: the two engines
-    /// then start each unit from the same state). The random placement is wetjam's on both.
-    #[arg(long, default_value = "lammps")]
-    prepare: String,
+    /// (lammps/inputs/prepare.lmp, on the same ranks; the default) | wetjam (this process:
+    /// the two engines then start each unit from the same state). The random placement is
+    /// wetjam's on both.
+    #[arg(long)]
+    prepare: Option<String>,
 }
 
 #[derive(Args)]
@@ -473,10 +474,18 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             let scene = load_scene_with(&a.scene, &a.set)?;
             let shard = a.shard.as_deref().map(parse_shard).transpose()?;
             let out = a.out.unwrap_or_else(|| PathBuf::from(&scene.output.dir));
-            let prepare_on_lammps = match a.prepare.as_str() {
-                "lammps" => true,
-                "wetjam" => false,
-                other => {
+            let prepare_on_lammps = match a.prepare.as_deref() {
+                Some(_) if a.engine != "lammps" => {
+                    return Err(format!(
+                        "invalid parameter `--prepare`: it says where the LAMMPS engine \
+                         prepares, and is allowed only with `--engine lammps` (not {:?})",
+                        a.engine
+                    )
+                    .into())
+                }
+                None | Some("lammps") => true,
+                Some("wetjam") => false,
+                Some(other) => {
                     return Err(format!(
                         "invalid parameter `--prepare` = {other:?}: allowed values are \
                          \"lammps\" and \"wetjam\""

@@ -1,6 +1,6 @@
 //! The CLI a user sees: `wetjam bench --help` lists what a user times with, not the tuning
 //! and diagnostic flags (documented in validation/PERFORMANCE.md, "Expert flags"), which
-//! still work.
+//! still work; and what `wetjam run` refuses about its engine.
 
 use std::process::Command;
 
@@ -251,4 +251,25 @@ fn md_under_steady_shear_advances_the_strain_and_saves_every_k_steps() {
     ]);
     assert!(!ok && out.contains("`--save-every`"), "{out}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--prepare` names where the LAMMPS engine prepares: refused by name with the Rust engine,
+/// and for a value it does not know, before anything runs.
+#[test]
+fn prepare_is_refused_without_the_lammps_engine_and_for_unknown_values() {
+    let (ok, out) = wetjam(&["run", "--prepare", "wetjam", "--out", "/nonexistent/x"]);
+    assert!(
+        !ok && out.contains("`--prepare`") && out.contains("--engine lammps"),
+        "{out}"
+    );
+    let (ok, out) = wetjam(&[
+        "run",
+        "--engine",
+        "lammps",
+        "--prepare",
+        "lmp",
+        "--out",
+        "/nonexistent/x",
+    ]);
+    assert!(!ok && out.contains("`--prepare` = \"lmp\""), "{out}");
 }
