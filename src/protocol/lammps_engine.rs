@@ -144,8 +144,9 @@ impl LammpsEngine {
     }
 
     /// `wetlmp -in INPUTS/script` in `work` (on `mpirun -np K` when K > 1), logging to
-    /// `work/log.lammps`, with the inputs folder passed as `wetjam_inputs`.
-    fn command(&self, work: &Path, script: &str) -> Command {
+    /// `work/log.lammps`, with the inputs folder passed as `wetjam_inputs` and each of
+    /// `vars` as `-var K V`.
+    fn command(&self, work: &Path, script: &str, vars: &[(&str, String)]) -> Command {
         let mut cmd = if self.ranks > 1 {
             let mut c = Command::new(&self.mpirun);
             // Slurm's launcher takes -n, mpirun (Open MPI, MPICH) -np
@@ -172,6 +173,9 @@ impl LammpsEngine {
             // the `mpirun` of Open MPI refuses to run as root unless told
             .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
             .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1");
+        for (k, v) in vars {
+            cmd.arg("-var").arg(k).arg(v);
+        }
         cmd
     }
 
@@ -206,7 +210,6 @@ impl LammpsEngine {
     pub fn prepare(&self, placed: &System, seed: u64, work: &Path) -> Res<System> {
         std::fs::create_dir_all(work)?;
         lammps::export(placed, seed, &work.join("placed"))?;
-        let mut cmd = self.command(work, "prepare.lmp");
         let mut vars: Vec<(&str, String)> = vec![
             ("data", "placed.data".to_string()),
             ("f_tol", f(PREPARE_F_TOL)),
@@ -216,10 +219,7 @@ impl LammpsEngine {
         ];
         // prepare.lmp sets gamma_s = xi_n = 0 itself; the rest of the law is the unit's
         vars.extend(law_vars(&placed.params));
-        for (k, v) in &vars {
-            cmd.arg("-var").arg(k).arg(v);
-        }
-        let log = self.run(cmd, work)?;
+        let log = self.run(self.command(work, "prepare.lmp", &vars), work)?;
         let line = log
             .lines()
             .find(|l| l.starts_with("PREPARED "))
@@ -267,7 +267,6 @@ impl LammpsEngine {
     ) -> Res<(QuasiStaticResult, System)> {
         std::fs::create_dir_all(work)?;
         lammps::export(sys, seed, &work.join("qs_in"))?;
-        let mut cmd = self.command(work, "quasistatic.lmp");
         let mut vars: Vec<(&str, String)> = vec![
             ("data", "qs_in.data".to_string()),
             ("bridges", "qs_in.bridges".to_string()),
@@ -278,10 +277,7 @@ impl LammpsEngine {
             ("out", "qs".to_string()),
         ];
         vars.extend(law_vars(&sys.params));
-        for (k, v) in &vars {
-            cmd.arg("-var").arg(k).arg(v);
-        }
-        let log = self.run(cmd, work)?;
+        let log = self.run(self.command(work, "quasistatic.lmp", &vars), work)?;
         // QS_STATE side S iterations I max_force F sigma_xy X P P n_con C bridges B
         let mut sides: Vec<QsSide> = Vec::new();
         for l in log.lines().filter(|l| l.starts_with("QS_STATE ")) {
@@ -395,18 +391,10 @@ impl LammpsEngine {
         };
         let max_checks = p.max_relax_steps.div_ceil(p.t_check_every.max(1)).max(1);
         let tags: Vec<String> = targets.iter().map(|t| format!("{t}")).collect();
-        let mut cmd = self.command(work, "compress.lmp");
-        cmd.args([
-            "-var",
-            "data",
-            "start.data",
-            "-var",
-            "bridges",
-            "start.bridges",
-        ])
-        .args(["-var", "by_targets", "yes", "-var", "targets"])
-        .args(&tags);
         let mut vars: Vec<(&str, String)> = vec![
+            ("data", "start.data".to_string()),
+            ("bridges", "start.bridges".to_string()),
+            ("by_targets", "yes".to_string()),
             ("dphi", f(p.dphi)),
             ("relaxation", relaxation.to_string()),
             ("T_th", f(p.t_th)),
@@ -419,9 +407,9 @@ impl LammpsEngine {
             ("out", "lmp".to_string()),
         ];
         vars.extend(law_vars(&cp));
-        for (k, v) in &vars {
-            cmd.arg("-var").arg(k).arg(v);
-        }
+        let mut cmd = self.command(work, "compress.lmp", &vars);
+        // an index variable: the targets in turn
+        cmd.args(["-var", "targets"]).args(&tags);
         let t0 = Instant::now();
         self.run(cmd, work)?;
         let seconds = t0.elapsed().as_secs_f64();
