@@ -210,6 +210,8 @@ fn tokens(src: &str) -> Vec<Tok> {
 struct Parsed {
     /// `mod x;` of the file itself (not of inline modules in it).
     children: Vec<String>,
+    /// `#[cfg(test)] mod x;` of the file itself: unit tests in a file of their own.
+    test_children: Vec<String>,
     /// Every absolute path named, with the name it binds (`use a::B as C` binds `C`).
     paths: Vec<(Vec<String>, Option<String>)>,
     /// `true` for paths inside a `use` item at the file's top level.
@@ -367,6 +369,11 @@ impl Scanner<'_> {
                 && self.is(i + 5, ')')
                 && self.is(i + 6, ']')
             {
+                if stack.is_empty() && self.ident(i + 7) == Some("mod") && self.is(i + 9, ';') {
+                    if let Some(name) = self.ident(i + 8) {
+                        p.test_children.push(name.to_string());
+                    }
+                }
                 i = self.skip_item(i + 7);
                 continue;
             }
@@ -453,6 +460,8 @@ impl Scanner<'_> {
 struct Graph {
     files: BTreeMap<Module, PathBuf>,
     edges: BTreeMap<Module, BTreeSet<Module>>,
+    /// Files of unit tests (`#[cfg(test)] mod x;`): skipped as their items are.
+    test_files: BTreeSet<PathBuf>,
 }
 
 fn module_file(src: &Path, dir: &Path, name: &str) -> Option<PathBuf> {
@@ -485,6 +494,7 @@ fn build(src: &Path) -> Graph {
         ),
     ];
     let mut files = BTreeMap::new();
+    let mut test_files = BTreeSet::new();
     let mut parsed = BTreeMap::new();
     // top-level module names of the library, for its root's re-exports
     let lib_src = fs::read_to_string(src.join("lib.rs")).expect("src/lib.rs");
@@ -528,6 +538,11 @@ fn build(src: &Path) -> Graph {
             cm.path.push(child.clone());
             let cdir = dir.join(child);
             todo.push((cm, f, cdir));
+        }
+        for child in &p.test_children {
+            let f = module_file(src, &dir, child)
+                .unwrap_or_else(|| panic!("src/{}: `mod {child};` has no file", rel.display()));
+            test_files.insert(f);
         }
         files.insert(m.clone(), rel);
         parsed.insert(m, p);
@@ -585,7 +600,11 @@ fn build(src: &Path) -> Graph {
             }
         }
     }
-    Graph { files, edges }
+    Graph {
+        files,
+        edges,
+        test_files,
+    }
 }
 
 /// One cycle of the graph, if there is one (depth-first search).
@@ -829,13 +848,14 @@ fn checks_fail_on_a_crate_that_breaks_them() {
 }
 
 /// Every source file is a node of the graph, so none escapes the checks above (a file no
-/// `mod` reaches, or one the scanner resolves wrongly, would). With `WETJAM_PRINT_GRAPH=1`
+/// `mod` reaches, or one the scanner resolves wrongly, would); a file of unit tests
+/// (`#[cfg(test)] mod tests;`) is reached and skipped, as unit tests inline are. With `WETJAM_PRINT_GRAPH=1`
 /// (`cargo test --test layers every_file -- --nocapture`) it also prints the graph.
 #[test]
 fn every_file_is_in_the_graph() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
     let g = graph();
-    let seen: BTreeSet<&PathBuf> = g.files.values().collect();
+    let seen: BTreeSet<&PathBuf> = g.files.values().chain(&g.test_files).collect();
     let mut stack = vec![src.clone()];
     let mut missing = Vec::new();
     while let Some(dir) = stack.pop() {
