@@ -3,7 +3,9 @@
 //! relaxation after the affine step that reaches it: every `every` steps the kinetic
 //! temperature `T`, split into the centre-of-mass motion of the clusters (connected
 //! components of pairs with `F_s != 0`, contacts and stretched bridges), the motion inside
-//! them, and the free particles; the number of clusters and the largest one's share.
+//! them, and the free particles; the number of clusters and the largest one's share; and
+//! the share of `T` carried by the particles without a contact (`D >= 0` with no
+//! neighbour: held by stretched bridges only, where SPEC §2 applies no damping).
 //!
 //! `cargo run --release --example relax_trace -- SCENE GAMMA_S SEED PHI_TRACE [STEPS] [EVERY]`
 //! CSV on stdout; the compression branch's relaxation steps on stderr.
@@ -63,7 +65,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             rep.steps, rep.temperature
         );
     }
-    println!("step,T,T_cluster_com,T_cluster_internal,T_free,n_clusters,largest_share,bridges");
+    println!("step,T,T_cluster_com,T_cluster_internal,T_free,n_clusters,largest_share,bridges,n_no_contact,T_no_contact");
     let n = sys.n();
     let mut done = 0;
     while done <= steps {
@@ -78,6 +80,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if i != j {
                 parent[i] = j;
             }
+        }
+        // particles with no pair at D >= 0: F_d (SPEC §2) damps none of their motion
+        let mut touching = vec![false; n];
+        for c in contacts.iter().filter(|c| c.delta >= 0.0) {
+            touching[c.i as usize] = true;
+            touching[c.j as usize] = true;
+        }
+        let (mut n_loose, mut e_loose) = (0usize, 0.0);
+        for i in (0..n).filter(|&i| !touching[i]) {
+            n_loose += 1;
+            e_loose += 0.5 * sys.state.mass(i) * sys.state.vel[i].norm_squared();
         }
         let mut size = vec![0usize; n];
         let mut mom = vec![Vec3::zeros(); n];
@@ -106,12 +119,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t = sys.state.kinetic_temperature();
         let nn = n as f64;
         println!(
-            "{done},{t:.6e},{:.6e},{:.6e},{:.6e},{n_cl},{:.4},{}",
+            "{done},{t:.6e},{:.6e},{:.6e},{:.6e},{n_cl},{:.4},{},{n_loose},{:.6e}",
             e_com / nn,
             t - (e_com + e_free) / nn,
             e_free / nn,
             largest as f64 / nn,
-            sys.bridges().len()
+            sys.bridges().len(),
+            e_loose / nn,
         );
         if t < p.t_th && done > 0 {
             break;
