@@ -210,7 +210,9 @@ pub fn preflight(
         } else if h > TAIL_WARN {
             warnings.push(format!(
                 "the bridge tail (slope {k_tail:.4e} k_n, growth rate {tail_rate:.4e}) is resolved \
-                 coarsely: rate x dt = {h:.3} > {TAIL_WARN}"
+                 coarsely: rate x dt = {h:.3} > {TAIL_WARN}; a damped-MD relaxation may then stall \
+                 above t_th with the Adams integrator (a smaller dt or integrator = \"verlet\" \
+                 relaxes it; validation/paper/README.md)"
             ));
         }
     }
@@ -276,6 +278,20 @@ mod tests {
         );
         let ok = preflight(&[p], &[1.0], Integrator::Adams, pf.dt_suggested);
         assert!(ok.check().is_ok(), "{:?}", ok.errors);
+        // 1.5e-2 at the paper's dt: accepted, with the warning that names the stall
+        let p = ContactParams {
+            gamma_s: 1.5e-2,
+            ..Default::default()
+        };
+        let pf = preflight(&[p], &[1.0], Integrator::Adams, 0.005);
+        assert!(pf.check().is_ok(), "{:?}", pf.errors);
+        assert!(
+            pf.warnings
+                .iter()
+                .any(|w| w.contains("coarsely") && w.contains("stall")),
+            "{:?}",
+            pf.warnings
+        );
         let dry = preflight(
             &[ContactParams::default()],
             &[1.0],
