@@ -55,6 +55,28 @@ impl Claim {
         self
     }
 
+    /// The close of a statement tested in parts (per `Gamma_s`, or per relation): the
+    /// measured values, uncertainties and notes of the parts joined, the verdict combined
+    /// over them ([`combine`]), and, when no part could be tested, a paragraph that says
+    /// why (`none`: "No Γs" or "Nothing").
+    pub(super) fn finish_parts(
+        mut self,
+        measured: &[String],
+        uncertainty: &[String],
+        notes: &[String],
+        parts: &[Verdict],
+        mut paragraph: Vec<String>,
+        none: &str,
+    ) -> Claim {
+        self.measured = measured.join("; ");
+        self.uncertainty = uncertainty.join("; ");
+        self.note = notes.join("; ");
+        if paragraph.is_empty() {
+            paragraph.push(format!("{none} could be tested ({}).", self.note));
+        }
+        self.finish(combine(parts), paragraph.join(" "))
+    }
+
     pub(super) fn finish(mut self, verdict: Verdict, paragraph: String) -> Claim {
         if let Some(w) = self.few.take() {
             self.verdict = Verdict::NotResolved;

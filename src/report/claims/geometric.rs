@@ -110,13 +110,7 @@ pub fn claim_gr_peak(c: &Ctx) -> Claim {
             top_peak.map_or("-".into(), g3)
         ));
     }
-    cl.measured = meas.join("; ");
-    cl.uncertainty = unc.join("; ");
-    cl.note = notes.join("; ");
-    if para.is_empty() {
-        para.push(format!("No Γs could be tested ({}).", cl.note));
-    }
-    cl.finish(combine(&parts), para.join(" "))
+    cl.finish_parts(&meas, &unc, &notes, &parts, para, "No Γs")
 }
 
 /// Tolerances of claim 9.
@@ -393,13 +387,7 @@ pub fn claim_voronoi_pdf(c: &Ctx) -> Claim {
             }
         ));
     }
-    cl.measured = meas.join("; ");
-    cl.uncertainty = unc.join("; ");
-    cl.note = notes.join("; ");
-    if para.is_empty() {
-        para.push(format!("No Γs could be tested ({}).", cl.note));
-    }
-    cl.finish(combine(&parts), para.join(" "))
+    cl.finish_parts(&meas, &unc, &notes, &parts, para, "No Γs")
 }
 
 /// Tolerances of claim 11: relative spread across `Gamma_s`, and the rise below 0.63.
@@ -587,11 +575,5 @@ pub fn claim_voronoi_var(c: &Ctx) -> Claim {
             "no Γs has φc at least one grid step below {VAR_KNEE}: the rise cannot be seen"
         ));
     }
-    cl.measured = meas.join("; ");
-    cl.uncertainty = unc.join("; ");
-    cl.note = notes.join("; ");
-    if para.is_empty() {
-        para.push(format!("Nothing could be tested ({}).", cl.note));
-    }
-    cl.finish(combine(&parts), para.join(" "))
+    cl.finish_parts(&meas, &unc, &notes, &parts, para, "Nothing")
 }

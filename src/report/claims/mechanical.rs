@@ -435,14 +435,7 @@ pub fn claim_p_near_phi_c(c: &Ctx) -> Claim {
             verdict_word(vr)
         ));
     }
-    cl.measured = meas.join("; ");
-    cl.uncertainty = unc.join("; ");
-    cl.note = notes.join("; ");
-    let v = combine(&parts);
-    if para.is_empty() {
-        para.push(format!("No Γs could be tested ({}).", cl.note));
-    }
-    cl.finish(v, para.join(" "))
+    cl.finish_parts(&meas, &unc, &notes, &parts, para, "No Γs")
 }
 
 /// Tolerance of claim 5: relative spread of `P` across `Gamma_s` at `phi > 0.65`.
@@ -638,13 +631,7 @@ pub fn claim_b(c: &Ctx, col: &str, id: &str) -> Claim {
             if wet { ">" } else { "<" }
         ));
     }
-    cl.measured = meas.join("; ");
-    cl.uncertainty = unc.join("; ");
-    cl.note = notes.join("; ");
-    if para.is_empty() {
-        para.push(format!("No Γs could be tested ({}).", cl.note));
-    }
-    cl.finish(combine(&parts), para.join(" "))
+    cl.finish_parts(&meas, &unc, &notes, &parts, para, "No Γs")
 }
 
 /// Claim 7 (Sect. 4.1, Fig. 5): `Z − Z_iso` has two inflections at about those of `G`.
@@ -746,11 +733,5 @@ pub fn claim_z_inflections(c: &Ctx) -> Claim {
             sh_z2.text()
         ));
     }
-    cl.measured = meas.join("; ");
-    cl.uncertainty = unc.join("; ");
-    cl.note = notes.join("; ");
-    if para.is_empty() {
-        para.push(format!("No Γs could be tested ({}).", cl.note));
-    }
-    cl.finish(combine(&parts), para.join(" "))
+    cl.finish_parts(&meas, &unc, &notes, &parts, para, "No Γs")
 }

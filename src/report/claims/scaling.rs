@@ -198,13 +198,7 @@ pub fn claim_wet_scaling_broken(c: &Ctx) -> Claim {
             ));
         }
     }
-    cl.measured = meas.join("; ");
-    cl.uncertainty = unc.join("; ");
-    cl.note = notes.join("; ");
-    if para.is_empty() {
-        para.push(format!("Nothing could be tested ({}).", cl.note));
-    }
-    cl.finish(combine(&parts), para.join(" "))
+    cl.finish_parts(&meas, &unc, &notes, &parts, para, "Nothing")
 }
 
 /// States of the linear fit of `P` that gives `phi_c` in claims 13.
