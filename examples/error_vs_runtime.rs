@@ -272,6 +272,7 @@ fn run_linear(state: &System, omega: Option<f64>, min_bonds: usize, repeats: usi
     let opts = LinearOpts {
         min_bonds,
         local_stability: min_bonds == 0,
+        ..Default::default()
     };
     let mut times = Vec::new();
     let mut g = 0.0;

@@ -17,6 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let count = LinearOpts {
         min_bonds: 4,
         local_stability: false,
+        ..Default::default()
     };
     println!(
         "state,gamma_s,phi,G_quasistatic,G_held,rattlers_held,positive_definite_held,\

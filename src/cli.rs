@@ -260,8 +260,9 @@ pub struct MdArgs {
 pub struct ShearArgs {
     state: PathBuf,
     /// oscillatory (time-stepped, the paper's) | quasistatic (`± --qs-strain` steps relaxed
-    /// with FIRE, with the one-sided slopes and the static linear-response `G` of the relaxed
-    /// state beside it)
+    /// with FIRE, with the one-sided slopes and the static linear-response `G` and `B` of the
+    /// relaxed state beside it: sparse Cholesky up to 30000 kept particles, conjugate
+    /// gradients above, named in `linear_solver`)
     #[arg(long, default_value = "oscillatory")]
     method: String,
     /// Strain step of each side (quasistatic).
@@ -728,9 +729,13 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 &mut saved.system,
                 &wetjam::measure::linear::LinearOpts::default(),
             );
-            let (g_lin, pd) = match &lin {
-                Ok(m) => (m.g, m.positive_definite.to_string()),
-                Err(wetjam::measure::linear::LinearError::Degenerate(_)) => (0.0, String::new()),
+            // the solver is the default's: the Cholesky up to AUTO_DIRECT_MAX_KEPT kept
+            // particles, conjugate gradients above
+            let (g_lin, b_lin, pd, solver) = match &lin {
+                Ok(m) => (m.g, m.b, m.positive_definite.to_string(), m.solver),
+                Err(wetjam::measure::linear::LinearError::Degenerate(_)) => {
+                    (0.0, 0.0, String::new(), "")
+                }
                 Err(e) => return Err(e.to_string().into()),
             };
             if let Some(prefix) = &a.bridges {
@@ -780,6 +785,8 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                 "broken_plus",
                 "n_con",
                 "bridges",
+                "B_linear",
+                "linear_solver",
             ]);
             w.write_record(&head)?;
             let mut row = vec![
@@ -804,6 +811,8 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
             );
             row.push(m0.n_con.to_string());
             row.push(m0.n_bridges.to_string());
+            row.push(e(b_lin));
+            row.push(solver.to_string());
             w.write_record(&row)?;
             w.flush()?;
         }

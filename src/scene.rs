@@ -240,6 +240,12 @@ pub struct ShearSpec {
     /// linear-response bulk modulus of each state).
     #[serde(default = "branch")]
     pub b_method: String,
+    /// Solver of the static linear response (`b_method = "linear"`, and the elastic `G` of
+    /// `qs_events = "elastic"`): "auto" (sparse Cholesky up to
+    /// `measure::linear::AUTO_DIRECT_MAX_KEPT` kept particles, conjugate gradients above),
+    /// "direct" or "cg".
+    #[serde(default = "auto")]
+    pub linear_solver: String,
     pub gamma_0: f64,
     pub omega: f64,
     pub n_cyc: u32,
@@ -276,6 +282,27 @@ impl ShearSpec {
     pub fn qs_strain(&self) -> f64 {
         self.qs_strain.unwrap_or(self.gamma_0)
     }
+
+    /// The options of a static linear-response solve for `moduli`, with this scene's
+    /// `linear_solver` (validated: "auto", "direct" or "cg").
+    pub fn linear_opts(
+        &self,
+        moduli: crate::measure::linear::Moduli,
+    ) -> crate::measure::linear::LinearOpts {
+        use crate::measure::linear::{LinearOpts, LinearSolver, CG_MAX_ITER, CG_RTOL};
+        LinearOpts {
+            solver: match self.linear_solver.as_str() {
+                "direct" => LinearSolver::Direct,
+                "cg" => LinearSolver::Cg {
+                    rtol: CG_RTOL,
+                    max_iter: CG_MAX_ITER,
+                },
+                _ => LinearSolver::Auto,
+            },
+            moduli,
+            ..LinearOpts::default()
+        }
+    }
 }
 
 fn oscillatory() -> String {
@@ -283,6 +310,9 @@ fn oscillatory() -> String {
 }
 fn branch() -> String {
     "branch".into()
+}
+fn auto() -> String {
+    "auto".into()
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -724,6 +754,13 @@ impl Scene {
                 ));
             }
         }
+        if !["auto", "direct", "cg"].contains(&sh.linear_solver.as_str()) {
+            return Err(ParamError::new(
+                "shear.linear_solver",
+                &sh.linear_solver,
+                "one of \"auto\", \"direct\", \"cg\"",
+            ));
+        }
         if sh.b_method != "branch" && sh.b_method != "linear" {
             return Err(ParamError::new(
                 "shear.b_method",
@@ -884,6 +921,33 @@ mod tests {
                 .to_string();
             assert!(e.contains("shear.qs_fire_dt"), "{bad}: {e}");
         }
+    }
+
+    #[test]
+    fn linear_solver_is_named_and_reaches_the_solve() {
+        use crate::measure::linear::{LinearSolver, Moduli, CG_MAX_ITER, CG_RTOL};
+        let s = Scene::from_toml_with(DEFAULT_SCENE, "d", &[]).unwrap();
+        assert_eq!(s.shear.linear_opts(Moduli::Bulk).solver, LinearSolver::Auto);
+        let s = Scene::from_toml_with(DEFAULT_SCENE, "d", &["shear.linear_solver=\"cg\"".into()])
+            .unwrap();
+        let o = s.shear.linear_opts(Moduli::Shear);
+        assert_eq!(
+            (o.solver, o.moduli),
+            (
+                LinearSolver::Cg {
+                    rtol: CG_RTOL,
+                    max_iter: CG_MAX_ITER
+                },
+                Moduli::Shear
+            )
+        );
+        let e = Scene::from_toml_with(DEFAULT_SCENE, "d", &["shear.linear_solver=\"lu\"".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("shear.linear_solver") && e.contains("\"auto\", \"direct\", \"cg\""),
+            "{e}"
+        );
     }
 
     #[test]

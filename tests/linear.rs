@@ -8,7 +8,8 @@ mod common;
 use common::{fcc_system, relaxed_wet_state};
 
 use wetjam::measure::linear::{
-    self, hessian, shear_response, static_moduli, BlockMatrix, LinearOpts, Network,
+    self, hessian, shear_response, static_moduli, BlockMatrix, LinearOpts, LinearSolver, Moduli,
+    Network,
 };
 use wetjam::measure::observe::modulus::{fcc_pressure, fcc_shear_modulus};
 use wetjam::prepare::jammed_state;
@@ -251,6 +252,7 @@ fn wet_fcc_moduli_in_tension_and_with_stretched_bridges() {
     let keep_all = LinearOpts {
         min_bonds: 1,
         local_stability: false,
+        ..Default::default()
     };
     let m = static_moduli(&mut sys, &keep_all).unwrap();
     let (g, b) = fcc_moduli(r0, k, f);
@@ -339,6 +341,92 @@ fn storage_modulus_tends_to_the_static_modulus() {
             "{name}: non-affine relaxation must soften"
         );
     }
+}
+
+/// The static moduli of `sys` by the given solver and moduli selection.
+fn moduli_by(sys: &mut System, solver: LinearSolver, moduli: Moduli) -> linear::StaticModuli {
+    let opts = LinearOpts {
+        solver,
+        moduli,
+        ..Default::default()
+    };
+    static_moduli(sys, &opts).unwrap()
+}
+
+#[test]
+fn conjugate_gradients_give_the_cholesky_moduli() {
+    // The error of Xi^T H^+ Xi is the energy norm of the error of u, quadratic in the
+    // residual (iterative's doc): at rtol 1e-10 the moduli agree with the Cholesky's to
+    // round-off. Tolerance 1e-8 relative, far above round-off and far below any physics.
+    let cg = LinearSolver::Cg {
+        rtol: 1e-10,
+        max_iter: 100_000,
+    };
+    for (name, mut sys) in test_states() {
+        let d = moduli_by(&mut sys, LinearSolver::Direct, Moduli::Both);
+        let c = moduli_by(&mut sys, cg, Moduli::Both);
+        eprintln!(
+            "{name}: direct G = {:.10e} B = {:.10e} ({}); cg G = {:.10e} B = {:.10e}, {} \
+             products, backward error {:.1e}, pd {}",
+            d.g, d.b, d.solver, c.g, c.b, c.iterations, c.residual, c.positive_definite
+        );
+        assert_eq!(c.solver, "cg");
+        assert!(c.iterations > 0 && c.residual < 1e-8, "{name}");
+        for (what, a, b) in [("G", c.g, d.g), ("B", c.b, d.b)] {
+            assert!(
+                (a - b).abs() < 1e-8 * b.abs(),
+                "{name}: {what} by CG {a} against the Cholesky's {b}"
+            );
+        }
+        assert_eq!(
+            c.g_affine, d.g_affine,
+            "{name}: the affine part needs no solve"
+        );
+        // an indefinite Hessian is seen by both (the sheared state's may be either)
+        if d.solver == "cholesky" {
+            assert!(c.positive_definite, "{name}: CG met negative curvature");
+        }
+        // one modulus asked, one solve: the other is not computed, the asked one unchanged
+        let b = moduli_by(&mut sys, cg, Moduli::Bulk);
+        assert!(b.g.is_nan() && b.g_affine.is_nan(), "{name}");
+        assert_eq!(b.b, c.b, "{name}: the B-only solve is the same solve");
+        assert!(b.iterations < c.iterations, "{name}: one solve, not two");
+        let g = moduli_by(&mut sys, LinearSolver::Direct, Moduli::Shear);
+        assert!(g.b.is_nan() && g.g == d.g, "{name}");
+    }
+}
+
+#[test]
+fn auto_uses_the_cholesky_below_its_limit() {
+    let (_, mut sys) = test_states().remove(0);
+    let a = moduli_by(&mut sys, LinearSolver::Auto, Moduli::Both);
+    let d = moduli_by(&mut sys, LinearSolver::Direct, Moduli::Both);
+    assert_eq!((a.solver, a.g, a.b), (d.solver, d.g, d.b));
+    assert_eq!(
+        LinearSolver::Auto.resolve(linear::AUTO_DIRECT_MAX_KEPT + 1),
+        LinearSolver::Cg {
+            rtol: linear::CG_RTOL,
+            max_iter: linear::CG_MAX_ITER
+        }
+    );
+}
+
+#[test]
+fn conjugate_gradients_that_cannot_converge_say_so() {
+    // Too few iterations for the residual asked: an error naming the limit, not a number.
+    let (_, mut sys) = test_states().remove(0);
+    let opts = LinearOpts {
+        solver: LinearSolver::Cg {
+            rtol: 1e-12,
+            max_iter: 5,
+        },
+        ..Default::default()
+    };
+    let e = static_moduli(&mut sys, &opts).unwrap_err().to_string();
+    assert!(
+        e.contains("did not reach") && e.contains("in 5 products"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -458,6 +546,7 @@ fn frequency_domain_matches_the_oscillatory_protocol() {
             &LinearOpts {
                 min_bonds: 1,
                 local_stability: false,
+                ..Default::default()
             },
         )
         .unwrap()[0];

@@ -130,6 +130,7 @@ fn jammed_quasistatic_modulus_matches_the_static_linear_response() {
             &LinearOpts {
                 min_bonds: 1,
                 local_stability: false,
+                ..Default::default()
             },
         );
         let lin = static_moduli(&mut sys, &LinearOpts::default()).unwrap();
@@ -357,6 +358,7 @@ fn strongly_wet_linear_modulus_keeps_the_particles_bridges_hold() {
         &LinearOpts {
             min_bonds: 4,
             local_stability: false,
+            ..Default::default()
         },
     )
     .unwrap();

@@ -24,7 +24,8 @@ import statistics
 import sys
 
 OBS = [("P", "P"), ("Z", "Z"), ("Z_no_rattlers", "Z without rattlers"), ("G", "G"),
-       ("B_branch", "B (branch, φ dP/dφ)"), ("psi_plus", "Ψ+"), ("voronoi_var", "Var(V*)")]
+       ("B", "B (linear response)"), ("B_branch", "B (branch, φ dP/dφ)"), ("psi_plus", "Ψ+"),
+       ("voronoi_var", "Var(V*)")]
 K = 3.0  # agreement within K sample spreads
 
 
@@ -108,6 +109,10 @@ def compare(lmp, rust, spread, n_ratio):
         rv = rust.get(st, [None])[0]
         sp = spread.get(st, [])
         for col, name in OBS:
+            # "B" is the scene's b_method: compared here when that is the linear response
+            # (with "branch" it repeats B_branch)
+            if col == "B" and (lv or {}).get("b_method") != "linear":
+                continue
             x_l = value(lv, col)
             x_r = value(rv, col)
             vals = [value(r, col) for r in sp]

@@ -701,7 +701,7 @@ fn measure(
     let b_linear = if sh.b_method == "linear" {
         match crate::measure::linear::static_moduli(
             sys,
-            &crate::measure::linear::LinearOpts::default(),
+            &sh.linear_opts(crate::measure::linear::Moduli::Bulk),
         ) {
             Ok(m) => f(m.b),
             Err(crate::measure::linear::LinearError::Degenerate(_)) => f(0.0), // no rigid network
@@ -821,7 +821,9 @@ fn quasistatic_moduli(
         // the linear response of the relaxed unstrained state, which `sys` now holds
         match crate::measure::linear::static_moduli(
             sys,
-            &crate::measure::linear::LinearOpts::default(),
+            &scene
+                .shear
+                .linear_opts(crate::measure::linear::Moduli::Shear),
         ) {
             Ok(m) => {
                 g = r.elastic_g(m.g);

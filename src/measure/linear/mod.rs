@@ -93,8 +93,11 @@
 //!
 //! Solvers: sparse Cholesky (faer, AMD ordering) for the static problem, falling back to
 //! sparse LU when `H` is not positive definite (an unstable or marginal state, reported in
-//! [`StaticModuli::positive_definite`]); sparse LU in complex arithmetic for `A`.
+//! [`StaticModuli::positive_definite`]), or block-Jacobi preconditioned conjugate gradients
+//! (`iterative`) above [`AUTO_DIRECT_MAX_KEPT`] kept particles, where the Cholesky's fill
+//! does not fit ([`LinearSolver`]); sparse LU in complex arithmetic for `A`.
 
+mod iterative;
 mod network;
 mod sparse;
 
@@ -115,6 +118,10 @@ pub struct LinearOpts {
     pub min_bonds: usize,
     /// Remove also the particles that their bonds cannot hold (module doc). Default true.
     pub local_stability: bool,
+    /// How the static problem is solved. Default [`LinearSolver::Auto`].
+    pub solver: LinearSolver,
+    /// Which static moduli [`static_moduli`] computes. Default both.
+    pub moduli: Moduli,
 }
 
 impl Default for LinearOpts {
@@ -122,8 +129,62 @@ impl Default for LinearOpts {
         Self {
             min_bonds: 1,
             local_stability: true,
+            solver: LinearSolver::Auto,
+            moduli: Moduli::Both,
         }
     }
+}
+
+/// The solver of the static problem `H u = -Xi`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LinearSolver {
+    /// [`LinearSolver::Direct`] up to [`AUTO_DIRECT_MAX_KEPT`] kept particles, conjugate
+    /// gradients at `CG_RTOL` above.
+    Auto,
+    /// Sparse Cholesky (sparse LU when the Hessian is not positive definite). One
+    /// factorisation serves both moduli; its fill grows faster than N.
+    Direct,
+    /// Block-Jacobi preconditioned conjugate gradients (`iterative`'s doc) to the relative
+    /// residual `rtol` within `max_iter` products with `H`, one solve per modulus.
+    Cg { rtol: f64, max_iter: usize },
+}
+
+/// Above this many kept particles [`LinearSolver::Auto`] uses conjugate gradients. At
+/// N = 1e4 the Cholesky takes seconds; at N = 1e5 its fill took 16.5 GB and had not
+/// finished one state in 16 min (`validation/engine-demo/`).
+pub const AUTO_DIRECT_MAX_KEPT: usize = 30_000;
+
+/// The relative residual of [`LinearSolver::Auto`]'s conjugate gradients. The error of
+/// `Xi^T H^+ Xi` is quadratic in it (`iterative`'s doc): `examples/linear_bench` measures
+/// the error of `G` and `B` against the Cholesky at each `rtol`.
+pub const CG_RTOL: f64 = 1e-10;
+
+/// The iteration limit of [`LinearSolver::Auto`]'s conjugate gradients.
+pub const CG_MAX_ITER: usize = 200_000;
+
+impl LinearSolver {
+    /// The solver used for `kept` particles: `Auto` resolved.
+    pub fn resolve(self, kept: usize) -> Self {
+        match self {
+            Self::Auto if kept <= AUTO_DIRECT_MAX_KEPT => Self::Direct,
+            Self::Auto => Self::Cg {
+                rtol: CG_RTOL,
+                max_iter: CG_MAX_ITER,
+            },
+            s => s,
+        }
+    }
+}
+
+/// Which of the static moduli to compute. With conjugate gradients each is a solve of its
+/// own, so a caller that needs one asks for one; the other is reported as NaN.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Moduli {
+    Both,
+    /// `G` only (`b`, `b_affine` NaN).
+    Shear,
+    /// `B` only (`g`, `g_affine` NaN).
+    Bulk,
 }
 
 /// Static moduli of a fixed network.
@@ -143,10 +204,15 @@ pub struct StaticModuli {
     pub n_bonds: usize,
     pub n_kept: usize,
     pub n_rattlers: usize,
-    /// Was the reduced Hessian positive definite (Cholesky succeeded)?
+    /// Was the reduced Hessian positive definite? Direct: the Cholesky succeeded. CG: no
+    /// search direction had `p^T H p <= 0` (evidence, not a proof).
     pub positive_definite: bool,
-    /// Largest backward error `|H u + Xi| / (|Xi| + max|H_ii| |u|)` of the two solves.
+    /// Largest backward error `|H u + Xi| / (|Xi| + max|H_ii| |u|)` of the solves.
     pub residual: f64,
+    /// "cholesky", "lu" or "cg".
+    pub solver: &'static str,
+    /// Products with `H` of the CG solves (0 for a direct solve).
+    pub iterations: usize,
 }
 
 /// Linear-response failure.
@@ -192,29 +258,56 @@ pub fn static_moduli_of(net: &Network, opts: &LinearOpts) -> Result<StaticModuli
     let sub = net.without(&removed);
     let h = hessian_of(&sub);
     let pressure = net.pressure();
-    // pin the first kept particle: reduced dof of kept particle q > 0 is 3 (q - 1) + c
+    let solver = opts.solver.resolve(m);
+    // pin the first kept particle for the direct solve: reduced dof of kept particle q > 0
+    // is 3 (q - 1) + c; CG keeps every kept particle and projects out the translations
     let dof: Vec<Option<usize>> = idx
         .iter()
         .map(|q| q.and_then(|q| (q > 0).then(|| 3 * (q - 1))))
         .collect();
-    let fac = sparse::RealFactor::new(&h, &dof, 3 * (m - 1))?;
+    let kept: Vec<bool> = removed.iter().map(|r| !r).collect();
+    let fac = match solver {
+        LinearSolver::Direct | LinearSolver::Auto => {
+            Some(sparse::RealFactor::new(&h, &dof, 3 * (m - 1))?)
+        }
+        LinearSolver::Cg { .. } => None,
+    };
     let mut residual: f64 = 0.0;
+    let mut iterations = 0;
+    let mut positive_definite = fac.as_ref().is_none_or(|f| f.positive_definite);
     let mut relaxed = |def: Deformation| -> Result<(f64, f64), LinearError> {
         let mut aff = affine_coupling(&sub, def);
         // sum_i Xi_i = 0 exactly in theory (each bond adds +Ka and -Ka); remove the
-        // round-off of the sum, which the pinned particle would otherwise absorb
+        // round-off of the sum, which the pinned particle (or the projection) would
+        // otherwise absorb
         let mean = aff.xi.iter().sum::<Vec3>() / m as f64;
         for (x, q) in aff.xi.iter_mut().zip(&idx) {
             if q.is_some() {
                 *x -= mean;
             }
         }
-        let (xu, res) = fac.xi_h_inv_xi(&h, &dof, &aff.xi)?;
+        let (xu, res) = match (&fac, solver) {
+            (Some(fac), _) => fac.xi_h_inv_xi(&h, &dof, &aff.xi)?,
+            (None, LinearSolver::Cg { rtol, max_iter }) => {
+                let s = iterative::cg_xi_h_inv_xi(&h, &kept, &aff.xi, rtol, max_iter)?;
+                iterations += s.iterations;
+                positive_definite &= s.positive_definite;
+                (s.xi_h_inv_xi, s.residual)
+            }
+            (None, _) => unreachable!("a direct solver has a factor"),
+        };
         residual = residual.max(res);
         Ok((aff.born, aff.born - xu))
     };
-    let (g_born, g_rel) = relaxed(Deformation::ShearXY)?;
-    let (b_born, b_rel) = relaxed(Deformation::Dilation)?;
+    let nan = (f64::NAN, f64::NAN);
+    let (g_born, g_rel) = match opts.moduli {
+        Moduli::Both | Moduli::Shear => relaxed(Deformation::ShearXY)?,
+        Moduli::Bulk => nan,
+    };
+    let (b_born, b_rel) = match opts.moduli {
+        Moduli::Both | Moduli::Bulk => relaxed(Deformation::Dilation)?,
+        Moduli::Shear => nan,
+    };
     let v = net.volume;
     Ok(StaticModuli {
         g: g_rel / v,
@@ -225,8 +318,14 @@ pub fn static_moduli_of(net: &Network, opts: &LinearOpts) -> Result<StaticModuli
         n_bonds: sub.bonds.len(),
         n_kept: m,
         n_rattlers: net.n - m,
-        positive_definite: fac.positive_definite,
+        positive_definite,
         residual,
+        solver: match (&fac, solver) {
+            (Some(f), _) if f.positive_definite => "cholesky",
+            (Some(_), _) => "lu",
+            _ => "cg",
+        },
+        iterations,
     })
 }
 

@@ -18,6 +18,16 @@ pub enum SolveError {
          matrix is singular or nearly so (floppy modes left after rattler removal?)"
     )]
     Inaccurate { what: &'static str, residual: f64 },
+    #[error(
+        "conjugate gradients did not reach the relative residual {rtol:.0e} in {iterations} \
+         products with the Hessian (it is {relative:.2e}): raise the iteration limit, or the \
+         state has a floppy or unstable mode (use the direct solver to tell)"
+    )]
+    NotConverged {
+        iterations: usize,
+        relative: f64,
+        rtol: f64,
+    },
 }
 
 /// Largest normwise backward error `|A x - b| / (|b| + max|A_ii| |x|)` accepted from a
