@@ -170,6 +170,31 @@ def hours(s):
     return f"{s / 3600:.3g} h" if s >= 3600 else f"{s / 60:.3g} min"
 
 
+def cg_sentence():
+    """The conjugate-gradient linear response at the largest N measured
+    (validation/error-vs-runtime/linear-cg.csv, examples/cg_bench.rs): its cost per state,
+    and how the products per solve of a wet jammed state grow with N."""
+    with open(wj.VALIDATION / "error-vs-runtime" / "linear-cg.csv", newline="") as fh:
+        cg = [r for r in csv.DictReader(fh)
+              if r["solver"] == "cg" and float(r["rtol"]) == 1e-10]
+    big = max(int(r["n"]) for r in cg)
+    at = [r for r in cg if int(r["n"]) == big]
+    secs = [float(r["seconds_median"]) for r in at]
+    prods = [int(r["products"]) for r in at]
+    wet70 = {int(r["n"]): int(r["products"]) for r in cg
+             if "gs3e-3_" in r["state"] and "phi0.70000" in r["state"]}
+    n0, n1 = min(wet70), max(wet70)
+    b = math.log(wet70[n1] / wet70[n0]) / math.log(n1 / n0)
+    return (f"Above 30000 kept particles it is solved by conjugate gradients instead "
+            f"(rtol 1e-10): {min(secs):.1f}-{max(secs):.1f} s a state (G and B) at N = {big} "
+            f"on one thread, {min(prods)}-{max(prods)} products with the Hessian, a peak of "
+            "173 MB for the process (measured, validation/error-vs-runtime/linear-cg.csv and "
+            "validation/engine-demo/NOTES.md). The products per solve of the wet state at "
+            f"phi = 0.70 grow as N^{b:.2f} ({wet70[n0]} at N = {n0}, {wet70[n1]} at N = {n1}), "
+            f"each product O(N): at N = 1e6 a state would take about "
+            f"{10 ** b * 10:.0f} times as long as at N = {big} (extrapolated).")
+
+
 def report() -> str:
     with open(ITER_CSV) as fh:
         units = list(csv.DictReader(fh))
@@ -305,10 +330,10 @@ def report() -> str:
     L += ["", f"Its memory on that node: {rb:.0f} bytes per particle measured for wetjam at "
           f"N = {big} (PERFORMANCE.md), i.e. about {rb * 1e6 / 2**30:.1f} GiB at N = 1e6 and "
           f"{rb * 1e7 / 2**30:.0f} GiB at 1e7 for a state (extrapolated linearly), plus the "
-          "measurement's network and sparse solves. The linear-response B (a sparse Cholesky "
-          "of the reduced Hessian) does not scale so: at N = 1e5 its fill took the process to "
-          "16.5 GB and it had not finished one state in 16 min (validation/engine-demo/), so "
-          "a study at N >= 1e5 measures B along the branch until an iterative solve exists. "
+          "measurement's network and sparse solves. The linear-response B by a sparse "
+          "Cholesky of the reduced Hessian does not scale so: at N = 1e5 its fill took the "
+          "process to 16.5 GB and it had not finished one state in 16 min "
+          f"(validation/engine-demo/). {cg_sentence()} "
           "The quasi-static G's strain step must shrink with N: at N = 1e5 the step 1e-5 "
           "crossed small rearrangements in 3 of 6 states, and 1e-6 did not "
           "(validation/engine-demo/)."]

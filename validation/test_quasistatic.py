@@ -39,7 +39,7 @@ def run_rust(state, d, delta):
     row = wj.csv_rows(wj.wetjam("shear", state, "--method", "quasistatic", "--qs-strain", delta,
                                 "--qs-f-tol", F_TOL, "--qs-fire-dt", FIRE_DT,
                                 "--bridges", d / "rust"))[0]
-    f = {k: float(v) for k, v in row.items() if k != "positive_definite"}
+    f = {k: float(v) for k, v in row.items() if k not in ("positive_definite", "linear_solver")}
     return dict(G=f["G"], P=f["P"], n_con=int(f["n_con"]),
                 sigma={s: f[f"sigma_{'0' if s == 'ref' else s}"] for s in SIDES},
                 max_force={s: f[f"max_force_{'0' if s == 'ref' else s}"] for s in SIDES},
