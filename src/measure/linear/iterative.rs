@@ -19,13 +19,15 @@
 //! * **Convergence.** The recurrence residual is tested against `rtol |Xi|`; at that point
 //!   the true residual `|H u + Xi|` is recomputed, and CG restarts from it if it is larger
 //!   than the test allows (round-off drift). A solve that does not get there within the
-//!   iteration limit is an error, never a number. The error of `Xi^T H^+ Xi` is the energy norm
-//!   of the error of `u`, so it is quadratic in the residual: `|r|^2 / lambda_min`.
+//!   iteration limit is an error, never a number. Where `H` is positive definite the error
+//!   of `Xi^T H^+ Xi` is the energy norm of the error of `u`, so it is quadratic in the
+//!   residual, `|r|^2 / lambda_min`; on an indefinite `H` it is only linear in it
+//!   (`validation/error-vs-runtime/README.md`, "Linear response by conjugate gradients").
 //! * **Indefinite or singular `H`.** A search direction with `p^T H p <= 0` means `H` is not
 //!   positive definite on the complement (an unstable state, or a floppy mode left after
 //!   rattler removal): it is recorded (`positive_definite = false`). CG goes on, as the
-//!   LU fallback of the direct solver does, and the true residual decides whether the
-//!   answer is accepted.
+//!   LU fallback of the direct solver does, and whether it reaches `rtol` decides whether
+//!   the answer is accepted.
 
 use super::network::{BlockMatrix, Mat3};
 use super::sparse::SolveError;
