@@ -108,6 +108,8 @@ pub(super) fn cg_xi_h_inv_xi(
     let mut positive_definite = true;
     let mut iterations = 0;
     let mut converged = b_norm == 0.0;
+    // H u of the last true-residual test, reused for the backward error below
+    let mut hu_tested: Option<Vec<Vec3>> = None;
     if !converged {
         let target = rtol * b_norm;
         let mut r = b.clone();
@@ -137,6 +139,7 @@ pub(super) fn cg_xi_h_inv_xi(
                 project(&mut r, kept, m);
                 if dot(&r, &r).sqrt() <= target {
                     converged = true;
+                    hu_tested = Some(hu);
                     break;
                 }
                 z = precondition(&r);
@@ -153,7 +156,7 @@ pub(super) fn cg_xi_h_inv_xi(
             }
         }
     }
-    let hu = h.apply(&u);
+    let hu = hu_tested.unwrap_or_else(|| h.apply(&u));
     let res2: f64 = hu
         .iter()
         .zip(xi)

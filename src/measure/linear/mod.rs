@@ -154,9 +154,10 @@ pub enum LinearSolver {
 /// finished one state in 16 min (`validation/engine-demo/`).
 pub const AUTO_DIRECT_MAX_KEPT: usize = 30_000;
 
-/// The relative residual of [`LinearSolver::Auto`]'s conjugate gradients. The error of
-/// `Xi^T H^+ Xi` is quadratic in it (`iterative`'s doc): `examples/linear_bench` measures
-/// the error of `G` and `B` against the Cholesky at each `rtol`.
+/// The relative residual of [`LinearSolver::Auto`]'s conjugate gradients. Where `H` is
+/// positive definite the error of `Xi^T H^+ Xi` is quadratic in it (`iterative`'s doc):
+/// `examples/cg_bench` measures the error of `G` and `B` against the Cholesky at each
+/// `rtol` (`validation/error-vs-runtime/linear-cg.csv`).
 pub const CG_RTOL: f64 = 1e-10;
 
 /// The iteration limit of [`LinearSolver::Auto`]'s conjugate gradients.
@@ -266,11 +267,10 @@ pub fn static_moduli_of(net: &Network, opts: &LinearOpts) -> Result<StaticModuli
         .map(|q| q.and_then(|q| (q > 0).then(|| 3 * (q - 1))))
         .collect();
     let kept: Vec<bool> = removed.iter().map(|r| !r).collect();
+    // the direct solve factorises once for both moduli
     let fac = match solver {
-        LinearSolver::Direct | LinearSolver::Auto => {
-            Some(sparse::RealFactor::new(&h, &dof, 3 * (m - 1))?)
-        }
         LinearSolver::Cg { .. } => None,
+        _ => Some(sparse::RealFactor::new(&h, &dof, 3 * (m - 1))?),
     };
     let mut residual: f64 = 0.0;
     let mut iterations = 0;
@@ -287,14 +287,14 @@ pub fn static_moduli_of(net: &Network, opts: &LinearOpts) -> Result<StaticModuli
             }
         }
         let (xu, res) = match (&fac, solver) {
-            (Some(fac), _) => fac.xi_h_inv_xi(&h, &dof, &aff.xi)?,
             (None, LinearSolver::Cg { rtol, max_iter }) => {
                 let s = iterative::cg_xi_h_inv_xi(&h, &kept, &aff.xi, rtol, max_iter)?;
                 iterations += s.iterations;
                 positive_definite &= s.positive_definite;
                 (s.xi_h_inv_xi, s.residual)
             }
-            (None, _) => unreachable!("a direct solver has a factor"),
+            (Some(fac), _) => fac.xi_h_inv_xi(&h, &dof, &aff.xi)?,
+            (None, _) => unreachable!("only conjugate gradients go without a factor"),
         };
         residual = residual.max(res);
         Ok((aff.born, aff.born - xu))
@@ -320,10 +320,10 @@ pub fn static_moduli_of(net: &Network, opts: &LinearOpts) -> Result<StaticModuli
         n_rattlers: net.n - m,
         positive_definite,
         residual,
-        solver: match (&fac, solver) {
-            (Some(f), _) if f.positive_definite => "cholesky",
-            (Some(_), _) => "lu",
-            _ => "cg",
+        solver: match &fac {
+            Some(f) if f.positive_definite => "cholesky",
+            Some(_) => "lu",
+            None => "cg",
         },
         iterations,
     })
