@@ -25,8 +25,9 @@ validation/.venv/bin/python - "$demo/report" <<'PY'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1] + "/comparison.csv")))
 assert "## Observables" in open(sys.argv[1] + "/README.md").read()
-# 2 Gamma_s x 3 phi x 7 observables, each compared (both units ran, so B_branch too)
-assert len(rows) == 42 and all(r["verdict"] in ("agree", "differ") for r in rows), rows
+# 2 Gamma_s x 3 phi x 8 observables, each compared (both units ran, so B_branch too; the
+# scene's b_method is "linear", so B by linear response too)
+assert len(rows) == 48 and all(r["verdict"] in ("agree", "differ") for r in rows), rows
 print(f"engine-demo smoke: {len(rows)} rows, {sum(r['verdict'] == 'agree' for r in rows)} agree")
 PY
 rm -rf "$demo"
