@@ -127,7 +127,10 @@ impl PhiSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProtocolSpec {
-    pub phi_ini: f64,
+    /// Packing fraction of the random placement (SPEC §3.1): one for the sweep, or one per
+    /// `contact.gamma_s` (a cohesive packing whose `phi_c` lies below the others' starts
+    /// lower). A unit measures the `phi` above its own `phi_ini` only.
+    pub phi_ini: NumberSpec,
     pub dphi: f64,
     /// Kinetic-temperature threshold ending each relaxation (`md`).
     pub t_th: f64,
@@ -155,7 +158,7 @@ pub struct ProtocolSpec {
     pub fire_dt: Option<f64>,
     /// Time step: one value, or one per `contact.gamma_s` (the stiff bridge tail of a large
     /// `Gamma_s` may need a smaller one).
-    pub dt: DtSpec,
+    pub dt: NumberSpec,
     /// "adams" (the paper's) or "verlet".
     #[serde(default = "adams")]
     pub integrator: String,
@@ -166,20 +169,20 @@ pub struct ProtocolSpec {
     pub max_relax_steps: u64,
 }
 
-/// A time step (the MD `dt`, FIRE's `qs_fire_dt`): one for the whole sweep or one per
-/// surface tension.
+/// A number of the protocol (the MD `dt`, FIRE's `qs_fire_dt`, `phi_ini`): one for the whole
+/// sweep or one per surface tension.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
-pub enum DtSpec {
+pub enum NumberSpec {
     One(f64),
     PerGammaS(Vec<f64>),
 }
 
-impl DtSpec {
+impl NumberSpec {
     /// A list must have one value per `contact.gamma_s` (`n_gamma_s` of them).
     fn check_len(&self, key: &'static str, n_gamma_s: usize) -> Result<(), ParamError> {
         match self {
-            DtSpec::PerGammaS(v) if v.len() != n_gamma_s => Err(ParamError::new(
+            NumberSpec::PerGammaS(v) if v.len() != n_gamma_s => Err(ParamError::new(
                 key,
                 format!("{v:?}"),
                 "one number, or one per contact.gamma_s",
@@ -266,15 +269,15 @@ pub struct ShearSpec {
     /// FIRE base time step of "quasistatic" and "linear" (`dt_max = 10 qs_fire_dt`): one,
     /// or one per `contact.gamma_s`.
     #[serde(default = "default_qs_fire_dt")]
-    pub qs_fire_dt: DtSpec,
+    pub qs_fire_dt: NumberSpec,
 }
 
 fn default_qs_events() -> String {
     "central".into()
 }
 
-fn default_qs_fire_dt() -> DtSpec {
-    DtSpec::One(0.05)
+fn default_qs_fire_dt() -> NumberSpec {
+    NumberSpec::One(0.05)
 }
 
 impl ShearSpec {
@@ -538,10 +541,10 @@ impl Scene {
         self.per_gamma_s(&self.shear.qs_fire_dt, gamma_s)
     }
 
-    fn per_gamma_s(&self, spec: &DtSpec, gamma_s: f64) -> f64 {
+    fn per_gamma_s(&self, spec: &NumberSpec, gamma_s: f64) -> f64 {
         match spec {
-            DtSpec::One(x) => *x,
-            DtSpec::PerGammaS(v) => self
+            NumberSpec::One(x) => *x,
+            NumberSpec::PerGammaS(v) => self
                 .contact
                 .gamma_s
                 .iter()
@@ -549,6 +552,33 @@ impl Scene {
                 .and_then(|k| v.get(k).copied())
                 .unwrap_or(f64::NAN),
         }
+    }
+
+    /// The packing fraction of the random placement of the unit with surface tension
+    /// `gamma_s` (as [`Self::dt`]).
+    pub fn phi_ini(&self, gamma_s: f64) -> f64 {
+        self.per_gamma_s(&self.protocol.phi_ini, gamma_s)
+    }
+
+    /// Every `phi_ini` of the scene, one per `gamma_s`.
+    pub fn phi_inis(&self) -> Vec<f64> {
+        self.contact
+            .gamma_s
+            .iter()
+            .map(|&g| self.phi_ini(g))
+            .collect()
+    }
+
+    /// The `phi` at which the unit with surface tension `gamma_s` saves and measures a
+    /// state: the grid's points above its `phi_ini`, in increasing order.
+    pub fn phi_targets(&self, gamma_s: f64) -> Vec<f64> {
+        let start = self.phi_ini(gamma_s);
+        self.protocol
+            .phi
+            .values()
+            .into_iter()
+            .filter(|&phi| phi > start)
+            .collect()
     }
 
     /// Every time step of the scene, one per `gamma_s`.
@@ -626,20 +656,35 @@ impl Scene {
         }
         let p = &self.protocol;
         let phis = p.phi.values();
-        if !(p.phi_ini.is_finite() && p.phi_ini > 0.0 && p.phi_ini < 0.6) {
-            return Err(ParamError::new(
-                "protocol.phi_ini",
-                p.phi_ini,
-                "0 < phi_ini < 0.6 (overlaps must be removable)",
-            ));
+        p.phi_ini
+            .check_len("protocol.phi_ini", self.contact.gamma_s.len())?;
+        let starts = self.phi_inis();
+        for &phi_ini in &starts {
+            if !(phi_ini.is_finite() && phi_ini > 0.0 && phi_ini < 0.6) {
+                return Err(ParamError::new(
+                    "protocol.phi_ini",
+                    phi_ini,
+                    "0 < phi_ini < 0.6 (overlaps must be removable)",
+                ));
+            }
         }
+        let lowest_start = starts.iter().copied().fold(f64::INFINITY, f64::min);
+        let highest_start = starts.iter().copied().fold(0.0, f64::max);
         if phis.is_empty() {
             return Err(ParamError::new("protocol.phi", "[]", "at least one value"));
         }
         for &phi in &phis {
-            if !(phi.is_finite() && phi > p.phi_ini && phi < 1.0) {
+            if !(phi.is_finite() && phi > lowest_start && phi < 1.0) {
                 return Err(ParamError::new("protocol.phi", phi, "phi_ini < phi < 1"));
             }
+        }
+        // every unit measures at least one state (the grid is sorted)
+        if phis.last().is_some_and(|&top| top <= highest_start) {
+            return Err(ParamError::new(
+                "protocol.phi",
+                format!("{phis:?}"),
+                "at least one phi above every unit's phi_ini",
+            ));
         }
         if !(p.dphi.is_finite() && p.dphi > 0.0 && p.dphi < 0.1) {
             return Err(ParamError::new(
@@ -671,7 +716,7 @@ impl Scene {
             }
         }
         if let Some(f) = p.fire_below {
-            if !(f.is_finite() && f > p.phi_ini && f < 1.0) {
+            if !(f.is_finite() && f > lowest_start && f < 1.0) {
                 return Err(ParamError::new(
                     "protocol.fire_below",
                     f,

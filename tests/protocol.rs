@@ -341,6 +341,82 @@ fn tiny_run_writes_every_table_and_resume_and_shards_agree() {
     std::fs::remove_file(&scene_file).unwrap();
 }
 
+/// `protocol.phi_ini` per `gamma_s`: each unit starts from its own placement and measures
+/// the grid's points above it only, exactly as a scene of its surface tension alone would.
+#[test]
+fn phi_ini_per_gamma_s_starts_each_unit_at_its_own() {
+    let with = |from: &str, to: &str, text: &str| {
+        assert!(text.contains(from), "{from:?}");
+        text.replace(from, to)
+    };
+    // the grid with a point below the wet unit's start
+    let grid = with("phi = [0.60", "phi = [0.56, 0.60", TINY);
+    let both = with("phi_ini = 0.45", "phi_ini = [0.45, 0.59]", &grid);
+    let both = Scene::from_toml(&both, "both.toml").unwrap();
+    assert_eq!(both.phi_targets(0.0).len(), 7);
+    assert_eq!(
+        both.phi_targets(3e-3),
+        vec![0.60, 0.62, 0.64, 0.66, 0.68, 0.70]
+    );
+    let wet_alone = with("gamma_s = [0.0, 3e-3]", "gamma_s = [3e-3]", TINY);
+    let wet_alone = with("phi_ini = 0.45", "phi_ini = 0.59", &wet_alone);
+    let wet_alone = Scene::from_toml(&wet_alone, "wet.toml").unwrap();
+    let dry_alone = with("gamma_s = [0.0, 3e-3]", "gamma_s = [0.0]", &grid);
+    let dry_alone = Scene::from_toml(&dry_alone, "dry.toml").unwrap();
+
+    let (d_both, d_wet, d_dry) = (tmp("ini-both"), tmp("ini-wet"), tmp("ini-dry"));
+    run(&both, &opts(&d_both)).unwrap();
+    run(&wet_alone, &opts(&d_wet)).unwrap();
+    run(&dry_alone, &opts(&d_dry)).unwrap();
+    let s = without_timing(&d_both.join("summary.csv"));
+    assert_eq!(s.rows.len(), 2 * 7 + 2 * 6);
+    let gc = s.col("gamma_s").unwrap();
+    let rows_of =
+        |g: &str| -> Vec<Vec<String>> { s.rows.iter().filter(|r| r[gc] == g).cloned().collect() };
+    assert_eq!(
+        rows_of("3e-3"),
+        without_timing(&d_wet.join("summary.csv")).rows
+    );
+    assert_eq!(
+        rows_of("0e0"),
+        without_timing(&d_dry.join("summary.csv")).rows
+    );
+    assert!(!d_both.join("states/gs3e-3_seed1/phi0.56000.state").exists());
+    for d in [d_both, d_wet, d_dry] {
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    // a list of the wrong length, and a start with no grid point above it, are refused
+    for (from, to, expected) in [
+        (
+            "phi_ini = 0.45",
+            "phi_ini = [0.45]",
+            "`protocol.phi_ini` = [0.45]: allowed range is one number, or one per contact.gamma_s",
+        ),
+        (
+            "phi_ini = 0.45",
+            "phi_ini = [0.45, 0.59]\nfire_below = 0.4",
+            "`protocol.fire_below` = 0.4: allowed range is phi_ini < fire_below < 1",
+        ),
+    ] {
+        let e = Scene::from_toml(&TINY.replace(from, to), "s.toml")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(e, format!("scene s.toml: invalid parameter {expected}"));
+    }
+    let high = with("phi_ini = 0.45", "phi_ini = [0.45, 0.59]", TINY);
+    let high = with(
+        "[0.60, 0.62, 0.64, 0.66, 0.68, 0.70]",
+        "[0.55, 0.58]",
+        &high,
+    );
+    let e = Scene::from_toml(&high, "s.toml").unwrap_err().to_string();
+    assert!(
+        e.contains("at least one phi above every unit's phi_ini"),
+        "{e}"
+    );
+}
+
 #[test]
 fn linear_response_method_fills_the_same_tables_without_time_stepping() {
     // "linear" relaxes each saved state with FIRE (qs_f_tol), then solves the frequency

@@ -324,7 +324,7 @@ pub fn prepare_on(scene: &Scene, u: &Unit, on: Option<(&LammpsEngine, PathBuf)>)
     let s = &scene.system;
     let st = random_mixture(
         s.n,
-        scene.protocol.phi_ini,
+        scene.phi_ini(u.gamma_s),
         u.seed,
         &s.diameters,
         &s.fractions,
@@ -433,7 +433,7 @@ pub fn added_phi(old: &Scene, new: &Scene) -> Option<Vec<f64>> {
 
 /// The compression and measurements of one unit.
 fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()> {
-    let targets = scene.protocol.phi.values();
+    let targets = scene.phi_targets(u.gamma_s);
     let done_before = std::fs::read_to_string(paths.done(u)).ok();
     if done_before.is_some() && targets.iter().all(|&phi| paths.row(u, phi).exists()) {
         return Ok(());
@@ -1030,14 +1030,13 @@ pub fn finalize(out: &Path, scene: &Scene, quiet: bool) -> Res<()> {
         )
         .into());
     }
-    let targets = scene.protocol.phi.values();
     let cols = row_columns();
     let mut summary = Table::new(SUMMARY_COLUMNS);
     // per unit: rows in phi order, with B from P along the branch
     let mut curves: BTreeMap<String, Vec<UnitRows>> = BTreeMap::new();
     for u in &all {
         let mut rows = Vec::new();
-        for &phi in &targets {
+        for phi in scene.phi_targets(u.gamma_s) {
             let mut t = Table::read(&paths.row(u, phi))?;
             let engine_at = cols
                 .iter()

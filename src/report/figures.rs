@@ -379,7 +379,6 @@ pub fn figures_into(
     // Figs. 6 and 8: per-state tables of the first seed, panels for Gamma_s = 0 and 3e-3
     // (the paper's), or every Gamma_s when the sweep has neither
     let first_seed = scene.system.seeds[0];
-    let all_phis = scene.protocol.phi.values();
     let mut gr_panels = Vec::new();
     let mut pdf_panels = Vec::new();
     let mine: Vec<Unit> = units(scene)
@@ -395,9 +394,9 @@ pub fn figures_into(
         let p = scene.contact_params(u.gamma_s)?;
         let (d0, dc) = (p.delta_0(1.0, 1.0), p.rupture_distance());
         let pc = pcs.get(&f_key(summary, u.gamma_s)).copied();
-        let phis: Vec<f64> = all_phis
-            .iter()
-            .copied()
+        let phis: Vec<f64> = scene
+            .phi_targets(u.gamma_s)
+            .into_iter()
             .filter(|&x| pc.is_none_or(|c| x >= c - 1e-12))
             .collect();
         let every = (phis.len() / 5).max(1);
