@@ -428,7 +428,8 @@ fn readme_text(r: &ReadmeInput) -> String {
         "\n| setting | scene.toml | summary.csv |\n| --- | --- | --- |"
     );
     for (key, path) in [
-        ("relaxation", &["protocol", "relaxation"][..]),
+        ("phi_ini", &["protocol", "phi_ini"][..]),
+        ("relaxation", &["protocol", "relaxation"]),
         ("dphi", &["protocol", "dphi"]),
         ("t_th", &["protocol", "t_th"]),
         ("t_check_every", &["protocol", "t_check_every"]),
