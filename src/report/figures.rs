@@ -67,6 +67,17 @@ fn by_gamma(summary: &Table, col: &str) -> BTreeMap<String, Vec<(f64, f64, f64)>
         .collect()
 }
 
+/// The curves of [`by_gamma`] in increasing `Gamma_s` (its keys are the summary's text, whose
+/// order puts "3e-4" after "3e-3"), so that legends and colours follow the surface tension.
+fn in_gamma_order<T>(curves: BTreeMap<String, T>) -> Vec<(String, T)> {
+    let mut v: Vec<(String, T)> = curves.into_iter().collect();
+    v.sort_by(|a, b| {
+        let num = |k: &str| k.parse::<f64>().unwrap_or(f64::INFINITY);
+        num(&a.0).total_cmp(&num(&b.0)).then_with(|| a.0.cmp(&b.0))
+    });
+    v
+}
+
 fn label(gs: &str) -> String {
     format!(
         "Γs = {}",
@@ -110,7 +121,7 @@ fn against_phi(
     pcs: &BTreeMap<String, f64>,
     transform: impl Fn(f64) -> f64,
 ) -> Vec<Series> {
-    by_gamma(summary, col)
+    in_gamma_order(by_gamma(summary, col))
         .into_iter()
         .map(|(gs, pts)| (gs.clone(), above(&pts, pcs.get(&gs).copied())))
         .map(|(gs, pts)| {
@@ -133,7 +144,7 @@ fn inflection_series(
     col: &str,
     shift: f64,
 ) -> Vec<Series> {
-    let curves = by_gamma(summary, col);
+    let curves = in_gamma_order(by_gamma(summary, col));
     let (Some(cg), Some(cq), Some(cp)) = (
         infl.col("gamma_s"),
         infl.col("quantity"),
@@ -331,7 +342,7 @@ pub fn figures_into(
     )?);
 
     // Fig. B1: G against P and against Z - Z_iso (log-log), positive values only
-    let gs = by_gamma(summary, "G");
+    let gs = in_gamma_order(by_gamma(summary, "G"));
     let ps = by_gamma(summary, "P");
     let zs = by_gamma(summary, "Z");
     let mut gp = Vec::new();
@@ -518,4 +529,19 @@ fn read_curve(path: &Path, x: &str, y: &str) -> Option<Vec<(f64, f64)>> {
             .filter_map(|r| Some((r[cx].parse().ok()?, r[cy].parse().ok()?)))
             .collect(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The reproduction's six surface tensions, as `summary.csv` writes them, come out in
+    /// increasing `Gamma_s` (their text order is 0, 1.5e-2, 1.5e-3, 3e-2, 3e-3, 3e-4).
+    #[test]
+    fn curves_follow_the_surface_tension() {
+        let keys = ["0e0", "1.5e-2", "1.5e-3", "3e-2", "3e-3", "3e-4"];
+        let curves: BTreeMap<String, ()> = keys.iter().map(|k| (k.to_string(), ())).collect();
+        let order: Vec<String> = in_gamma_order(curves).into_iter().map(|c| c.0).collect();
+        assert_eq!(order, ["0e0", "3e-4", "1.5e-3", "3e-3", "1.5e-2", "3e-2"]);
+    }
 }
