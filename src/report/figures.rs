@@ -24,7 +24,7 @@ use crate::io::table::Table;
 use crate::measure::observe::curves::mean_stderr;
 use crate::report::plot::{
     force_curve_plot, write_panels, write_plot, Band, Corner, Inset, Marker, Plot, PowerLaw, Rgb,
-    Series, SeriesStyle,
+    Series, SeriesStyle, PALETTE,
 };
 use crate::scene::{phi_tag, units, Scene, Unit};
 
@@ -78,6 +78,12 @@ fn in_gamma_order<T>(curves: BTreeMap<String, T>) -> Vec<(String, T)> {
     v
 }
 
+/// The colour of the `k`-th `Gamma_s` in increasing order, the same in every figure: a curve,
+/// its inflection markers and its `Psi_±` share it.
+fn gamma_colour(k: usize) -> Rgb {
+    PALETTE[k % PALETTE.len()]
+}
+
 fn label(gs: &str) -> String {
     format!(
         "Γs = {}",
@@ -124,13 +130,15 @@ fn against_phi(
     in_gamma_order(by_gamma(summary, col))
         .into_iter()
         .map(|(gs, pts)| (gs.clone(), above(&pts, pcs.get(&gs).copied())))
-        .map(|(gs, pts)| {
+        .enumerate()
+        .map(|(k, (gs, pts))| {
             Series::line(
                 label(&gs),
                 pts.iter().map(|p| p.0).collect(),
                 pts.iter().map(|p| transform(p.1)).collect(),
             )
             .with_style(SeriesStyle::LineMarkers)
+            .with_color(gamma_colour(k))
             .with_yerr(pts.iter().map(|p| p.2).collect())
         })
         .collect()
@@ -153,7 +161,7 @@ fn inflection_series(
         return Vec::new();
     };
     let mut out = Vec::new();
-    for (gs, pts) in &curves {
+    for (k, (gs, pts)) in curves.iter().enumerate() {
         let (mut x, mut y) = (Vec::new(), Vec::new());
         for r in infl
             .rows
@@ -171,7 +179,11 @@ fn inflection_series(
             }
         }
         if !x.is_empty() {
-            out.push(Series::markers(format!("{} inflection", label(gs)), x, y).open());
+            out.push(
+                Series::markers(format!("{} inflection", label(gs)), x, y)
+                    .with_color(gamma_colour(k))
+                    .open(),
+            );
         }
     }
     out
@@ -277,7 +289,8 @@ pub fn figures_into(
         .extend(inflection_series(summary, infl, "Z_minus_Z_iso", "Z", -6.0));
     z.hlines.push((0.0, "Z = Z_iso".into()));
     written.extend(write_plot(&z, &dir.join("Z_phi"))?);
-    // Fig. 7: Gamma_s > 0 only; one marker shape and colour per Gamma_s, Psi+ open, Psi- filled
+    // Fig. 7: Gamma_s > 0 only; one marker shape per Gamma_s and its colour of the other
+    // figures, Psi+ open, Psi- filled
     let wet = |s: &Series| !s.label.ends_with("= 0");
     let shapes = [Marker::Circle, Marker::Square, Marker::Triangle];
     let plus: Vec<Series> = against_phi(summary, "psi_plus", &pcs, |x| x)
@@ -290,11 +303,10 @@ pub fn figures_into(
         .collect();
     let mut psi = Vec::new();
     for (k, (p, m)) in plus.into_iter().zip(minus).enumerate() {
-        let color = crate::report::plot::PALETTE[k % crate::report::plot::PALETTE.len()];
         let shape = shapes[k % shapes.len()];
-        let mut p = p.with_marker(shape).with_color(color).open();
+        let mut p = p.with_marker(shape).open();
         p.label = format!("Ψ+ {}", p.label);
-        let mut m = m.with_marker(shape).with_color(color);
+        let mut m = m.with_marker(shape);
         m.label = format!("Ψ− {}", m.label);
         psi.push(p);
         psi.push(m);
@@ -347,7 +359,7 @@ pub fn figures_into(
     let zs = by_gamma(summary, "Z");
     let mut gp = Vec::new();
     let mut gz = Vec::new();
-    for (k, g) in &gs {
+    for (c, (k, g)) in gs.iter().enumerate() {
         let pc = pcs.get(k).copied();
         let xy = |other: &Vec<(f64, f64, f64)>, shift: f64| -> (Vec<f64>, Vec<f64>) {
             g.iter()
@@ -358,9 +370,9 @@ pub fn figures_into(
                 .unzip()
         };
         let (x, y) = ps.get(k).map(|o| xy(o, 0.0)).unwrap_or_default();
-        gp.push(Series::markers(label(k), x, y));
+        gp.push(Series::markers(label(k), x, y).with_color(gamma_colour(c)));
         let (x, y) = zs.get(k).map(|o| xy(o, -6.0)).unwrap_or_default();
-        gz.push(Series::markers(label(k), x, y));
+        gz.push(Series::markers(label(k), x, y).with_color(gamma_colour(c)));
     }
     let mut gpp = plot("G against P", "P", "G", gp);
     gpp.log_x = true;
@@ -543,5 +555,38 @@ mod tests {
         let curves: BTreeMap<String, ()> = keys.iter().map(|k| (k.to_string(), ())).collect();
         let order: Vec<String> = in_gamma_order(curves).into_iter().map(|c| c.0).collect();
         assert_eq!(order, ["0e0", "3e-4", "1.5e-3", "3e-3", "1.5e-2", "3e-2"]);
+    }
+
+    /// A `Gamma_s` has one colour in every figure: its curve of `G`, its inflection markers
+    /// and its `Psi_±`, whichever `Gamma_s` the figure leaves out (Fig. 7 has no dry curve).
+    #[test]
+    fn each_surface_tension_keeps_its_colour() {
+        let mut summary = Table::new(&["gamma_s", "phi", "G", "psi_plus"]);
+        for gs in ["0e0", "3e-3", "3e-4"] {
+            for (phi, g) in [("0.60", "0.01"), ("0.62", "0.02"), ("0.64", "0.04")] {
+                summary.push(vec![gs.into(), phi.into(), g.into(), "0.6".into()]);
+            }
+        }
+        let mut infl = Table::new(&["gamma_s", "quantity", "phi_inflection"]);
+        infl.push(vec!["3e-3".into(), "G".into(), "0.61".into()]);
+        let pcs = BTreeMap::new();
+        let curves = against_phi(&summary, "G", &pcs, |x| x);
+        let colour = |label: &str| {
+            curves
+                .iter()
+                .find(|s| s.label == label)
+                .and_then(|s| s.color)
+                .unwrap()
+        };
+        assert_eq!(colour("Γs = 0"), gamma_colour(0));
+        assert_eq!(colour("Γs = 0.0003"), gamma_colour(1));
+        assert_eq!(colour("Γs = 0.003"), gamma_colour(2));
+        let marks = inflection_series(&summary, &infl, "G", "G", 0.0);
+        assert_eq!(marks.len(), 1);
+        assert_eq!(marks[0].color, Some(colour("Γs = 0.003")));
+        // the inflection sits on its curve, by linear interpolation
+        assert!((marks[0].y[0] - 0.015).abs() < 1e-12, "{:?}", marks[0].y);
+        let psi = against_phi(&summary, "psi_plus", &pcs, |x| x);
+        assert_eq!(psi[2].color, Some(colour("Γs = 0.003")));
     }
 }
