@@ -78,9 +78,18 @@ fn in_gamma_order<T>(curves: BTreeMap<String, T>) -> Vec<(String, T)> {
     v
 }
 
-/// The colour of the `k`-th `Gamma_s` in increasing order, the same in every figure: a curve,
-/// its inflection markers and its `Psi_±` share it.
-fn gamma_colour(k: usize) -> Rgb {
+/// The colour of `Gamma_s` `gs` (a key of [`by_gamma`]): its rank among all the `Gamma_s` of
+/// the summary in increasing order, so that a curve, its inflection markers and its `Psi_±`
+/// share it in every figure, whichever `Gamma_s` a column lacks.
+fn gamma_colour(summary: &Table, gs: &str) -> Rgb {
+    let keys: BTreeMap<String, ()> = summary
+        .col("gamma_s")
+        .map(|cg| summary.rows.iter().map(|r| (r[cg].clone(), ())).collect())
+        .unwrap_or_default();
+    let k = in_gamma_order(keys)
+        .iter()
+        .position(|(g, _)| g == gs)
+        .unwrap_or(0);
     PALETTE[k % PALETTE.len()]
 }
 
@@ -130,15 +139,14 @@ fn against_phi(
     in_gamma_order(by_gamma(summary, col))
         .into_iter()
         .map(|(gs, pts)| (gs.clone(), above(&pts, pcs.get(&gs).copied())))
-        .enumerate()
-        .map(|(k, (gs, pts))| {
+        .map(|(gs, pts)| {
             Series::line(
                 label(&gs),
                 pts.iter().map(|p| p.0).collect(),
                 pts.iter().map(|p| transform(p.1)).collect(),
             )
             .with_style(SeriesStyle::LineMarkers)
-            .with_color(gamma_colour(k))
+            .with_color(gamma_colour(summary, &gs))
             .with_yerr(pts.iter().map(|p| p.2).collect())
         })
         .collect()
@@ -161,7 +169,7 @@ fn inflection_series(
         return Vec::new();
     };
     let mut out = Vec::new();
-    for (k, (gs, pts)) in curves.iter().enumerate() {
+    for (gs, pts) in &curves {
         let (mut x, mut y) = (Vec::new(), Vec::new());
         for r in infl
             .rows
@@ -181,7 +189,7 @@ fn inflection_series(
         if !x.is_empty() {
             out.push(
                 Series::markers(format!("{} inflection", label(gs)), x, y)
-                    .with_color(gamma_colour(k))
+                    .with_color(gamma_colour(summary, gs))
                     .open(),
             );
         }
@@ -359,7 +367,7 @@ pub fn figures_into(
     let zs = by_gamma(summary, "Z");
     let mut gp = Vec::new();
     let mut gz = Vec::new();
-    for (c, (k, g)) in gs.iter().enumerate() {
+    for (k, g) in &gs {
         let pc = pcs.get(k).copied();
         let xy = |other: &Vec<(f64, f64, f64)>, shift: f64| -> (Vec<f64>, Vec<f64>) {
             g.iter()
@@ -370,9 +378,9 @@ pub fn figures_into(
                 .unzip()
         };
         let (x, y) = ps.get(k).map(|o| xy(o, 0.0)).unwrap_or_default();
-        gp.push(Series::markers(label(k), x, y).with_color(gamma_colour(c)));
+        gp.push(Series::markers(label(k), x, y).with_color(gamma_colour(summary, k)));
         let (x, y) = zs.get(k).map(|o| xy(o, -6.0)).unwrap_or_default();
-        gz.push(Series::markers(label(k), x, y).with_color(gamma_colour(c)));
+        gz.push(Series::markers(label(k), x, y).with_color(gamma_colour(summary, k)));
     }
     let mut gpp = plot("G against P", "P", "G", gp);
     gpp.log_x = true;
@@ -563,8 +571,10 @@ mod tests {
     fn each_surface_tension_keeps_its_colour() {
         let mut summary = Table::new(&["gamma_s", "phi", "G", "psi_plus"]);
         for gs in ["0e0", "3e-3", "3e-4"] {
+            // the dry rows have no Psi_+: the wet curves of that column must keep their colour
+            let psi = if gs == "0e0" { "" } else { "0.6" };
             for (phi, g) in [("0.60", "0.01"), ("0.62", "0.02"), ("0.64", "0.04")] {
-                summary.push(vec![gs.into(), phi.into(), g.into(), "0.6".into()]);
+                summary.push(vec![gs.into(), phi.into(), g.into(), psi.into()]);
             }
         }
         let mut infl = Table::new(&["gamma_s", "quantity", "phi_inflection"]);
@@ -578,15 +588,17 @@ mod tests {
                 .and_then(|s| s.color)
                 .unwrap()
         };
-        assert_eq!(colour("Γs = 0"), gamma_colour(0));
-        assert_eq!(colour("Γs = 0.0003"), gamma_colour(1));
-        assert_eq!(colour("Γs = 0.003"), gamma_colour(2));
+        assert_eq!(colour("Γs = 0"), PALETTE[0]);
+        assert_eq!(colour("Γs = 0.0003"), PALETTE[1]);
+        assert_eq!(colour("Γs = 0.003"), PALETTE[2]);
         let marks = inflection_series(&summary, &infl, "G", "G", 0.0);
         assert_eq!(marks.len(), 1);
         assert_eq!(marks[0].color, Some(colour("Γs = 0.003")));
         // the inflection sits on its curve, by linear interpolation
         assert!((marks[0].y[0] - 0.015).abs() < 1e-12, "{:?}", marks[0].y);
         let psi = against_phi(&summary, "psi_plus", &pcs, |x| x);
-        assert_eq!(psi[2].color, Some(colour("Γs = 0.003")));
+        assert_eq!(psi.len(), 2);
+        assert_eq!(psi[1].label, "Γs = 0.003");
+        assert_eq!(psi[1].color, Some(colour("Γs = 0.003")));
     }
 }
