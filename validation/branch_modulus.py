@@ -26,18 +26,12 @@ a P linear in phi - phi_c (dry, O'Hern et al.) gives about 1.
 Reduced units d = m = k_n = 1.
 """
 import argparse
-import csv
 import glob
 import math
 import os
 import sys
 
-from wj import write_text_atomic
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+from wj import read_csv, write_text_atomic
 
 
 def phi_c_means(run):

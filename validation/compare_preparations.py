@@ -20,12 +20,9 @@ import sys
 import numpy as np
 from scipy import stats
 
+from wj import read_csv
+
 COLUMNS = ["P", "Z", "G", "voronoi_var", "psi_plus"]
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def num(x):

@@ -10,19 +10,13 @@ units/<unit>/compression.csv (a `seconds` column per step) and units/<unit>/rows
 Prints a markdown table (and writes it to --out).
 """
 import argparse
-import csv
 import glob
 import math
 import os
 import statistics
 import sys
 
-from wj import write_text_atomic
-
-
-def read_csv(path):
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+from wj import read_csv, write_text_atomic
 
 
 def main():

@@ -6,6 +6,7 @@ the LAMMPS pair style (`build/lammps/wetlmp`), which the harness runs as program
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
@@ -79,6 +80,12 @@ def csv_rows(text: str) -> list[dict]:
 
 STRESS = ("P", "sxx", "syy", "szz", "sxy")
 COUNTS = ("n_con", "n_plus", "n_minus", "bridges")
+
+
+def read_csv(path) -> list[dict]:
+    """The rows of a CSV file with a header, as dicts of strings."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
 
 
 def evaluate_pair(a, b) -> tuple[float, bool, list[dict]]:
