@@ -10,9 +10,9 @@ use wetjam::io::table::Table;
 
 const BIN: &str = env!("CARGO_BIN_EXE_wetjam");
 
-const IDS: [&str; 19] = [
-    "1", "2", "3", "4", "5", "6", "6b", "7", "8", "9", "10", "11", "12a", "12b", "12c", "13a",
-    "13b", "13c", "13d",
+const IDS: [&str; 20] = [
+    "1", "2", "3", "4", "5", "6", "6b", "6c", "7", "8", "9", "10", "11", "12a", "12b", "12c",
+    "13a", "13b", "13c", "13d",
 ];
 const VERDICTS: [&str; 3] = ["reproduced", "not reproduced", "not resolved at this N"];
 
@@ -91,6 +91,22 @@ fn fake_run(dir: &Path, with_figures: bool) {
                 std::fs::write(dir.join("voronoi").join(format!("pdf_{tag}.csv")), pdf).unwrap();
             }
             writeln!(phic, "{gs_txt},{seed},{pc:e},{pc:e},true,1e-4,done").unwrap();
+            // the compression branch at its own step: P linear above phi_c (dry), a B that
+            // diverges at phi_c (wet: P ~ sqrt(phi - phi_c) there)
+            let unit = dir.join("units").join(format!("gs{gs:e}_seed{seed}"));
+            std::fs::create_dir_all(&unit).unwrap();
+            let mut branch = String::from("phi,P\n");
+            for k in 1..=250 {
+                let phi = 0.45 + 0.001 * k as f64;
+                let x = (phi - pc + 0.004f64).max(0.0);
+                let p = if gs > 0.0 {
+                    2e-3 * x.sqrt() + 0.3 * x * x
+                } else {
+                    0.25 * x
+                };
+                writeln!(branch, "{phi:e},{p:e}").unwrap();
+            }
+            std::fs::write(unit.join("compression.csv"), branch).unwrap();
         }
         writeln!(phic, "{gs_txt},mean,{pc:e},{pc:e},true,1e-4,mean of 2").unwrap();
     }
@@ -220,6 +236,8 @@ fn paper_report_writes_every_claim_and_keeps_the_investigation() {
     };
     assert_eq!(verdict("1"), "reproduced");
     assert_eq!(verdict("8"), "reproduced");
+    // and claim 6c, read from units/*/compression.csv
+    assert_eq!(verdict("6c"), "reproduced");
 
     // hand-written notes in the investigation section survive, the rest is regenerated
     let notes = "<!-- investigation -->\n## Investigation\n\nHand-written: checked by eye.\n<!-- /investigation -->";

@@ -24,6 +24,9 @@ pub struct GammaData {
     /// `g(r)` and `p(V*)` per seed and `phi`, when their files exist.
     gr: Vec<Vec<Option<Profile>>>,
     pdf: Vec<Vec<Option<Profile>>>,
+    /// The relaxed compression branch `(phi, P)` per seed, at the compression's own step
+    /// (`units/<unit>/compression.csv`), when its file exists.
+    pub(super) branch: Vec<Option<Vec<(f64, f64)>>>,
 }
 
 impl GammaData {
@@ -234,6 +237,7 @@ impl RunData {
                     .map(|s| seeds.binary_search(s).expect("union"))
                     .collect();
                 let empty = vec![vec![None; phi.len()]; my_seeds.len()];
+                let branch = vec![None; my_seeds.len()];
                 GammaData {
                     gamma_s: gs,
                     phi,
@@ -242,6 +246,7 @@ impl RunData {
                     cols,
                     gr: empty.clone(),
                     pdf: empty,
+                    branch,
                 }
             })
             .collect();
@@ -285,6 +290,34 @@ impl RunData {
             }
         }
         n
+    }
+
+    /// Read the compression branch (`phi`, `P`) of every unit from
+    /// `units/<unit>/compression.csv`. Returns the number of branches read.
+    pub fn load_branches(&mut self, run_dir: &Path) -> usize {
+        let mut n = 0;
+        for gd in &mut self.gammas {
+            for (s, &seed) in gd.seeds.iter().enumerate() {
+                let tag = Unit {
+                    gamma_s: gd.gamma_s,
+                    seed,
+                }
+                .tag();
+                let path = run_dir.join("units").join(tag).join("compression.csv");
+                if let Some(p) = read_profile(&path, "phi", "P") {
+                    let mut rows: Vec<(f64, f64)> = p.x.into_iter().zip(p.y).collect();
+                    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+                    gd.branch[s] = Some(rows);
+                    n += 1;
+                }
+            }
+        }
+        n
+    }
+
+    /// Set the compression branch `(phi, P)` of one seed (tests).
+    pub fn set_branch(&mut self, gamma: usize, seed: usize, rows: Vec<(f64, f64)>) {
+        self.gammas[gamma].branch[seed] = Some(rows);
     }
 
     /// Set the `g(r)` or `p(V*)` profile of one state (tests and callers with other files).

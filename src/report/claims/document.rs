@@ -29,6 +29,7 @@ pub fn all_claims(c: &Ctx) -> Vec<Claim> {
         claim_p_high_phi(c),
         claim_b(c, "B", "6"),
         claim_b(c, "B_linear", "6b"),
+        claim_b_branch(c),
         claim_z_inflections(c),
         claim_gr_peak(c),
         claim_psi(c),
@@ -253,6 +254,7 @@ pub fn paper_report(opts: &ReportOptions) -> Res<ReportSummary> {
     };
     let mut data = RunData::from_rows(&rows, g_th, bandwidth, contact);
     let n_files = data.load_profiles(run);
+    let n_branches = data.load_branches(run);
     let boot = Boot::new(data.seeds.len(), opts.bootstrap, opts.seed);
     let ctx = Ctx::new(&data, &boot);
     let claims = all_claims(&ctx);
@@ -316,6 +318,7 @@ pub fn paper_report(opts: &ReportOptions) -> Res<ReportSummary> {
         data: &data,
         claims: &claims,
         n_files,
+        n_branches,
         figures: &figs,
         fig_note: &fig_note,
         investigation: investigation.as_deref(),
@@ -372,6 +375,7 @@ struct ReadmeInput<'a> {
     data: &'a RunData,
     claims: &'a [Claim],
     n_files: usize,
+    n_branches: usize,
     figures: &'a [PathBuf],
     fig_note: &'a str,
     investigation: Option<&'a str>,
@@ -454,14 +458,15 @@ fn readme_text(r: &ReadmeInput) -> String {
         s,
         "\nAnalysis: G_th = {}, inflection bandwidth h = {}, δ0(3e-3) = {} ({} convention), {} \
          bootstrap resamples of the seeds (seed {}), 95 % intervals; {} per-state g(r) / p(V*) \
-         files read.",
+         files and {} compression branches read.",
         g3(d.g_th),
         g3(d.bandwidth),
         g3(d.delta_0(PANEL_GAMMA_S)),
         d.contact.convention.name(),
         r.opts.bootstrap,
         r.opts.seed,
-        r.n_files
+        r.n_files,
+        r.n_branches
     );
     match Table::read(&r.opts.run_dir.join("units.csv")) {
         Ok(u) => {

@@ -634,6 +634,239 @@ pub fn claim_b(c: &Ctx, col: &str, id: &str) -> Claim {
     cl.finish_parts(&meas, &unc, &notes, &parts, para, "No Γs")
 }
 
+/// Claim 6c's windows: the chord of `B` over the first `BRANCH_NEAR` above the onset, over
+/// the next `BRANCH_NEXT − BRANCH_NEAR`, and over as much at the top of the branch.
+pub const BRANCH_NEAR: f64 = 0.005;
+pub const BRANCH_NEXT: f64 = 0.02;
+/// Claim 6c's onset: the compression `phi` from which `P` stays above this share of `P` at
+/// the top of the branch.
+pub const BRANCH_P_FRAC: f64 = 1e-4;
+
+/// Chord moduli of one compression branch (claim 6c).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BranchChords {
+    /// The onset: the first compression `phi` from which `P > BRANCH_P_FRAC P(top)`.
+    pub phi_on: f64,
+    /// `phi (P(b) − P(a)) / (b − a)` with `phi` the middle of `[a, b]`, over
+    /// `[phi_on, phi_on + BRANCH_NEAR]`,
+    pub b_near: f64,
+    /// over `[phi_on + BRANCH_NEAR, phi_on + BRANCH_NEXT]`,
+    pub b_next: f64,
+    /// and over the last `BRANCH_NEXT − BRANCH_NEAR` of the branch.
+    pub b_top: f64,
+}
+
+/// [`BranchChords`] of a branch `(phi, P)` sorted by `phi` (SPEC §3.4: `B = phi dP/dphi`,
+/// here as chords over windows of several compression steps), or why it has none.
+pub fn branch_chords(rows: &[(f64, f64)]) -> Result<BranchChords, String> {
+    if rows.len() < 3 {
+        return Err(format!("{} compression step(s)", rows.len()));
+    }
+    let mut steps: Vec<f64> = rows.windows(2).map(|w| w[1].0 - w[0].0).collect();
+    steps.sort_by(f64::total_cmp);
+    let step = percentile(&steps, 0.5);
+    if !(step > 0.0 && step <= 0.5 * BRANCH_NEAR + 1e-12) {
+        return Err(format!(
+            "the compression step {} is coarser than {} (half the first window)",
+            g3(step),
+            g3(0.5 * BRANCH_NEAR)
+        ));
+    }
+    let (phi_top, p_top) = rows[rows.len() - 1];
+    if p_top.is_nan() || p_top <= 0.0 {
+        return Err(format!(
+            "P ≤ 0 at the top of the branch (φ = {})",
+            g3(phi_top)
+        ));
+    }
+    let floor = BRANCH_P_FRAC * p_top;
+    let k_on = rows
+        .iter()
+        .rposition(|r| r.1.is_nan() || r.1 <= floor)
+        .map_or(0, |k| k + 1);
+    let on = rows[k_on];
+    let at = |phi: f64| -> Option<(f64, f64)> {
+        let k = rows.partition_point(|r| r.0 < phi - 0.5 * step);
+        rows.get(k)
+            .copied()
+            .filter(|r| (r.0 - phi).abs() <= 0.5 * step)
+    };
+    let chord = |a: (f64, f64), b: (f64, f64)| 0.5 * (a.0 + b.0) * (b.1 - a.1) / (b.0 - a.0);
+    let width = BRANCH_NEXT - BRANCH_NEAR;
+    let (Some(a), Some(b), Some(t0)) = (
+        at(on.0 + BRANCH_NEAR),
+        at(on.0 + BRANCH_NEXT),
+        at(phi_top - width),
+    ) else {
+        return Err(format!(
+            "the branch ends at φ = {}, before φ_on + {} = {}",
+            g3(phi_top),
+            g3(BRANCH_NEXT + width),
+            g3(on.0 + BRANCH_NEXT + width)
+        ));
+    };
+    if t0.0 < b.0 - 0.5 * step {
+        return Err(format!(
+            "the branch ends at φ = {}, before φ_on + {} = {}",
+            g3(phi_top),
+            g3(BRANCH_NEXT + width),
+            g3(on.0 + BRANCH_NEXT + width)
+        ));
+    }
+    Ok(BranchChords {
+        phi_on: on.0,
+        b_near: chord(on, a),
+        b_next: chord(a, b),
+        b_top: chord(t0, (phi_top, p_top)),
+    })
+}
+
+/// Claim 6c (Sect. 3, Fig. 4): claim 6 on the compression branch at the compression's own
+/// step (`units/<unit>/compression.csv`, `protocol.dphi` apart) instead of the measured
+/// states, so that a rise of `B` closer to `phi_c` than the measured grid is seen. Per seed:
+/// the onset of `P > 0` ([`branch_chords`]), which must lie within one measured step (plus
+/// one compression step) of the seed's `phi_c` (else `P` is not positive where the packing
+/// becomes rigid, and the onset is not `phi_c`); per `Gamma_s`, from the seed means of the
+/// chords, rise = min(B_near, B_top) / B_next − 1: above [`B_DIP`] a `B` that falls from
+/// `phi_c` and rises again to the top (the wet claim), below it a `B` that does not fall
+/// (the dry claim; a `P` linear in `phi − phi_c` gives about 0).
+pub fn claim_b_branch(c: &Ctx) -> Claim {
+    let d = c.d;
+    let cl = Claim::new(
+        "6c",
+        "Wet B(φ) is non-monotonic and rises sharply as φ → φc; dry B is not non-monotonic \
+         (Sect. 3, Fig. 4; B = φ dP/dφ along the compression branch at its own step)",
+        format!(
+            "per seed, from units/*/compression.csv: the onset φ_on (P > {BRANCH_P_FRAC} P(top) \
+             from there up), which must lie within one measured φ step (plus one compression \
+             step) of the seed's φc; chords B_near over [φ_on, φ_on + {BRANCH_NEAR}], B_next \
+             over [φ_on + {BRANCH_NEAR}, φ_on + {BRANCH_NEXT}], B_top over the last {} of the \
+             branch; per Γs, from their seed means, rise = min(B_near, B_top) / B_next − 1; \
+             wet (every Γs > 0): rise > {B_DIP}; dry: rise < {B_DIP} (95 % intervals)",
+            g3(BRANCH_NEXT - BRANCH_NEAR)
+        ),
+        &["B_phi"],
+    );
+    let Some(dry) = d.dry() else {
+        return cl.unresolved("the run has no Γs = 0");
+    };
+    let wet = d.wet();
+    if wet.is_empty() {
+        return cl.unresolved("the run has no Γs > 0");
+    }
+    if !d
+        .gammas
+        .iter()
+        .any(|g| g.branch.iter().any(|b| b.is_some()))
+    {
+        return cl.unresolved("the run folder has no units/*/compression.csv");
+    }
+    let mut gds = vec![dry];
+    gds.extend(wet);
+    let mut cl = cl;
+    cl.few = few_seeds(&gds);
+    let (mut parts, mut meas, mut unc, mut notes, mut para) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for gd in gds {
+        let gl = gs_label(gd.gamma_s);
+        let wet = gd.gamma_s > 0.0;
+        let phi_c = gd.per_seed_phi_c(d.g_th);
+        let mut chords = Vec::new();
+        let mut bad = Vec::new();
+        for (s, seed) in gd.seeds.iter().enumerate() {
+            let got = (|| -> Result<BranchChords, String> {
+                let rows = gd.branch[s].as_ref().ok_or("no compression.csv")?;
+                let ch = branch_chords(rows)?;
+                let pc = match phi_c[s] {
+                    (Some(pc), true) => pc,
+                    (Some(_), false) => return Err("φc not bracketed".into()),
+                    (None, _) => return Err("no φc".into()),
+                };
+                let k = first_at_or_above(&gd.phi, pc).ok_or("no φc")?;
+                let below = if k > 0 { pc - gd.phi[k - 1] } else { 0.0 };
+                let step = rows[1].0 - rows[0].0;
+                if (ch.phi_on - pc).abs() > below + step + 1e-9 {
+                    return Err(format!(
+                        "the onset of P > 0 ({}) is not at φc ({})",
+                        g3(ch.phi_on),
+                        g3(pc)
+                    ));
+                }
+                Ok(ch)
+            })();
+            match got {
+                Ok(ch) => chords.push(Some(ch)),
+                Err(why) => {
+                    bad.push(format!("seed {seed}: {why}"));
+                    chords.push(None);
+                }
+            }
+        }
+        if !bad.is_empty() {
+            parts.push(Verdict::NotResolved);
+            para.push(format!(
+                "At Γs = {gl} the branch cannot test the claim ({}).",
+                bad.join(", ")
+            ));
+            notes.push(format!("Γs = {gl}: {}", bad.join(", ")));
+            continue;
+        }
+        let get = |f: fn(&BranchChords) -> f64| -> Vec<Option<f64>> {
+            chords.iter().map(|ch| ch.as_ref().map(f)).collect()
+        };
+        let (near, next, top) = (get(|c| c.b_near), get(|c| c.b_next), get(|c| c.b_top));
+        let means = |w: &[usize]| -> Option<(f64, f64, f64)> {
+            Some((
+                gd.mean_of_seeds(&near, w)?,
+                gd.mean_of_seeds(&next, w)?,
+                gd.mean_of_seeds(&top, w)?,
+            ))
+        };
+        let rise = |w: &[usize]| -> Option<f64> {
+            let (a, b, t) = means(w)?;
+            (b > 0.0).then(|| a.min(t) / b - 1.0)
+        };
+        let iv = c.boot.interval(rise);
+        let v = if wet {
+            iv.verdict_in(B_DIP, f64::INFINITY)
+        } else {
+            iv.verdict_in(f64::NEG_INFINITY, B_DIP)
+        };
+        parts.push(v);
+        let (a, b, t) = means(&c.point()).expect("every seed has chords");
+        let ons: Vec<f64> = chords.iter().flatten().map(|c| c.phi_on).collect();
+        let lo = ons.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = ons.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        meas.push(format!(
+            "Γs = {gl}: φ_on {}–{}, B_near {}, B_next {}, B_top {}, rise {}",
+            g3(lo),
+            g3(hi),
+            g3(a),
+            g3(b),
+            g3(t),
+            g3(iv.point)
+        ));
+        unc.push(format!("Γs = {gl}: rise {}", iv.text()));
+        para.push(format!(
+            "At Γs = {gl}, P turns positive at φ_on = {}–{} (over the seeds); B is {} over the \
+             first {BRANCH_NEAR} above it, {} over the next {} and {} at the top of the branch; \
+             the rise min(B_near, B_top) / B_next − 1 is {} (95 % interval {}), {} the claimed \
+             {} {B_DIP}.",
+            g3(lo),
+            g3(hi),
+            g3(a),
+            g3(b),
+            g3(BRANCH_NEXT - BRANCH_NEAR),
+            g3(t),
+            g3(iv.point),
+            iv.text(),
+            verdict_word(v),
+            if wet { ">" } else { "<" }
+        ));
+    }
+    cl.finish_parts(&meas, &unc, &notes, &parts, para, "No Γs")
+}
+
 /// Claim 7 (Sect. 4.1, Fig. 5): `Z − Z_iso` has two inflections at about those of `G`.
 pub fn claim_z_inflections(c: &Ctx) -> Claim {
     let d = c.d;

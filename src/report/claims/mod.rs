@@ -10,6 +10,7 @@
 //! | 4 | `P > 0` and close to 0 near `phi_c` | Sect. 3, Fig. 3 (inset) |
 //! | 5 | for `phi > 0.65`, `P` hardly depends on `Gamma_s` | Sect. 3, Fig. 3 |
 //! | 6, 6b | wet `B(phi)` non-monotonic, rising sharply towards `phi_c`; dry not (`B`, `B_linear`) | Sect. 3, Fig. 4 |
+//! | 6c | the same on the compression branch at its own step (`units/*/compression.csv`) | Sect. 3, Fig. 4 |
 //! | 7 | `Z − Z_iso` has two inflections at about those of `G` (wet) | Sect. 4.1, Fig. 5 |
 //! | 8 | the first peak of `g(r)` moves from `d` (dry) to `d − delta_0` (wet) near `phi_c` | Sect. 4.2, Fig. 6 |
 //! | 9 | `Psi_+ → 1` at high `phi`, `Psi_± → 0.5` as `phi → phi_c` (wet) | Sect. 4.2, Fig. 7 |
@@ -18,8 +19,9 @@
 //! | 12a–c | dry `G ~ P^(1/2)`, `G ~ Z − Z_iso`; broken for wet near `phi_c` | App. B, Figs. B1, B2 |
 //! | 13a–d | dry against O'Hern et al. 2003: `phi_c ≈ 0.64`, `P ~ Δphi`, `G, Z − Z_iso ~ Δphi^(1/2)` | SPEC §5 |
 //!
-//! Data: the seed-level rows of `summary.csv` (columns found by name) and the per-state
-//! tables `gr/gr_<unit>_<phi>.csv` and `voronoi/pdf_<unit>_<phi>.csv`. Curves are seed means
+//! Data: the seed-level rows of `summary.csv` (columns found by name), the per-state
+//! tables `gr/gr_<unit>_<phi>.csv` and `voronoi/pdf_<unit>_<phi>.csv`, and each unit's
+//! compression branch `units/<unit>/compression.csv` (claim 6c). Curves are seed means
 //! at each `phi`; `phi_c` and the states used for inflections are chosen as `run.rs`'s
 //! `finalize` chooses them ([`phi_c_stable`] of the seed-mean `G`, else the plain threshold;
 //! inflections from one state below `phi_c` to the top).

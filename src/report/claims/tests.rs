@@ -478,6 +478,112 @@ fn claim_6_wet_b_non_monotonic_dry_not() {
 }
 
 #[test]
+fn branch_chords_of_a_linear_branch_are_exact() {
+    // P = 0.25 (phi - 0.6) from 0.55 to 0.70 at the compression step 1e-3: P > 0 from 0.601,
+    // and every chord is 0.25 times the middle of its window
+    let rows: Vec<(f64, f64)> = grid(0.55, 0.70, 0.001)
+        .into_iter()
+        .map(|p| (p, 0.25 * (p - 0.6).max(0.0)))
+        .collect();
+    let ch = branch_chords(&rows).unwrap();
+    assert!((ch.phi_on - 0.601).abs() < 1e-12, "{ch:?}");
+    assert!((ch.b_near - 0.25 * 0.6035).abs() < 1e-9, "{ch:?}");
+    assert!((ch.b_next - 0.25 * 0.6135).abs() < 1e-9, "{ch:?}");
+    assert!((ch.b_top - 0.25 * 0.6925).abs() < 1e-9, "{ch:?}");
+    // a compression step as coarse as the measured grid cannot see inside the first window
+    let coarse: Vec<(f64, f64)> = rows.iter().step_by(5).copied().collect();
+    assert!(branch_chords(&coarse).unwrap_err().contains("coarser"));
+    // never positive at the top; too short above the onset
+    let neg: Vec<(f64, f64)> = rows.iter().map(|r| (r.0, -r.1)).collect();
+    assert!(branch_chords(&neg).unwrap_err().contains("P ≤ 0"));
+    let short: Vec<(f64, f64)> = rows.iter().filter(|r| r.0 <= 0.62).copied().collect();
+    assert!(branch_chords(&short).unwrap_err().contains("ends"));
+}
+
+/// Compression branches from 0.451 to 0.70 at the step `step`, `P = f(gamma_s, seed, phi)`.
+fn with_branches(mut d: RunData, step: f64, f: impl Fn(f64, u64, f64) -> f64) -> RunData {
+    for gi in 0..d.gammas.len() {
+        let gs = d.gammas[gi].gamma_s;
+        for s in 0..d.gammas[gi].seeds.len() {
+            let seed = d.gammas[gi].seeds[s];
+            let rows = grid(0.451, 0.70, step)
+                .into_iter()
+                .map(|p| (p, f(gs, seed, p)))
+                .collect();
+            d.set_branch(gi, s, rows);
+        }
+    }
+    d
+}
+
+#[test]
+fn claim_6c_b_along_the_compression_branch() {
+    // phi_c (from G) 0.64 dry and 0.58 wet, on a grid 0.005 apart
+    let phi = grid(0.55, 0.70, 0.005);
+    let d = run(&[0.0, 3e-3], &seeds4(), &phi, &b_model(false, false));
+    let jitter = |s: u64, p: f64| 1.0 + 0.02 * noise(s, p, 9);
+    // dry: P linear in phi - phi_c (O'Hern et al.); wet: P ~ sqrt(phi - phi_c) at first, so
+    // that B diverges at phi_c, then a growing B
+    let dry = |p: f64| 0.25 * (p - 0.637).max(0.0);
+    let sharp = |gs: f64, s: u64, p: f64| {
+        if gs == 0.0 {
+            return dry(p);
+        }
+        let x = (p - 0.577).max(0.0);
+        (2e-3 * x.sqrt() + 0.3 * x * x) * jitter(s, 0.0)
+    };
+    let c = claim_of(&with_branches(d.clone(), 0.001, sharp), claim_b_branch);
+    assert_eq!(c.verdict, Verdict::Reproduced, "{c:?}");
+    assert!(
+        c.measured.contains("Γs = 3e-3: φ_on 0.578"),
+        "{}",
+        c.measured
+    );
+    // wet P linear too: B does not rise towards phi_c
+    let linear = |gs: f64, s: u64, p: f64| {
+        if gs == 0.0 {
+            dry(p)
+        } else {
+            0.3 * (p - 0.577).max(0.0) * jitter(s, 0.0)
+        }
+    };
+    let c = claim_of(&with_branches(d.clone(), 0.001, linear), claim_b_branch);
+    assert_eq!(c.verdict, Verdict::NotReproduced, "{c:?}");
+    // a dry B that rises towards phi_c fails the dry half
+    let both = |gs: f64, s: u64, p: f64| {
+        if gs == 0.0 {
+            sharp(3e-3, s, p - 0.06)
+        } else {
+            sharp(gs, s, p)
+        }
+    };
+    let c = claim_of(&with_branches(d.clone(), 0.001, both), claim_b_branch);
+    assert_eq!(c.verdict, Verdict::NotReproduced, "{c:?}");
+    // the wet P is negative where the packing becomes rigid: the onset of P > 0 (0.60) is not
+    // phi_c (0.58), and the claim cannot be tested on the branch
+    let tension = |gs: f64, s: u64, p: f64| {
+        if gs == 0.0 {
+            dry(p)
+        } else if p < 0.6 {
+            -1e-4
+        } else {
+            sharp(gs, s, p - 0.023)
+        }
+    };
+    let c = claim_of(&with_branches(d.clone(), 0.001, tension), claim_b_branch);
+    assert_eq!(c.verdict, Verdict::NotResolved, "{c:?}");
+    assert!(c.note.contains("is not at φc"), "{}", c.note);
+    // a compression step as coarse as the measured grid
+    let c = claim_of(&with_branches(d.clone(), 0.005, sharp), claim_b_branch);
+    assert_eq!(c.verdict, Verdict::NotResolved, "{c:?}");
+    assert!(c.note.contains("coarser"), "{}", c.note);
+    // no compression.csv in the run folder
+    let c = claim_of(&d, claim_b_branch);
+    assert_eq!(c.verdict, Verdict::NotResolved, "{c:?}");
+    assert!(c.note.contains("compression.csv"), "{}", c.note);
+}
+
+#[test]
 fn b_is_computed_along_the_branch_when_the_column_is_empty() {
     let phi = grid(0.60, 0.70, 0.01);
     let d = run(&[0.0], &[1], &phi, &|_, _, p| {
@@ -750,8 +856,8 @@ fn every_claim_has_a_row_and_the_tables_fill() {
     assert_eq!(
         ids,
         [
-            "1", "2", "3", "4", "5", "6", "6b", "7", "8", "9", "10", "11", "12a", "12b", "12c",
-            "13a", "13b", "13c", "13d"
+            "1", "2", "3", "4", "5", "6", "6b", "6c", "7", "8", "9", "10", "11", "12a", "12b",
+            "12c", "13a", "13b", "13c", "13d"
         ]
     );
     for c in &cs {
