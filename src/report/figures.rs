@@ -3,7 +3,7 @@
 //! | file | paper | content |
 //! | --- | --- | --- |
 //! | `force_curve` | Fig. 1 | static force along approach and separation |
-//! | `G_phi`, `P_phi`, `B_phi`, `Z_phi` | Figs. 2–5 | against `phi` per `Gamma_s`, seed mean ± s.e.; inflection points open; `G`, `P` on a log axis, `P` with an inset near `phi_c` (linear, dashed `P = 0`) |
+//! | `G_phi`, `P_phi`, `B_phi`, `Z_phi` | Figs. 2–5 | against `phi` per `Gamma_s`, seed mean ± s.e.; inflection points open; `G`, `P` on a log axis, `P` with an inset near `phi_c` (linear, dashed `P = 0`), `B` with an inset of `B` along the compression branch at its own step near `phi_c` (log) |
 //! | `psi_phi` | Fig. 7 | `Psi_+` (open) and `Psi_-` (filled), `Gamma_s > 0` |
 //! | `gr_panels` | Fig. 6 | `g(r)` for `Gamma_s = 0` and `3e-3` (all `Gamma_s` if neither), lines at `r = d` and `r = d - delta_0`, shaded `r < d - delta_0` (blue) and `d - delta_0 <= r <= d + d_c` (red) |
 //! | `voronoi_pdf` | Fig. 8 | `p(V*)` for `Gamma_s = 0` and `3e-3` (as `gr_panels`) |
@@ -152,6 +152,73 @@ fn against_phi(
         .collect()
 }
 
+/// How far below and above `phi_c` Fig. 4's inset draws the branch `B`.
+const BRANCH_BELOW: f64 = 0.005;
+const BRANCH_ABOVE: f64 = 0.03;
+/// The lower end of the inset's log axis.
+const BRANCH_B_FLOOR: f64 = 1e-4;
+
+/// The branch `B` of one `Gamma_s`: compression `phi` (in units of 1e-7) -> `(phi, the
+/// seeds' B)`.
+type BranchB = BTreeMap<i64, (f64, Vec<f64>)>;
+
+/// Fig. 4's inset: `B = phi dP/dphi` (SPEC §3.4) along the compression branch at the
+/// compression's own step (`units/<unit>/compression.csv`), per `Gamma_s` the seed mean of
+/// each seed's centred differences (at the compression `phi` every seed of the `Gamma_s`
+/// reached) in a running mean over 3 steps, from `BRANCH_BELOW` under to `BRANCH_ABOVE` over
+/// its `phi_c`. Claim 6c of `paper-report` reads the same branches. Empty when the run folder
+/// has no branches or the summary no `phi_c`.
+fn branch_b_series(
+    out: &Path,
+    scene: &Scene,
+    summary: &Table,
+    pcs: &BTreeMap<String, f64>,
+) -> Vec<Series> {
+    // phi -> per-seed B, keyed by phi in units of 1e-7 (the compression steps of a Gamma_s
+    // are phi_ini + k dphi for every seed)
+    let mut acc: BTreeMap<String, (usize, BranchB)> = BTreeMap::new();
+    for u in units(scene) {
+        let key = crate::io::table::f(u.gamma_s);
+        let path = out.join("units").join(u.tag()).join("compression.csv");
+        let Ok(t) = Table::read(&path) else {
+            continue;
+        };
+        let (Some(cp), Some(cq)) = (t.col("phi"), t.col("P")) else {
+            continue;
+        };
+        let rows: Vec<(f64, f64)> = t
+            .rows
+            .iter()
+            .filter_map(|r| Some((r[cp].parse().ok()?, r[cq].parse().ok()?)))
+            .collect();
+        let e = acc.entry(key).or_default();
+        e.0 += 1;
+        for w in rows.windows(3) {
+            let b = w[1].0 * (w[2].1 - w[0].1) / (w[2].0 - w[0].0);
+            let k = (w[1].0 * 1e7).round() as i64;
+            e.1.entry(k).or_insert((w[1].0, Vec::new())).1.push(b);
+        }
+    }
+    in_gamma_order(acc)
+        .into_iter()
+        .filter_map(|(gs, (n_seeds, by_phi))| {
+            let pc = *pcs.get(&gs)?;
+            let mean: Vec<(f64, f64)> = by_phi
+                .into_values()
+                .filter(|(_, v)| v.len() == n_seeds)
+                .map(|(p, v)| (p, v.iter().sum::<f64>() / v.len() as f64))
+                .collect();
+            let (x, y): (Vec<f64>, Vec<f64>) = mean
+                .windows(3)
+                .map(|w| (w[1].0, (w[0].1 + w[1].1 + w[2].1) / 3.0))
+                .filter(|(p, _)| *p >= pc - BRANCH_BELOW && *p <= pc + BRANCH_ABOVE)
+                .unzip();
+            (!x.is_empty())
+                .then(|| Series::line(label(&gs), x, y).with_color(gamma_colour(summary, &gs)))
+        })
+        .collect()
+}
+
 /// Open markers at the inflection points of `quantity`, on the curve of its column.
 fn inflection_series(
     summary: &Table,
@@ -278,15 +345,34 @@ pub fn figures_into(
         }));
     }
     written.extend(write_plot(&pp, &dir.join("P_phi"))?);
-    written.extend(write_plot(
-        &plot(
-            "Bulk modulus",
-            "φ",
-            "B = φ dP/dφ",
-            against_phi(summary, "B", &pcs, |x| x),
-        ),
-        &dir.join("B_phi"),
-    )?);
+    let mut bp = plot(
+        "Bulk modulus",
+        "φ",
+        "B = φ dP/dφ",
+        against_phi(summary, "B", &pcs, |x| x),
+    );
+    // inset: B along the compression branch at its own step near phi_c (claim 6c), log y
+    let branch = branch_b_series(out, scene, summary, &pcs);
+    if !branch.is_empty() {
+        let (lo, hi) = branch
+            .iter()
+            .flat_map(|s| s.x.iter().copied())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(x), b.max(x))
+            });
+        let mut inset = plot("along the compression", "φ", "B", branch);
+        inset.log_y = true;
+        inset.legend = None;
+        inset.x_range = Some((lo, hi));
+        // below the onset of P the seed means are round-off (down to 1e-11)
+        inset.y_range = Some((BRANCH_B_FLOOR, 1.0));
+        bp.inset = Some(Box::new(Inset {
+            plot: inset,
+            corner: Corner::UpperLeft,
+            size: (0.45, 0.45),
+        }));
+    }
+    written.extend(write_plot(&bp, &dir.join("B_phi"))?);
     let mut z = plot(
         "Excess coordination number",
         "φ",
@@ -600,5 +686,51 @@ mod tests {
         assert_eq!(psi.len(), 2);
         assert_eq!(psi[1].label, "Γs = 0.003");
         assert_eq!(psi[1].color, Some(colour("Γs = 0.003")));
+    }
+
+    /// Fig. 4's inset: the seed mean of the centred differences `phi dP/dphi` along each
+    /// unit's `compression.csv`, smoothed over 3 steps, within the window around `phi_c`.
+    #[test]
+    fn the_branch_inset_is_the_seed_mean_of_phi_dp_dphi() {
+        let mut scene = Scene::default_scene();
+        scene.system.seeds = vec![1, 2];
+        let dir = tempfile::tempdir().unwrap();
+        // P = a (phi - 0.55)^2 with a = 1 (seed 1) and 3 (seed 2): the centred difference of
+        // a quadratic is exact, B = 2 a phi (phi - 0.55), and the seed mean has a = 2
+        let step = 0.001;
+        for u in units(&scene) {
+            let a = if u.seed == 1 { 1.0 } else { 3.0 };
+            let mut t = Table::new(&["phi", "P"]);
+            for k in 0..=200 {
+                let phi = 0.45 + k as f64 * step;
+                t.push(vec![
+                    format!("{phi:e}"),
+                    format!("{:e}", a * (phi - 0.55f64).powi(2)),
+                ]);
+            }
+            t.write(
+                &dir.path()
+                    .join("units")
+                    .join(u.tag())
+                    .join("compression.csv"),
+            )
+            .unwrap();
+        }
+        let summary = Table::new(&["gamma_s", "phi", "G"]);
+        let pcs: BTreeMap<String, f64> = [("3e-3".to_string(), 0.56)].into_iter().collect();
+        let s = branch_b_series(dir.path(), &scene, &summary, &pcs);
+        // only the Gamma_s with a phi_c is drawn, from phi_c - 0.005 to phi_c + 0.03
+        assert_eq!(s.len(), 1, "{s:?}");
+        assert_eq!(s[0].label, "Γs = 0.003");
+        let (x0, x1) = (s[0].x[0], *s[0].x.last().unwrap());
+        assert!(
+            (x0 - 0.555).abs() < 1e-9 && (x1 - 0.59).abs() < 1e-9,
+            "{x0} {x1}"
+        );
+        let b = |phi: f64| 2.0 * 2.0 * phi * (phi - 0.55); // the mean a = 2
+        for (x, y) in s[0].x.iter().zip(&s[0].y) {
+            let want = (b(x - step) + b(*x) + b(x + step)) / 3.0;
+            assert!((y - want).abs() < 1e-9, "{y} against {want} at {x}");
+        }
     }
 }

@@ -192,7 +192,10 @@ const FIGURES: &[(&str, &str)] = &[
     ),
     ("G_phi", "Fig. 2: G against φ, inflection points open"),
     ("P_phi", "Fig. 3: P against φ, inset near φc"),
-    ("B_phi", "Fig. 4: B against φ"),
+    (
+        "B_phi",
+        "Fig. 4: B against φ, inset along the compression branch near φc",
+    ),
     (
         "Z_phi",
         "Fig. 5: Z − Z_iso against φ, inflection points open",
