@@ -188,6 +188,23 @@ pub(super) fn few_seeds(gds: &[&GammaData]) -> Option<String> {
     (!few.is_empty()).then(|| format!("fewer than 2 seeds: {}", few.join(", ")))
 }
 
+/// The dry `Gamma_s` and then every wet one, for a statement about both, with the claim's
+/// few-seeds reason set; or why not, when the run lacks either.
+pub(super) fn dry_and_wet<'a>(
+    d: &'a RunData,
+    cl: &mut Claim,
+) -> Result<Vec<&'a GammaData>, String> {
+    let dry = d.dry().ok_or("the run has no Γs = 0")?;
+    let wet = d.wet();
+    if wet.is_empty() {
+        return Err("the run has no Γs > 0".into());
+    }
+    let mut gds = vec![dry];
+    gds.extend(wet);
+    cl.few = few_seeds(&gds);
+    Ok(gds)
+}
+
 pub(super) fn fmt_list(v: &[f64]) -> String {
     if v.is_empty() {
         "none".into()

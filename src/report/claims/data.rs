@@ -30,6 +30,15 @@ pub struct GammaData {
 }
 
 impl GammaData {
+    /// The unit tag of seed `s` (the folder `units/<tag>/` and the per-state file names).
+    fn unit_tag(&self, s: usize) -> String {
+        Unit {
+            gamma_s: self.gamma_s,
+            seed: self.seeds[s],
+        }
+        .tag()
+    }
+
     fn w_of(&self, w: &[usize]) -> Vec<usize> {
         self.seed_idx.iter().map(|&i| w[i]).collect()
     }
@@ -265,12 +274,8 @@ impl RunData {
     pub fn load_profiles(&mut self, run_dir: &Path) -> usize {
         let mut n = 0;
         for gd in &mut self.gammas {
-            for (s, &seed) in gd.seeds.iter().enumerate() {
-                let tag = Unit {
-                    gamma_s: gd.gamma_s,
-                    seed,
-                }
-                .tag();
+            for s in 0..gd.seeds.len() {
+                let tag = gd.unit_tag(s);
                 for (k, &phi) in gd.phi.iter().enumerate() {
                     let gr = run_dir
                         .join("gr")
@@ -297,12 +302,8 @@ impl RunData {
     pub fn load_branches(&mut self, run_dir: &Path) -> usize {
         let mut n = 0;
         for gd in &mut self.gammas {
-            for (s, &seed) in gd.seeds.iter().enumerate() {
-                let tag = Unit {
-                    gamma_s: gd.gamma_s,
-                    seed,
-                }
-                .tag();
+            for s in 0..gd.seeds.len() {
+                let tag = gd.unit_tag(s);
                 let path = run_dir.join("units").join(tag).join("compression.csv");
                 if let Some(p) = read_profile(&path, "phi", "P") {
                     let mut rows: Vec<(f64, f64)> = p.x.into_iter().zip(p.y).collect();

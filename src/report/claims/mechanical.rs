@@ -540,20 +540,14 @@ pub fn claim_b(c: &Ctx, col: &str, id: &str) -> Claim {
         ),
         &["B_phi"],
     );
-    let Some(dry) = d.dry() else {
-        return cl.unresolved("the run has no Γs = 0");
+    let mut cl = cl;
+    let gds = match dry_and_wet(d, &mut cl) {
+        Ok(gds) => gds,
+        Err(why) => return cl.unresolved(why),
     };
-    let wet = d.wet();
-    if wet.is_empty() {
-        return cl.unresolved("the run has no Γs > 0");
-    }
     if !d.gammas.iter().any(|g| g.has(col)) {
         return cl.unresolved(format!("summary.csv has no {col} values"));
     }
-    let mut gds = vec![dry];
-    gds.extend(wet);
-    let mut cl = cl;
-    cl.few = few_seeds(&gds);
     let (mut parts, mut meas, mut unc, mut notes, mut para) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for gd in gds {
@@ -747,13 +741,11 @@ pub fn claim_b_branch(c: &Ctx) -> Claim {
         ),
         &["B_phi"],
     );
-    let Some(dry) = d.dry() else {
-        return cl.unresolved("the run has no Γs = 0");
+    let mut cl = cl;
+    let gds = match dry_and_wet(d, &mut cl) {
+        Ok(gds) => gds,
+        Err(why) => return cl.unresolved(why),
     };
-    let wet = d.wet();
-    if wet.is_empty() {
-        return cl.unresolved("the run has no Γs > 0");
-    }
     if !d
         .gammas
         .iter()
@@ -761,10 +753,6 @@ pub fn claim_b_branch(c: &Ctx) -> Claim {
     {
         return cl.unresolved("the run folder has no units/*/compression.csv");
     }
-    let mut gds = vec![dry];
-    gds.extend(wet);
-    let mut cl = cl;
-    cl.few = few_seeds(&gds);
     let (mut parts, mut meas, mut unc, mut notes, mut para) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for gd in gds {
