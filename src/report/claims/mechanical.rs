@@ -639,6 +639,8 @@ pub const BRANCH_P_FRAC: f64 = 1e-4;
 /// Chord moduli of one compression branch (claim 6c).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BranchChords {
+    /// The compression step (the median spacing of the branch).
+    pub step: f64,
     /// The onset: the first compression `phi` from which `P > BRANCH_P_FRAC P(top)`.
     pub phi_on: f64,
     /// `phi (P(b) − P(a)) / (b − a)` with `phi` the middle of `[a, b]`, over
@@ -687,27 +689,26 @@ pub fn branch_chords(rows: &[(f64, f64)]) -> Result<BranchChords, String> {
     };
     let chord = |a: (f64, f64), b: (f64, f64)| 0.5 * (a.0 + b.0) * (b.1 - a.1) / (b.0 - a.0);
     let width = BRANCH_NEXT - BRANCH_NEAR;
+    let short = || {
+        format!(
+            "the branch ends at φ = {}, before φ_on + {} = {}",
+            g3(phi_top),
+            g3(BRANCH_NEXT + width),
+            g3(on.0 + BRANCH_NEXT + width)
+        )
+    };
     let (Some(a), Some(b), Some(t0)) = (
         at(on.0 + BRANCH_NEAR),
         at(on.0 + BRANCH_NEXT),
         at(phi_top - width),
     ) else {
-        return Err(format!(
-            "the branch ends at φ = {}, before φ_on + {} = {}",
-            g3(phi_top),
-            g3(BRANCH_NEXT + width),
-            g3(on.0 + BRANCH_NEXT + width)
-        ));
+        return Err(short());
     };
     if t0.0 < b.0 - 0.5 * step {
-        return Err(format!(
-            "the branch ends at φ = {}, before φ_on + {} = {}",
-            g3(phi_top),
-            g3(BRANCH_NEXT + width),
-            g3(on.0 + BRANCH_NEXT + width)
-        ));
+        return Err(short());
     }
     Ok(BranchChords {
+        step,
         phi_on: on.0,
         b_near: chord(on, a),
         b_next: chord(a, b),
@@ -772,8 +773,7 @@ pub fn claim_b_branch(c: &Ctx) -> Claim {
                 };
                 let k = first_at_or_above(&gd.phi, pc).ok_or("no φc")?;
                 let below = if k > 0 { pc - gd.phi[k - 1] } else { 0.0 };
-                let step = rows[1].0 - rows[0].0;
-                if (ch.phi_on - pc).abs() > below + step + 1e-9 {
+                if (ch.phi_on - pc).abs() > below + ch.step + 1e-9 {
                     return Err(format!(
                         "the onset of P > 0 ({}) is not at φc ({})",
                         g3(ch.phi_on),
