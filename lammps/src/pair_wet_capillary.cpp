@@ -109,9 +109,13 @@ void PairWetCapillary::init_style()
   if (!comm->ghost_velocity)
     error->all(FLERR, "Pair wet/capillary requires ghost velocities: use comm_modify vel yes");
 
+  // the wet law keeps a per-atom history and needs every pair seen by both owners (a full
+  // list); the dry law has none, and a half list evaluates each pair once
   const int irequest = neighbor->request(this, instance_me);
-  neighbor->requests[irequest]->half = 0;
-  neighbor->requests[irequest]->full = 1;
+  if (params.is_wet()) {
+    neighbor->requests[irequest]->half = 0;
+    neighbor->requests[irequest]->full = 1;
+  }
 
   bridges = nullptr;
   if (params.is_wet()) {
@@ -138,7 +142,9 @@ double PairWetCapillary::init_one(int, int)
   return 2.0 * maxrad + d_c;
 }
 
-template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
+/* The wet law (paper Eqs. 3, 5-7) on a full neighbour list, each owner updating its own
+ * copy of the pair's bridge flag (fix wet/bridges). */
+void PairWetCapillary::eval_wet(int eflag)
 {
   double **x = atom->x;
   double **v = atom->v;
@@ -154,8 +160,8 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
   double nbridge = 0.0, ncon = 0.0, nplus = 0.0, nminus = 0.0;
 
   // scratch for the new partner list of atom i
-  const int maxp = WET ? bridges->maxpartner : 0;
-  tagint *newp = WET ? new tagint[maxp] : nullptr;
+  const int maxp = bridges->maxpartner;
+  tagint *newp = new tagint[maxp];
   wetjam::PairCoeffs cached{};
   double cached_di = -1.0, cached_dj = -1.0;
 
@@ -169,8 +175,8 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
     double fx = 0.0, fy = 0.0, fz = 0.0;
     // old partner list of i; it was written in neighbour-list order, so the next
     // partner is usually found at the cursor
-    const int npi = WET ? bridges->npartner[i] : 0;
-    const tagint *pi = WET ? bridges->partner[i] : nullptr;
+    const int npi = bridges->npartner[i];
+    const tagint *pi = bridges->partner[i];
     int cursor = 0;
 
     for (int jj = 0; jj < jnum; jj++) {
@@ -181,7 +187,7 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
       const double rsq = delx * delx + dely * dely + delz * delz;
       const double dj = 2.0 * radius[j];
       const double sigma = 0.5 * (di + dj);
-      const double range = WET ? sigma + d_c : sigma;
+      const double range = sigma + d_c;
       // cheap rejection with a margin; the law itself decides near the boundary
       if (rsq > range * range * (1.0 + 1e-10)) continue;
 
@@ -189,7 +195,7 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
       const double delta = sigma - r;
 
       bool bridge = false;
-      if (WET) {
+      {
         const tagint tj = tag[j];
         if (cursor < npi && pi[cursor] == tj) {
           bridge = true;
@@ -203,8 +209,6 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
             }
         }
         if (delta < 0.0 && !bridge) continue;    // apart and unbridged: nothing to do
-      } else if (delta < 0.0) {
-        continue;
       }
 
       const double rinv = 1.0 / r;
@@ -212,25 +216,20 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
       const double vn = (v[i][0] - v[j][0]) * nx + (v[i][1] - v[j][1]) * ny +
           (v[i][2] - v[j][2]) * nz;
 
-      wetjam::PairForce pf;
-      if (WET) {
-        // the coefficients depend on the two diameters only: keep the last pair's
-        if (di != cached_di || dj != cached_dj) {
-          cached = wetjam::pair_coeffs(params, di, dj);
-          cached_di = di;
-          cached_dj = dj;
-        }
-        pf = wetjam::wet_pair(k_n, xi_n, cached, delta, vn, bridge);
-        if (pf.bridge) {
-          if (nnew >= maxp)
-            error->one(FLERR,
-                       "Pair wet/capillary: atom {} has more than {} bridges; raise "
-                       "'max' of fix wet/bridges",
-                       tag[i], maxp);
-          newp[nnew++] = tag[j];
-        }
-      } else {
-        pf = wetjam::dry_pair(k_n, xi_n, delta, vn);
+      // the coefficients depend on the two diameters only: keep the last pair's
+      if (di != cached_di || dj != cached_dj) {
+        cached = wetjam::pair_coeffs(params, di, dj);
+        cached_di = di;
+        cached_dj = dj;
+      }
+      const wetjam::PairForce pf = wetjam::wet_pair(k_n, xi_n, cached, delta, vn, bridge);
+      if (pf.bridge) {
+        if (nnew >= maxp)
+          error->one(FLERR,
+                     "Pair wet/capillary: atom {} has more than {} bridges; raise "
+                     "'max' of fix wet/bridges",
+                     tag[i], maxp);
+        newp[nnew++] = tag[j];
       }
 
       const double fscalar = pf.f_static + pf.f_damp;
@@ -256,11 +255,9 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
     f[i][1] += fy;
     f[i][2] += fz;
 
-    if (WET) {
-      bridges->npartner[i] = nnew;
-      tagint *pout = bridges->partner[i];
-      for (int k = 0; k < nnew; k++) pout[k] = newp[k];
-    }
+    bridges->npartner[i] = nnew;
+    tagint *pout = bridges->partner[i];
+    for (int k = 0; k < nnew; k++) pout[k] = newp[k];
   }
   delete[] newp;
 
@@ -268,16 +265,92 @@ template <bool WET> void PairWetCapillary::eval(int eflag, int vflag)
   pvector[NCON] = ncon;
   pvector[NPLUS] = nplus;
   pvector[NMINUS] = nminus;
-  (void) vflag;
+}
+
+/* The dry law (Gamma_s = 0, paper Eq. 5 with Eq. 3) on a half neighbour list: each pair is
+ * evaluated once and its force put on both atoms (on a ghost j only with newton on; with
+ * newton off a pair across ranks is met by both owners, each keeping its own side). The
+ * same law (wet_law.h) and counts as a full list would give, with half the pair visits. */
+void PairWetCapillary::eval_dry(int eflag)
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  const double *radius = atom->radius;
+  const tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  const double k_n = params.k_n, xi_n = params.xi_n;
+  double ncon = 0.0, nplus = 0.0;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double di = 2.0 * radius[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double fx = 0.0, fy = 0.0, fz = 0.0;
+
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double delx = xi - x[j][0];
+      const double dely = yi - x[j][1];
+      const double delz = zi - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double sigma = 0.5 * (di + 2.0 * radius[j]);
+      // as in eval_wet: a cheap rejection with a margin, then D < 0 is apart
+      if (rsq > sigma * sigma * (1.0 + 1e-10)) continue;
+      const double r = sqrt(rsq);
+      const double delta = sigma - r;
+      if (delta < 0.0) continue;
+      const double rinv = 1.0 / r;
+      const double nx = delx * rinv, ny = dely * rinv, nz = delz * rinv;
+      const double vn = (v[i][0] - v[j][0]) * nx + (v[i][1] - v[j][1]) * ny +
+          (v[i][2] - v[j][2]) * nz;
+      const wetjam::PairForce pf = wetjam::dry_pair(k_n, xi_n, delta, vn);
+      const double fpair = (pf.f_static + pf.f_damp) * rinv;    // force on i is fpair * del
+      fx += delx * fpair;
+      fy += dely * fpair;
+      fz += delz * fpair;
+      const bool other_side = newton_pair || j < nlocal;
+      if (other_side) {
+        f[j][0] -= delx * fpair;
+        f[j][1] -= dely * fpair;
+        f[j][2] -= delz * fpair;
+      }
+      // a pair across ranks with newton off is met on both: count it on the lower id
+      if (other_side || tag[i] < tag[j]) {
+        if (pf.f_static != 0.0 || pf.f_damp != 0.0) ncon += 1.0;
+        if (pf.f_static > 0.0) nplus += 1.0;
+      }
+      if (evflag) {
+        const double evdwl = eflag ? wetjam::elastic_energy(k_n, delta) : 0.0;
+        ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair, delx, dely, delz);
+      }
+    }
+    f[i][0] += fx;
+    f[i][1] += fy;
+    f[i][2] += fz;
+  }
+
+  pvector[BRIDGES] = 0.0;
+  pvector[NCON] = ncon;
+  pvector[NPLUS] = nplus;
+  pvector[NMINUS] = 0.0;
 }
 
 void PairWetCapillary::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
   if (params.is_wet())
-    eval<true>(eflag, vflag);
+    eval_wet(eflag);
   else
-    eval<false>(eflag, vflag);
+    eval_dry(eflag);
 }
 
 void PairWetCapillary::write_restart(FILE *fp)

@@ -5,10 +5,11 @@
  *
  * Frictionless spheres (atom_style sphere, diameters per atom), linear spring, normal
  * damping on lab-frame velocities, and the irreversible capillary bridge. Gamma_s = 0 is
- * the dry law with no bridge bookkeeping. The wet law needs a fix wet/bridges, which
- * holds each atom's bridge partners. Forces come from a full neighbour list: each owner
- * evaluates its side of a pair and updates its own copy of the pair's flag, and both
- * copies agree because the evaluation is symmetric.
+ * the dry law with no bridge bookkeeping, on a half neighbour list (each pair evaluated
+ * once). The wet law needs a fix wet/bridges, which holds each atom's bridge partners.
+ * Its forces come from a full neighbour list: each owner evaluates its side of a pair and
+ * updates its own copy of the pair's flag, and both copies agree because the evaluation
+ * is symmetric.
  *
  * compute pair wet/capillary gives a 4-vector: bridges, N_con, N_+, N_- (pairs counted
  * once each).
@@ -52,7 +53,8 @@ class PairWetCapillary : public Pair {
   int convention_int;
 
   void allocate();
-  template <bool WET> void eval(int eflag, int vflag);
+  void eval_wet(int eflag);
+  void eval_dry(int eflag);
 };
 
 }  // namespace LAMMPS_NS
