@@ -136,6 +136,12 @@ pub struct RunArgs {
     /// wetjam's on both.
     #[arg(long)]
     prepare: Option<String>,
+    /// With `--engine lammps`: run each FIRE compression step as a chain of chunks of at
+    /// most K iterations, each written to a checkpoint that a killed run resumes from
+    /// (`--resume`), for a step longer than a job's wall-time limit. FIRE restarts from
+    /// rest at every chunk, so K is part of the protocol: the engine column records it.
+    #[arg(long, value_name = "K")]
+    checkpoint_every: Option<u64>,
 }
 
 #[derive(Args)]
@@ -494,10 +500,28 @@ pub fn run(cmd: Command) -> Result<(), Box<dyn std::error::Error>> {
                     .into())
                 }
             };
+            match a.checkpoint_every {
+                Some(_) if a.engine != "lammps" => {
+                    return Err(format!(
+                        "invalid parameter `--checkpoint-every`: it chunks the LAMMPS \
+                         engine's compression steps, and is allowed only with `--engine \
+                         lammps` (not {:?})",
+                        a.engine
+                    )
+                    .into())
+                }
+                Some(0) => {
+                    return Err("invalid parameter `--checkpoint-every` = 0: allowed range \
+                                is K >= 1 FIRE iterations"
+                        .into())
+                }
+                _ => {}
+            }
             let engine = match a.engine.as_str() {
                 "wetjam" => None,
                 "lammps" => Some(wetjam::protocol::lammps_engine::LammpsEngine {
                     prepare: prepare_on_lammps,
+                    checkpoint_every: a.checkpoint_every,
                     ..wetjam::protocol::lammps_engine::LammpsEngine::new(a.np)
                 }),
                 other => {

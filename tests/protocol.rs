@@ -554,6 +554,7 @@ fn the_lammps_engine_refuses_what_compress_lmp_cannot_do() {
         mpirun: PathBuf::from("mpirun"),
         inputs: root.join("lammps/inputs"),
         prepare: true,
+        checkpoint_every: None,
     };
     let scene = |from: &str, to: &str| Scene::from_toml(&TINY.replace(from, to), "s.toml").unwrap();
     // TINY: Adams (the default integrator) with the MD relaxation
@@ -581,6 +582,26 @@ fn the_lammps_engine_refuses_what_compress_lmp_cannot_do() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("fire_below"), "{e}");
+    // checkpointed chunks are FIRE's: an MD relaxation is refused by name
+    let chunked = LammpsEngine {
+        checkpoint_every: Some(1000),
+        ..eng.clone()
+    };
+    let md_verlet = TINY.replace("dt = 0.01\n", "dt = 0.01\nintegrator = \"verlet\"\n");
+    assert!(eng
+        .check(&Scene::from_toml(&md_verlet, "s.toml").unwrap())
+        .is_ok());
+    let e = chunked
+        .check(&Scene::from_toml(&md_verlet, "s.toml").unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("--checkpoint-every") && e.contains("protocol.relaxation"),
+        "{e}"
+    );
+    assert!(chunked
+        .check(&Scene::from_toml(&fire(TINY), "s.toml").unwrap())
+        .is_ok());
     let none = LammpsEngine {
         wetlmp: root.join("no-such-wetlmp"),
         ..eng.clone()

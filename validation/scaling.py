@@ -359,7 +359,17 @@ def report() -> str:
           "    scripts/slurm-array.sh scenes/my-1e6.toml /scratch/$USER/wetjam-1e6",
           "wetjam merge /scratch/$USER/wetjam-1e6     # after the last task",
           "```", "",
-          "A killed task resubmitted continues from its last saved state (`--resume`). Not "
+          "A killed task resubmitted continues from its last saved state (`--resume`). A "
+          "compression step that takes longer than the queue's time limit never reaches one "
+          "(near phi_c a single step of a unit above takes hours to days): with "
+          "`WETJAM_CHECKPOINT_EVERY=K` each FIRE step on LAMMPS is a chain of checkpointed "
+          "chunks of at most K iterations (`wetjam run --checkpoint-every K`, "
+          "`lammps/inputs/fire_chunk.lmp`), and a resubmitted task continues from the last "
+          "chunk, the same computation as a task that was not killed (report section 7). "
+          "FIRE restarts from rest at every chunk, so K belongs to the protocol (the engine "
+          "column records it) and must be large against the iterations a step needs: at "
+          "N = 128, dry, K = 5000 cost 40 % more iterations than unchunked steps and "
+          "K = 20000 none (`lammps/README.md`). Not "
           "measured here: anything above 2 ranks, the interconnect, and the FIRE iterations "
           f"above N = {max(int(u['n']) for u in units)}.", ""]
     return "\n".join(L)

@@ -16,6 +16,10 @@ the full mode's."""
 from __future__ import annotations
 
 import csv
+import os
+import signal
+import subprocess
+import time
 
 import numpy as np
 
@@ -160,3 +164,109 @@ def test_lammps_engine_preparation_options():
               f"engine {sorted(engines)}, LAMMPS preparation " + ("none" if no_prep else "run"),
               ok_w)
     assert ok_w
+
+
+# a dry unit above its phi_c, whose FIRE steps need more than K iterations each: several
+# chunks per step (the dry branch of N = 128 from 0.59: 5-40 thousand iterations a step)
+CHUNK_SETS = ["system.n=128", "system.seeds=[1]", "contact.gamma_s=[0.0]",
+              "protocol.phi_ini=0.59", "protocol.phi=[0.64, 0.66]", "protocol.dphi=5e-3",
+              "observe.figures=false", "observe.configs=false", "observe.voronoi=false",
+              "observe.gr=false"]
+CHUNK = 3000
+
+
+def _run_until(out, stop, *extra):
+    """Start `wetjam run` on CHUNK_SETS and kill its whole process group (wetjam, mpirun,
+    the ranks) as soon as `stop()` holds; returns whether it was killed before the end."""
+    args = [str(wj.wetjam_bin()), "run", str(wj.VALIDATION / "scene_ci.toml"), "--out",
+            str(out), "--quiet", "--engine", "lammps", "--np", str(RANKS),
+            "--checkpoint-every", str(CHUNK), *extra]
+    for s in CHUNK_SETS:
+        args += ["--set", s]
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    p = subprocess.Popen(args, env=env, start_new_session=True,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    while p.poll() is None:
+        if stop():
+            os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+            return True
+        time.sleep(0.05)
+    assert p.returncode == 0, p.stderr.read().decode()[-3000:]
+    return False
+
+
+def _chunk_rows(path):
+    if not path.exists():
+        return []
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def _without(rows, *cols):
+    return [{k: v for k, v in r.items() if k not in cols} for r in rows]
+
+
+def test_lammps_engine_checkpoints():
+    """`--checkpoint-every K`: each FIRE compression step on LAMMPS is a chain of chunks of at
+    most K iterations (lammps/inputs/fire_chunk.lmp), each from the checkpoint the one
+    before wrote. A run killed in the middle of a step, and one killed after its first
+    target was saved (it then resumes from that state, in a new work folder), must end
+    with the very files of a run that was not killed: states, branch and rows byte for
+    byte but for their wall times. The engine column records K."""
+    d = wj.fresh_dir(wj.WORK / "engine-checkpoints")
+    unit = "gs0e0_seed1"
+    assert not _run_until(d / "whole", lambda: False)
+    log = d / "whole" / "units" / unit / "lammps" / "from_preparation" / "chunks.csv"
+    chunks = _chunk_rows(log)
+    steps = {r["step"] for r in chunks}
+    chained = len(chunks) > len(steps) > 0 and all(r["limit"] == str(CHUNK) for r in chunks
+                                                   if r["rescale"] == "true")
+    wj.record("engine", f"--checkpoint-every {CHUNK}: FIRE steps as chains of chunks",
+              "more chunks than steps", f"{len(chunks)} chunks for {len(steps)} steps", chained)
+
+    mid = d / "killed-mid-step"
+    mid_log = mid / "units" / unit / "lammps" / "from_preparation" / "chunks.csv"
+    killed_mid = _run_until(mid, lambda: any(r["rescale"] == "false"
+                                             for r in _chunk_rows(mid_log)))
+    at_kill = len(_chunk_rows(mid_log))
+    assert not _run_until(mid, lambda: False, "--resume")
+
+    after = d / "killed-after-target"
+    first = after / "states" / unit / "phi0.64000.state"
+    killed_after = _run_until(after, lambda: first.exists())
+    assert not _run_until(after, lambda: False, "--resume")
+    new_folder = (after / "units" / unit / "lammps" / "from_phi0.64000").is_dir()
+
+    def same(a, b):
+        diffs = []
+        for f in sorted((a / "states").rglob("*.state")):
+            g = b / f.relative_to(a)
+            if not g.exists() or f.read_bytes() != g.read_bytes():
+                diffs.append(str(f.relative_to(a)))
+        for name in [f"units/{unit}/compression.csv"]:
+            if _without(_chunk_rows(a / name), "seconds") != \
+                    _without(_chunk_rows(b / name), "seconds"):
+                diffs.append(name)
+        if _without(summary(a)[1], "run_seconds") != _without(summary(b)[1], "run_seconds"):
+            diffs.append("summary.csv")
+        return diffs
+
+    d_mid, d_after = same(d / "whole", mid), same(d / "whole", after)
+    resumed_log = _chunk_rows(mid_log)
+    replayed = _without(resumed_log[:at_kill], "seconds") == \
+        _without(chunks[:at_kill], "seconds")
+    engines = {r["engine"] for r in summary(d / "whole")[1]}
+    ok_mid = killed_mid and not d_mid and replayed
+    ok_after = killed_after and new_folder and not d_after
+    ok_engine = engines == {f"lammps-np{RANKS}-checkpoint-every-{CHUNK}"}
+    wj.record("engine", "killed in the middle of a step, resumed from its last chunk",
+              "states, branch, summary identical to the run not killed",
+              f"killed after {at_kill} chunks; differing: {d_mid or 'none'}", ok_mid)
+    wj.record("engine", "killed after the first target, resumed from its saved state",
+              "states, branch, summary identical to the run not killed",
+              f"new work folder {new_folder}; differing: {d_after or 'none'}", ok_after)
+    wj.record("engine", "the engine column records the chunk size",
+              f"lammps-np{RANKS}-checkpoint-every-{CHUNK}", ", ".join(sorted(engines)),
+              ok_engine)
+    assert chained and ok_mid and ok_after and ok_engine

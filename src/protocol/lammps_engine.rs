@@ -31,7 +31,7 @@ use crate::engine::params::ContactParams;
 use crate::engine::state::BridgeSet;
 use crate::engine::system::System;
 use crate::io::lammps::{self, ImportOptions, Template};
-use crate::io::table::f;
+use crate::io::table::{f, Table};
 use crate::protocol::prepare::{
     check_removed, dry, PREPARE_FIRE_DT, PREPARE_F_TOL, PREPARE_MAX_ITER,
 };
@@ -55,6 +55,10 @@ pub struct LammpsEngine {
     /// default); `false` (`--prepare wetjam`): wetjam prepares, and the two engines start a
     /// unit from the same state.
     pub prepare: bool,
+    /// `Some(K)` (`--checkpoint-every K`): each FIRE compression step is a chain of
+    /// `fire_chunk.lmp` runs of at most K iterations, each from the checkpoint the one
+    /// before wrote ([`LammpsEngine::compress`]); `None`: one `compress.lmp` run.
+    pub checkpoint_every: Option<u64>,
 }
 
 impl LammpsEngine {
@@ -70,6 +74,7 @@ impl LammpsEngine {
             mpirun: env_path("MPIRUN", PathBuf::from("mpirun")),
             inputs: env_path("WETJAM_LAMMPS_INPUTS", root.join("lammps/inputs")),
             prepare: true,
+            checkpoint_every: None,
         }
     }
 
@@ -86,7 +91,11 @@ impl LammpsEngine {
             )
             .into());
         }
-        let mut inputs = vec!["compress.lmp"];
+        let mut inputs = vec![if self.checkpoint_every.is_some() {
+            "fire_chunk.lmp"
+        } else {
+            "compress.lmp"
+        }];
         if self.prepare {
             inputs.push("prepare.lmp");
         }
@@ -128,6 +137,14 @@ impl LammpsEngine {
             );
         }
         for &g in &scene.contact.gamma_s {
+            if self.checkpoint_every.is_some() && scene.relaxation(g)? == Relaxation::Md {
+                return Err(format!(
+                    "--checkpoint-every chunks FIRE relaxations only, and Gamma_s = {g:e} \
+                     relaxes by MD: set protocol.relaxation = \"fire\", or drop \
+                     --checkpoint-every"
+                )
+                .into());
+            }
             if scene.relaxation(g)? == Relaxation::Md
                 && scene.integrator()? != crate::engine::scheme::Integrator::VelocityVerlet
             {
@@ -368,8 +385,10 @@ impl LammpsEngine {
     }
 
     /// Compress `start` (a state of unit `u`) through `targets` (ascending) in LAMMPS, in
-    /// the folder `work`; `on_target` gets each target's imported state. Returns the rows of
-    /// the branch (`compression.csv`), one per compression step.
+    /// the folder `work`; `on_target` gets each target's imported state and the rows of the
+    /// branch (`compression.csv`, one per compression step) up to it. Returns every row of
+    /// the branch. With `checkpoint_every`,
+    /// the steps are chains of checkpointed chunks ([`LammpsEngine::compress_chunked`]).
     pub fn compress(
         &self,
         scene: &Scene,
@@ -377,8 +396,11 @@ impl LammpsEngine {
         start: &System,
         targets: &[f64],
         work: &Path,
-        mut on_target: impl FnMut(&mut System, f64) -> Res<()>,
+        mut on_target: impl FnMut(&mut System, f64, &[Vec<String>]) -> Res<()>,
     ) -> Res<Vec<Vec<String>>> {
+        if let Some(k) = self.checkpoint_every {
+            return self.compress_chunked(scene, u, start, targets, work, k, on_target);
+        }
         std::fs::create_dir_all(work)?;
         let seed = u.seed;
         let stem = work.join("start");
@@ -480,10 +502,274 @@ impl LammpsEngine {
                 skin: scene.system.skin,
             };
             let mut saved = lammps::import(&data, Some(&bridges), &opts)?;
-            on_target(&mut saved.system, *phi)?;
+            let upto = rows
+                .iter()
+                .take_while(|r| r[0].parse::<f64>().is_ok_and(|x| x <= phi * (1.0 + 1e-9)))
+                .count();
+            on_target(&mut saved.system, *phi, &rows[..upto])?;
         }
         Ok(rows)
     }
+}
+
+/// The columns of `chunks.csv`, the log of a chunked compression: one row per chunk, each
+/// the `fire_chunk.lmp` run from the checkpoint `from` to the checkpoint `out` (files
+/// `<stem>.data`, `<stem>.bridges` in the work folder) of at most `limit` iterations, with
+/// its `CHUNK` line and wall time.
+const CHUNK_COLUMNS: [&str; 17] = [
+    "chunk",
+    "step",
+    "from",
+    "out",
+    "rescale",
+    "limit",
+    "phi",
+    "iterations",
+    "max_force",
+    "converged",
+    "P",
+    "Z",
+    "bridges",
+    "n_con",
+    "n_plus",
+    "n_minus",
+    "seconds",
+];
+
+/// One row of `chunks.csv`, as run or as read back.
+#[derive(Debug, Clone)]
+struct Chunk {
+    phi: f64,
+    iterations: u64,
+    max_force: f64,
+    converged: bool,
+    pressure: f64,
+    z: f64,
+    bridges: f64,
+    n_con: f64,
+    seconds: f64,
+}
+
+impl LammpsEngine {
+    /// [`LammpsEngine::compress`] with each FIRE step a chain of chunks of at most `k`
+    /// iterations (`lammps/inputs/fire_chunk.lmp`, FIRE from rest in each). Every chunk
+    /// reads the checkpoint the one before wrote, and every step after a target starts
+    /// from the target's state as wetjam exports it; so a run killed at any point and
+    /// resumed (`chunks.csv` replayed, the rest run) makes the very same computation as
+    /// one that was not, and so does a run resumed from a saved target in a new folder.
+    #[allow(clippy::too_many_arguments)]
+    fn compress_chunked(
+        &self,
+        scene: &Scene,
+        u: &Unit,
+        start: &System,
+        targets: &[f64],
+        work: &Path,
+        k: u64,
+        mut on_target: impl FnMut(&mut System, f64, &[Vec<String>]) -> Res<()>,
+    ) -> Res<Vec<Vec<String>>> {
+        std::fs::create_dir_all(work)?;
+        let seed = u.seed;
+        let p = &scene.protocol;
+        let cp = scene.contact_params(u.gamma_s)?;
+        let log_path = work.join("chunks.csv");
+        let done = if log_path.exists() {
+            let t = Table::read(&log_path)?;
+            if t.header != CHUNK_COLUMNS {
+                return Err(format!(
+                    "{}: not a chunk log of this version (columns {:?})",
+                    log_path.display(),
+                    t.header
+                )
+                .into());
+            }
+            if !work.join("start.data").exists() {
+                return Err(format!(
+                    "{} lists chunks but its start.data is missing; remove the folder to \
+                     compress this part again",
+                    log_path.display()
+                )
+                .into());
+            }
+            t.rows
+        } else {
+            lammps::export(start, seed, &work.join("start"))?;
+            Vec::new()
+        };
+        let mut log = Table::new(&CHUNK_COLUMNS);
+        let template = Template {
+            params: start.params,
+            species: start.state.species_table.clone(),
+            seed,
+            time: start.state.time,
+            step: start.step,
+            gamma: start.state.bx.gamma,
+            gammadot: 0.0,
+        };
+        let opts = ImportOptions {
+            template: Some(template),
+            gamma: None,
+            gammadot: None,
+            skin: scene.system.skin,
+        };
+        let law = law_vars(&cp);
+        let (mut from, mut rescale) = ("start".to_string(), true);
+        let (mut step, mut step_iterations, mut step_seconds) = (1u64, 0u64, 0.0);
+        let mut rows = Vec::new();
+        let mut ti = 0;
+        let mut chunk = 0u64;
+        while ti < targets.len() {
+            chunk += 1;
+            let out = format!("c{chunk}");
+            let budget = p.max_relax_steps.saturating_sub(step_iterations);
+            let iterations = k.min(budget);
+            let expected = [
+                chunk.to_string(),
+                step.to_string(),
+                from.clone(),
+                out.clone(),
+                rescale.to_string(),
+                iterations.to_string(),
+            ];
+            let c = if let Some(row) = done.get(log.rows.len()) {
+                if row.len() != CHUNK_COLUMNS.len() || row[..6] != expected {
+                    return Err(format!(
+                        "{}: row {} is {:?}, where this compression's chunk {chunk} (step \
+                         {step}, from {from}, at most {iterations} iterations) was \
+                         expected; remove the folder to compress this part again",
+                        log_path.display(),
+                        log.rows.len() + 1,
+                        row
+                    )
+                    .into());
+                }
+                log.push(row.clone());
+                read_chunk(row)?
+            } else {
+                let mut vars: Vec<(&str, String)> = vec![
+                    ("data", format!("{from}.data")),
+                    ("bridges", format!("{from}.bridges")),
+                    ("out", out.clone()),
+                    ("iterations", iterations.to_string()),
+                    ("rescale", if rescale { "yes" } else { "no" }.to_string()),
+                    ("dphi", f(p.dphi)),
+                    ("target", f(targets[ti])),
+                    ("f_tol", f(p.f_tol)),
+                    ("fire_dt", f(scene.fire_dt(u.gamma_s))),
+                ];
+                vars.extend(law.iter().cloned());
+                let t0 = Instant::now();
+                let text = self.run(self.command(work, "fire_chunk.lmp", &vars), work)?;
+                let seconds = t0.elapsed().as_secs_f64();
+                let line = text
+                    .lines()
+                    .find(|l| l.starts_with("CHUNK "))
+                    .ok_or_else(|| {
+                        format!(
+                            "fire_chunk.lmp reported no CHUNK line; see {}",
+                            work.join("log.lammps").display()
+                        )
+                    })?;
+                let num = |key: &str| log_value(line, key);
+                let mut row = expected.to_vec();
+                for key in ["phi", "iterations", "max_force", "converged", "P", "Z"] {
+                    row.push(f(num(key)?));
+                }
+                for key in ["bridges", "n_con", "n_plus", "n_minus"] {
+                    row.push(format!("{}", num(key)?));
+                }
+                row.push(format!("{seconds:.4}"));
+                let c = read_chunk(&row)?;
+                log.push(row);
+                log.write(&log_path)?;
+                c
+            };
+            step_iterations += c.iterations;
+            step_seconds += c.seconds;
+            from = out;
+            if !c.converged {
+                if c.iterations < iterations {
+                    return Err(format!(
+                        "LAMMPS's FIRE stopped at phi = {:.5} after {} iterations of chunk \
+                         {chunk} with max|F| = {:e} >= f_tol = {:e} (protocol.f_tol); see {}",
+                        c.phi,
+                        c.iterations,
+                        c.max_force,
+                        p.f_tol,
+                        work.join("log.lammps").display()
+                    )
+                    .into());
+                }
+                if step_iterations >= p.max_relax_steps {
+                    return Err(format!(
+                        "LAMMPS's fire relaxation did not converge at phi = {:.5} within {} \
+                         (protocol.max_relax_steps); see {}",
+                        c.phi,
+                        p.max_relax_steps,
+                        log_path.display()
+                    )
+                    .into());
+                }
+                rescale = false;
+                continue;
+            }
+            // the step is relaxed: its row of the branch, as compress() writes it
+            rows.push(vec![
+                f(c.phi),
+                f(c.pressure),
+                f(c.z),
+                format!("{}", c.n_con),
+                format!("{}", c.bridges),
+                "fire".to_string(),
+                step_iterations.to_string(),
+                "nan".to_string(),
+                format!("{step_seconds:.4}"),
+            ]);
+            (step, step_iterations, step_seconds, rescale) = (step + 1, 0, 0.0, true);
+            if c.phi >= targets[ti] * (1.0 - 1e-9) {
+                let data = work.join(format!("{from}.data"));
+                let bridges = work.join(format!("{from}.bridges"));
+                let mut saved = lammps::import(&data, Some(&bridges), &opts)?;
+                on_target(&mut saved.system, targets[ti], &rows)?;
+                ti += 1;
+                if ti < targets.len() {
+                    // on from the state as saved, as a run resumed from it starts
+                    from = format!("t{}", phi_stem(targets[ti - 1]));
+                    lammps::export(&saved.system, seed, &work.join(&from))?;
+                }
+            }
+        }
+        Ok(rows)
+    }
+}
+
+/// A row of `chunks.csv` read back.
+fn read_chunk(row: &[String]) -> Res<Chunk> {
+    let num = |i: usize| -> Res<f64> {
+        row[i].parse::<f64>().map_err(|e| {
+            format!(
+                "chunks.csv: column {} = {:?}: {e}",
+                CHUNK_COLUMNS[i], row[i]
+            )
+            .into()
+        })
+    };
+    Ok(Chunk {
+        phi: num(6)?,
+        iterations: num(7)? as u64,
+        max_force: num(8)?,
+        converged: num(9)? == 1.0,
+        pressure: num(10)?,
+        z: num(11)?,
+        bridges: num(12)?,
+        n_con: num(13)?,
+        seconds: num(16)?,
+    })
+}
+
+/// A `phi` as a file stem: its shortest decimal, `.` kept (`0.66`).
+fn phi_stem(phi: f64) -> String {
+    format!("{phi}")
 }
 
 /// The number after the word `key` in a line the inputs print (`QS_STATE ... max_force F`).

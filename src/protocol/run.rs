@@ -115,11 +115,17 @@ pub const SUMMARY_COLUMNS: &[&str] = &[
 
 /// The `engine` column of `summary.csv`: which code prepared and compressed the states.
 fn engine_name(opts: &RunOptions) -> String {
-    match &opts.engine {
-        None => "wetjam".to_string(),
-        Some(e) if e.prepare => format!("lammps-np{}", e.ranks),
-        Some(e) => format!("lammps-np{}-prepared-by-wetjam", e.ranks),
+    let Some(e) = &opts.engine else {
+        return "wetjam".to_string();
+    };
+    let mut name = format!("lammps-np{}", e.ranks);
+    if !e.prepare {
+        name.push_str("-prepared-by-wetjam");
     }
+    if let Some(k) = e.checkpoint_every {
+        name.push_str(&format!("-checkpoint-every-{k}"));
+    }
+    name
 }
 
 fn bar(quiet: bool, len: u64, msg: String) -> ProgressBar {
@@ -487,7 +493,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
                 .unit(u)
                 .join("lammps")
                 .join(format!("refine_{}", phi_tag(phi)));
-            eng.compress(scene, u, &sys, &[phi], &work, save)?;
+            eng.compress(scene, u, &sys, &[phi], &work, |sys, phi, _| save(sys, phi))?;
             continue;
         }
         let done = compress(&mut sys, &spec, &[phi], |_| {}, save);
@@ -537,12 +543,17 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
                 );
             }
             let configs = scene.observe.configs;
-            let rows = eng.compress(scene, u, &sys, &missing, &work, |sys, phi| {
+            // each target's state, then the branch up to it (as the Rust engine writes them:
+            // a run resumed from that state keeps the rows before it)
+            let rows = eng.compress(scene, u, &sys, &missing, &work, |sys, phi, rows| {
                 let path = paths.state(u, phi);
                 state_file::save(sys, u.seed, &path)?;
                 if configs {
                     lammps::export(sys, u.seed, &path.with_extension(""))?;
                 }
+                let mut b = branch.borrow().clone();
+                b.rows.extend(rows.iter().cloned());
+                b.write(&branch_path)?;
                 Ok(())
             })?;
             let mut b = branch.into_inner();
