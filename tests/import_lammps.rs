@@ -252,6 +252,27 @@ fn bad_files_are_refused_by_name() {
         e.contains("names atom 301") && e.contains("ids 1..300"),
         "{e}"
     );
+    // a bridges file cut short (its writer killed): fewer pairs than its header declares,
+    // in wetjam's header and in the one LAMMPS's wet/bridges fix writes
+    let cut = |t: &str| {
+        t.lines()
+            .take(50)
+            .map(|l| format!("{l}\n"))
+            .collect::<String>()
+    };
+    let e = refused(keep, cut);
+    assert!(
+        e.contains("declares") && e.contains("lists 49") && e.contains("incomplete"),
+        "{e}"
+    );
+    let e = refused(keep, |t| {
+        let body: Vec<&str> = t.lines().skip(1).take(10).collect();
+        format!(
+            "# wetjam bridges: one bridged pair per line, LAMMPS atom ids i < j\n# step 7 count 11\n{}\n",
+            body.join("\n")
+        )
+    });
+    assert!(e.contains("declares 11") && e.contains("lists 10"), "{e}");
     // a box that is not cubic
     let e = refused(
         |t| {

@@ -132,7 +132,7 @@ EXPECTED = {
     "mpi": 29,
     "structure": 40,
     "force_curve": 2,
-    "engine": 11,
+    "engine": 12,
 }
 
 

@@ -175,12 +175,14 @@ CHUNK_SETS = ["system.n=128", "system.seeds=[1]", "contact.gamma_s=[0.0]",
 CHUNK = 3000
 
 
-def _run_until(out, stop, *extra):
-    """Start `wetjam run` on CHUNK_SETS and kill its whole process group (wetjam, mpirun,
-    the ranks) as soon as `stop()` holds; returns whether it was killed before the end."""
+def _run_until(out, stop, *extra, chunk=CHUNK):
+    """Start `wetjam run` on CHUNK_SETS (with `--checkpoint-every chunk`, unless None) and
+    kill its whole process group (wetjam, mpirun, the ranks) as soon as `stop()` holds;
+    returns whether it was killed before the end."""
     args = [str(wj.wetjam_bin()), "run", str(wj.VALIDATION / "scene_ci.toml"), "--out",
-            str(out), "--quiet", "--engine", "lammps", "--np", str(RANKS),
-            "--checkpoint-every", str(CHUNK), *extra]
+            str(out), "--quiet", "--engine", "lammps", "--np", str(RANKS), *extra]
+    if chunk is not None:
+        args += ["--checkpoint-every", str(chunk)]
     for s in CHUNK_SETS:
         args += ["--set", s]
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
@@ -270,3 +272,53 @@ def test_lammps_engine_checkpoints():
               f"lammps-np{RANKS}-checkpoint-every-{CHUNK}", ", ".join(sorted(engines)),
               ok_engine)
     assert chained and ok_mid and ok_after and ok_engine
+
+
+def test_lammps_engine_recovers_killed_compression():
+    """Without chunks, one `compress.lmp` run makes a unit's whole compression, and its
+    states are imported when it ends. A run killed after LAMMPS wrote its first target
+    (`lmp_t0.64.data`, `.bridges`) but before wetjam saved it must, resumed, recover that
+    state from the work folder without running LAMMPS there again: the very state and
+    branch rows of the run that was not killed (but for wall times). It then goes on from
+    that state in a new work folder, as a run resumed from a saved state does."""
+    d = wj.fresh_dir(wj.WORK / "engine-recover")
+    unit = "gs0e0_seed1"
+    assert not _run_until(d / "whole", lambda: False, chunk=None)
+    k = d / "killed"
+    work = k / "units" / unit / "lammps" / "from_preparation"
+    first = work / "lmp_t0.64.bridges"
+    saved = k / "states" / unit / "phi0.64000.state"
+    killed = _run_until(k, lambda: first.exists() and first.read_text().endswith("\n"),
+                        chunk=None)
+    unsaved = killed and not saved.exists()
+    # LAMMPS run again in that folder would export its start anew and write the second
+    # target there (the ranks may still write to its log for a moment after the kill)
+    started = (work / "start.data").stat().st_mtime_ns if killed else None
+    assert not _run_until(k, lambda: False, "--resume", chunk=None)
+    untouched = (work / "start.data").stat().st_mtime_ns == started and \
+        not (work / "lmp_t0.66.data").exists()
+    new_folder = (k / "units" / unit / "lammps" / "from_phi0.64000").is_dir()
+    whole_state = d / "whole" / "states" / unit / "phi0.64000.state"
+    same_state = saved.exists() and saved.read_bytes() == whole_state.read_bytes()
+    branch = f"units/{unit}/compression.csv"
+
+    def upto(rows, phi):
+        return [r for r in _without(rows, "seconds") if float(r["phi"]) <= phi * (1 + 1e-9)]
+    a, b = _chunk_rows(d / "whole" / branch), _chunk_rows(k / branch)
+    same_rows = len(upto(a, 0.64)) > 0 and upto(a, 0.64) == upto(b, 0.64)
+    # past the recovered state the resumed run starts LAMMPS again from the state as saved,
+    # the uninterrupted one went on in memory: the same state to round-off, other summation
+    # orders from there, so the later states are not compared byte for byte
+    p_whole = {r["phi"]: float(r["P"]) for r in summary(d / "whole")[1]}
+    p_killed = {r["phi"]: float(r["P"]) for r in summary(k)[1]}
+    complete = sorted(p_whole) == sorted(p_killed)
+    later = ", ".join(f"phi {phi}: P {p_killed[phi]:.6g} against {p_whole[phi]:.6g}"
+                      for phi in sorted(p_whole) if phi in p_killed)
+    ok = unsaved and untouched and new_folder and same_state and same_rows and complete
+    wj.record("engine", "killed after LAMMPS wrote its first target, before wetjam saved it",
+              "resumed: that state recovered from the work folder without running LAMMPS "
+              "there again; state and branch rows identical to the run not killed",
+              f"killed before the save {unsaved}; work folder untouched {untouched}; state "
+              f"identical {same_state}; rows identical {same_rows}; then in a new folder "
+              f"{new_folder}; {later}", ok)
+    assert ok

@@ -681,6 +681,22 @@ fn same(a: f64, b: f64) -> bool {
     (a - b).abs() <= SAME * a.abs().max(b.abs()).max(1e-300)
 }
 
+/// The number of bridges the header comments of a bridges file declare, if they do.
+fn declared_bridges(text: &str) -> Option<usize> {
+    for line in text.lines().take_while(|l| l.starts_with('#')) {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        for (k, x) in w.iter().enumerate() {
+            if *x == "count" {
+                return w.get(k + 1)?.parse().ok();
+            }
+            if x.starts_with("pairs") && k > 0 {
+                return w[k - 1].parse().ok();
+            }
+        }
+    }
+    None
+}
+
 /// Read a LAMMPS data file or text dump (by its content) with its bridges file (`None`:
 /// no bridges) into a wetjam state (see the module documentation).
 pub fn import(
@@ -877,6 +893,22 @@ pub fn import(
                 );
             }
             pairs.push((a as u32 - 1, b as u32 - 1));
+        }
+        // a file cut short (a writer killed in the middle) has fewer pairs than its header
+        // declares: `# step S count C` (LAMMPS's wet/bridges fix), `: C pairs` (wetjam's)
+        if let Some(declared) = declared_bridges(&btext) {
+            if declared != pairs.len() {
+                return Err(ferr(
+                    bp,
+                    1,
+                    format!(
+                        "the header declares {declared} bridges, the file lists {}: \
+                         incomplete file",
+                        pairs.len()
+                    ),
+                )
+                .into());
+            }
         }
     }
     system.set_bridges(BridgeSet::from_pairs(pairs));

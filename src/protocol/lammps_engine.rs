@@ -237,15 +237,7 @@ impl LammpsEngine {
         // prepare.lmp sets gamma_s = xi_n = 0 itself; the rest of the law is the unit's
         vars.extend(law_vars(&placed.params));
         let log = self.run(self.command(work, "prepare.lmp", &vars), work)?;
-        let line = log
-            .lines()
-            .find(|l| l.starts_with("PREPARED "))
-            .ok_or_else(|| {
-                format!(
-                    "prepare.lmp reported no PREPARED line; see {}",
-                    work.join("log.lammps").display()
-                )
-            })?;
+        let line = report_line(&log, "PREPARED", "prepare.lmp", work)?;
         let iterations = log_value(line, "iterations")? as u64;
         let template = Template {
             params: dry(placed.params),
@@ -435,56 +427,10 @@ impl LammpsEngine {
         let t0 = Instant::now();
         self.run(cmd, work)?;
         let seconds = t0.elapsed().as_secs_f64();
-        // the branch: phi P Z bridges N_con N_plus N_minus step converged
-        let csv = std::fs::read_to_string(work.join("lmp.csv"))?;
-        let mut rows = Vec::new();
-        let mut last_step = 0.0;
-        let lines: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).collect();
-        for l in &lines {
-            let v: Vec<f64> = l
-                .split_whitespace()
-                .map(|x| x.parse().unwrap_or(f64::NAN))
-                .collect();
-            if v.len() != 9 {
-                return Err(format!(
-                    "{}: a row of 9 numbers expected: {l}",
-                    work.join("lmp.csv").display()
-                )
-                .into());
-            }
-            if v[8] != 1.0 {
-                return Err(format!(
-                    "LAMMPS's {relaxation} relaxation did not converge at phi = {:.5} within \
-                     {} (protocol.max_relax_steps); see {}",
-                    v[0],
-                    p.max_relax_steps,
-                    work.join("log.lammps").display()
-                )
-                .into());
-            }
-            rows.push(vec![
-                f(v[0]),
-                f(v[1]),
-                f(v[2]),
-                format!("{}", v[4]),
-                format!("{}", v[3]),
-                relaxation.to_string(),
-                format!("{}", v[7] - last_step),
-                "nan".to_string(),
-                // LAMMPS reports no time per step: the run's share
-                format!("{:.4}", seconds / lines.len().max(1) as f64),
-            ]);
-            last_step = v[7];
-        }
-        let template = Template {
-            params: start.params,
-            species: start.state.species_table.clone(),
-            seed,
-            time: start.state.time,
-            step: start.step,
-            gamma: start.state.bx.gamma,
-            gammadot: 0.0,
-        };
+        let raw = read_lmp_branch(work)?;
+        let share = seconds / raw.len().max(1) as f64;
+        let rows = branch_rows(&raw, relaxation, p.max_relax_steps, work, |_| share)?;
+        let template = target_template(start, seed);
         for (phi, tag) in targets.iter().zip(&tags) {
             let data = work.join(format!("lmp_t{tag}.data"));
             let bridges = work.join(format!("lmp_t{tag}.bridges"));
@@ -509,6 +455,95 @@ impl LammpsEngine {
             on_target(&mut saved.system, *phi, &rows[..upto])?;
         }
         Ok(rows)
+    }
+
+    /// The targets that a `compress.lmp` run in `work` reached before it was killed (its
+    /// states are otherwise imported only when it ends): each state it wrote whole, in order
+    /// from the first target, is imported and given to `on_target` with the branch up to
+    /// it, as [`LammpsEngine::compress`] would have done at its end. Returns how many; the
+    /// caller goes on from the last of them, as from a saved state. Only a run from this
+    /// very `start` counts (its `start.data` the bytes `start` exports to). A state counts as
+    /// whole when its row is in `lmp.csv` (written before the state), its bridges file
+    /// (written after the data file) has its header and last newline, and it imports. The
+    /// wall time of the recovered rows is the time from `start.data` to each state's
+    /// bridges file, shared among the steps to it. A chunked compression resumes from its
+    /// own log instead (`None` here).
+    pub fn recover(
+        &self,
+        scene: &Scene,
+        u: &Unit,
+        start: &System,
+        targets: &[f64],
+        work: &Path,
+        mut on_target: impl FnMut(&mut System, f64, &[Vec<String>]) -> Res<()>,
+    ) -> Res<usize> {
+        let started = work.join("start.data");
+        if self.checkpoint_every.is_some() || !work.join("lmp.csv").exists() {
+            return Ok(0);
+        }
+        match std::fs::read(&started) {
+            Ok(b) if b == lammps::data_text(start, u.seed).as_bytes() => {}
+            _ => return Ok(0),
+        }
+        let relaxation = match scene.relaxation(u.gamma_s)? {
+            Relaxation::Md => "md",
+            Relaxation::Fire => "fire",
+        };
+        let raw = read_lmp_branch(work)?;
+        let mtime = |path: &Path| std::fs::metadata(path).and_then(|m| m.modified());
+        let t_start = mtime(&started)?;
+        let opts = ImportOptions {
+            template: Some(target_template(start, u.seed)),
+            gamma: None,
+            gammadot: None,
+            skin: scene.system.skin,
+        };
+        // (row count, wall time) at the end of each recovered target
+        let mut ends: Vec<(usize, f64)> = Vec::new();
+        let mut recovered = 0;
+        for &phi in targets {
+            let tag = format!("{phi}");
+            let data = work.join(format!("lmp_t{tag}.data"));
+            let bridges = work.join(format!("lmp_t{tag}.bridges"));
+            let upto = raw
+                .iter()
+                .take_while(|r| r[0] <= phi * (1.0 + 1e-9))
+                .count();
+            let reached = upto > 0 && raw[upto - 1][0] >= phi * (1.0 - 1e-9);
+            let whole = std::fs::read_to_string(&bridges).is_ok_and(|t| {
+                t.ends_with('\n') && t.lines().nth(1).is_some_and(|l| l.contains(" count "))
+            });
+            if !reached || !whole || !data.exists() {
+                break;
+            }
+            let Ok(mut saved) = lammps::import(&data, Some(&bridges), &opts) else {
+                break;
+            };
+            let seconds = mtime(&bridges)?
+                .duration_since(t_start)
+                .map_or(0.0, |d| d.as_secs_f64());
+            ends.push((upto, seconds));
+            let share = |k: usize| {
+                let &(k1, s1) = ends.iter().find(|e| k < e.0).expect("k < upto");
+                let (k0, s0) = ends
+                    .iter()
+                    .rev()
+                    .find(|e| e.0 <= k)
+                    .copied()
+                    .unwrap_or((0, 0.0));
+                (s1 - s0) / (k1 - k0).max(1) as f64
+            };
+            let rows = branch_rows(
+                &raw[..upto],
+                relaxation,
+                scene.protocol.max_relax_steps,
+                work,
+                share,
+            )?;
+            on_target(&mut saved.system, phi, &rows)?;
+            recovered += 1;
+        }
+        Ok(recovered)
     }
 }
 
@@ -597,15 +632,7 @@ impl LammpsEngine {
             Vec::new()
         };
         let mut log = Table::new(&CHUNK_COLUMNS);
-        let template = Template {
-            params: start.params,
-            species: start.state.species_table.clone(),
-            seed,
-            time: start.state.time,
-            step: start.step,
-            gamma: start.state.bx.gamma,
-            gammadot: 0.0,
-        };
+        let template = target_template(start, seed);
         let opts = ImportOptions {
             template: Some(template),
             gamma: None,
@@ -661,15 +688,7 @@ impl LammpsEngine {
                 let t0 = Instant::now();
                 let text = self.run(self.command(work, "fire_chunk.lmp", &vars), work)?;
                 let seconds = t0.elapsed().as_secs_f64();
-                let line = text
-                    .lines()
-                    .find(|l| l.starts_with("CHUNK "))
-                    .ok_or_else(|| {
-                        format!(
-                            "fire_chunk.lmp reported no CHUNK line; see {}",
-                            work.join("log.lammps").display()
-                        )
-                    })?;
+                let line = report_line(&text, "CHUNK", "fire_chunk.lmp", work)?;
                 let num = |key: &str| log_value(line, key);
                 let mut row = expected.to_vec();
                 for key in ["phi", "iterations", "max_force", "converged", "P", "Z"] {
@@ -767,9 +786,95 @@ fn read_chunk(row: &[String]) -> Res<Chunk> {
     })
 }
 
+/// What a state LAMMPS writes at a target does not store, from the state `start` the
+/// compression started from (`seed`: its unit's).
+fn target_template(start: &System, seed: u64) -> Template {
+    Template {
+        params: start.params,
+        species: start.state.species_table.clone(),
+        seed,
+        time: start.state.time,
+        step: start.step,
+        gamma: start.state.bx.gamma,
+        gammadot: 0.0,
+    }
+}
+
+/// The rows `compress.lmp` wrote to `work/lmp.csv`, one per compression step:
+/// `phi P Z bridges N_con N_plus N_minus step converged`.
+fn read_lmp_branch(work: &Path) -> Res<Vec<[f64; 9]>> {
+    let path = work.join("lmp.csv");
+    let csv = std::fs::read_to_string(&path)?;
+    let mut rows = Vec::new();
+    for l in csv.lines().filter(|l| !l.starts_with('#')) {
+        let v: Vec<f64> = l
+            .split_whitespace()
+            .map(|x| x.parse().unwrap_or(f64::NAN))
+            .collect();
+        let row: [f64; 9] = v
+            .try_into()
+            .map_err(|_| format!("{}: a row of 9 numbers expected: {l}", path.display()))?;
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The rows of the branch (`compression.csv`) of `raw` (from [`read_lmp_branch`]), the
+/// wall time of row `k` being `seconds(k)`; an unconverged step is an error.
+fn branch_rows(
+    raw: &[[f64; 9]],
+    relaxation: &str,
+    max_relax_steps: u64,
+    work: &Path,
+    seconds: impl Fn(usize) -> f64,
+) -> Res<Vec<Vec<String>>> {
+    let mut rows = Vec::new();
+    let mut last_step = 0.0;
+    for (k, v) in raw.iter().enumerate() {
+        if v[8] != 1.0 {
+            return Err(format!(
+                "LAMMPS's {relaxation} relaxation did not converge at phi = {:.5} within {} \
+                 (protocol.max_relax_steps); see {}",
+                v[0],
+                max_relax_steps,
+                work.join("log.lammps").display()
+            )
+            .into());
+        }
+        rows.push(vec![
+            f(v[0]),
+            f(v[1]),
+            f(v[2]),
+            format!("{}", v[4]),
+            format!("{}", v[3]),
+            relaxation.to_string(),
+            format!("{}", v[7] - last_step),
+            "nan".to_string(),
+            // LAMMPS reports no time per step: the run's share
+            format!("{:.4}", seconds(k)),
+        ]);
+        last_step = v[7];
+    }
+    Ok(rows)
+}
+
 /// A `phi` as a file stem: its shortest decimal, `.` kept (`0.66`).
 fn phi_stem(phi: f64) -> String {
     format!("{phi}")
+}
+
+/// The line of `log` (a LAMMPS log in `work`) that starts with the word `key`, which the
+/// input `input` prints to report its result.
+fn report_line<'a>(log: &'a str, key: &str, input: &str, work: &Path) -> Res<&'a str> {
+    log.lines()
+        .find(|l| l.split_whitespace().next() == Some(key))
+        .ok_or_else(|| {
+            format!(
+                "{input} reported no {key} line; see {}",
+                work.join("log.lammps").display()
+            )
+            .into()
+        })
 }
 
 /// The number after the word `key` in a line the inputs print (`QS_STATE ... max_force F`).

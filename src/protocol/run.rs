@@ -501,13 +501,17 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
         done.map_err(|e| with_checkpoint(&sys, u.seed, &state_dir, e))?;
     }
 
-    // compression: continue from the last saved state, if any
-    let missing: Vec<f64> = targets
-        .iter()
-        .copied()
-        .filter(|&phi| !paths.state(u, phi).exists())
-        .collect();
-    if !missing.is_empty() {
+    // compression: continue from the last saved state, if any (again after a LAMMPS
+    // compression killed before its end: from the last state it reached)
+    loop {
+        let missing: Vec<f64> = targets
+            .iter()
+            .copied()
+            .filter(|&phi| !paths.state(u, phi).exists())
+            .collect();
+        if missing.is_empty() {
+            break;
+        }
         let last_saved = targets
             .iter()
             .copied()
@@ -545,7 +549,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             let configs = scene.observe.configs;
             // each target's state, then the branch up to it (as the Rust engine writes them:
             // a run resumed from that state keeps the rows before it)
-            let rows = eng.compress(scene, u, &sys, &missing, &work, |sys, phi, rows| {
+            let mut save = |sys: &mut System, phi: f64, rows: &[Vec<String>]| -> Res<()> {
                 let path = paths.state(u, phi);
                 state_file::save(sys, u.seed, &path)?;
                 if configs {
@@ -555,7 +559,20 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
                 b.rows.extend(rows.iter().cloned());
                 b.write(&branch_path)?;
                 Ok(())
-            })?;
+            };
+            let recovered = eng.recover(scene, u, &sys, &missing, &work, &mut save)?;
+            if recovered > 0 {
+                if !opts.quiet {
+                    eprintln!(
+                        "{}: {recovered} state(s) recovered from the LAMMPS compression \
+                             stopped in {}",
+                        u.tag(),
+                        work.display()
+                    );
+                }
+                continue;
+            }
+            let rows = eng.compress(scene, u, &sys, &missing, &work, save)?;
             let mut b = branch.into_inner();
             b.rows.extend(rows);
             b.write(&branch_path)?;
@@ -591,6 +608,7 @@ fn run_unit(scene: &Scene, u: &Unit, paths: &Paths, opts: &RunOptions) -> Res<()
             let state_dir = paths.out.join("states").join(u.tag());
             done.map_err(|e| with_checkpoint(&sys, u.seed, &state_dir, e))?;
         }
+        break;
     }
 
     // measurement of each saved state
