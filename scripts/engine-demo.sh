@@ -13,7 +13,7 @@
 #                                              one; 1/2: the dry one); the report covers
 #                                              what has run
 # Options: --np K (LAMMPS ranks, default 2), --out DIR (the run folders; default
-# runs/engine-demo), --seeds LIST (seeds at N = 1e4, default [1,2,3,4]), --report DIR,
+# runs/engine-demo), --seeds LIST (seeds at N = 1e4, default [1,...,8]), --report DIR,
 # --n N (the scene's N instead of 1e5, the spread at N / 10: e.g. --n 2000 for a trial).
 # Every run is resumable: invoked again, each continues where it stopped. Wall time and
 # peak memory of each run are recorded by GNU time (/usr/bin/time -v, where installed) in
@@ -25,7 +25,7 @@ ROOT=$(pwd)
 np=2
 n=""
 out=runs/engine-demo
-seeds="[1,2,3,4]"
+seeds="[1,2,3,4,5,6,7,8]"
 shard=""
 same_n=0
 report=validation/engine-demo
@@ -70,8 +70,27 @@ timed() { # name, then the command
 prepare=lammps
 [ "$same_n" = 1 ] && prepare=wetjam
 timed lammps "$bin" run "$scene" --engine lammps --np "$np" --prepare "$prepare" ${shard:+--shard "$shard"}
-# a shard writes no tables: join what has run
-[ -z "$shard" ] || "$bin" merge "$out/lammps" --quiet
+lammps_run="$out/lammps"
+if [ -n "$shard" ]; then
+  # a shard writes no tables, and its folder cannot be merged while the other shard's unit
+  # is missing: join the finished units in a view of the scene with their Gamma_s only
+  done_gs=$(for d in "$out"/lammps/units/*/done; do
+              [ -f "$d" ] && basename "$(dirname "$d")" | sed 's/^gs\(.*\)_seed.*/\1/'
+            done | sort -u | paste -sd, -)
+  if [ -n "$done_gs" ]; then
+    lammps_run="$out/lammps-finished"
+    mkdir -p "$lammps_run"
+    "$bin" scene "$out/lammps/scene.toml" --set "contact.gamma_s=[$done_gs]" \
+      > "$lammps_run/scene.toml.tmp"
+    mv "$lammps_run/scene.toml.tmp" "$lammps_run/scene.toml"
+    for d in units states gr voronoi; do
+      [ -e "$out/lammps/$d" ] && ln -sfn "../lammps/$d" "$lammps_run/$d"
+    done
+    "$bin" merge "$lammps_run" --quiet
+  else
+    echo "engine-demo: no LAMMPS unit finished yet; the report covers the spread only" >&2
+  fi
+fi
 timed spread "$bin" run "$scene" --set "system.n=$n_spread" --set "system.seeds=$seeds"
 rust=()
 if [ "$same_n" = 1 ]; then
@@ -81,5 +100,5 @@ fi
 
 py=python3
 [ -x validation/.venv/bin/python ] && py=validation/.venv/bin/python
-"$py" validation/engine_demo.py --lammps "$out/lammps" "${rust[@]}" \
+"$py" validation/engine_demo.py --lammps "$lammps_run" "${rust[@]}" \
   --spread "$out/spread" --time-dir "$out" --out "$report"

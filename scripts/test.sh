@@ -30,4 +30,15 @@ assert "## Observables" in open(sys.argv[1] + "/README.md").read()
 assert len(rows) == 48 and all(r["verdict"] in ("agree", "differ") for r in rows), rows
 print(f"engine-demo smoke: {len(rows)} rows, {sum(r['verdict'] == 'agree' for r in rows)} agree")
 PY
+# one LAMMPS shard only (the dry unit): its report covers that unit against the spread
+bash scripts/engine-demo.sh --n 2000 --np 2 --lammps-shard 1/2 --out "$demo/shard" \
+  --report "$demo/shard/report" || [ $? = 1 ]
+validation/.venv/bin/python - "$demo/shard/report" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/comparison.csv")))
+# the dry unit's 3 phi x 8 observables; B_branch is compared too (its unit ran)
+assert len(rows) == 24 and {r["gamma_s"] for r in rows} == {"0.0"}, rows
+assert "Not run on the LAMMPS engine at this N: Γs = 0.003" in open(sys.argv[1] + "/README.md").read()
+print(f"engine-demo shard smoke: {len(rows)} rows of the dry unit")
+PY
 rm -rf "$demo"
