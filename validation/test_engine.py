@@ -175,6 +175,25 @@ CHUNK_SETS = ["system.n=128", "system.seeds=[1]", "contact.gamma_s=[0.0]",
 CHUNK = 3000
 
 
+def _descendants(pid):
+    """Every process below `pid` (from /proc's parent ids)."""
+    children = {}
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open(f"/proc/{d}/stat") as fh:
+                    ppid = int(fh.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(d))
+    out, todo = [], [pid]
+    while todo:
+        for c in children.get(todo.pop(), []):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
 def _run_until(out, stop, *extra, chunk=CHUNK):
     """Start `wetjam run` on CHUNK_SETS (with `--checkpoint-every chunk`, unless None) and
     kill its whole process group (wetjam, mpirun, the ranks) as soon as `stop()` holds;
@@ -190,7 +209,15 @@ def _run_until(out, stop, *extra, chunk=CHUNK):
                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     while p.poll() is None:
         if stop():
+            # the ranks run in process groups of their own: kill the whole tree, as a batch
+            # system ends a job, lest they go on writing to the work folder
+            tree = _descendants(p.pid)
             os.killpg(p.pid, signal.SIGKILL)
+            for pid in tree:
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
             p.wait()
             return True
         time.sleep(0.05)
