@@ -399,10 +399,7 @@ impl LammpsEngine {
         lammps::export(start, seed, &stem)?;
         let p = &scene.protocol;
         let cp = scene.contact_params(u.gamma_s)?;
-        let relaxation = match scene.relaxation(u.gamma_s)? {
-            Relaxation::Md => "md",
-            Relaxation::Fire => "fire",
-        };
+        let relaxation = relaxation_name(scene, u.gamma_s)?;
         let max_checks = p.max_relax_steps.div_ceil(p.t_check_every.max(1)).max(1);
         let tags: Vec<String> = targets.iter().map(|t| format!("{t}")).collect();
         let mut vars: Vec<(&str, String)> = vec![
@@ -430,7 +427,7 @@ impl LammpsEngine {
         let raw = read_lmp_branch(work)?;
         let share = seconds / raw.len().max(1) as f64;
         let rows = branch_rows(&raw, relaxation, p.max_relax_steps, work, |_| share)?;
-        let template = target_template(start, seed);
+        let opts = target_import(start, seed, scene.system.skin);
         for (phi, tag) in targets.iter().zip(&tags) {
             let data = work.join(format!("lmp_t{tag}.data"));
             let bridges = work.join(format!("lmp_t{tag}.bridges"));
@@ -441,12 +438,6 @@ impl LammpsEngine {
                 )
                 .into());
             }
-            let opts = ImportOptions {
-                template: Some(template.clone()),
-                gamma: None,
-                gammadot: None,
-                skin: scene.system.skin,
-            };
             let mut saved = lammps::import(&data, Some(&bridges), &opts)?;
             let upto = rows
                 .iter()
@@ -467,7 +458,7 @@ impl LammpsEngine {
     /// (written after the data file) has its header and last newline, and it imports. The
     /// wall time of the recovered rows is the time from `start.data` to each state's
     /// bridges file, shared among the steps to it. A chunked compression resumes from its
-    /// own log instead (`None` here).
+    /// own log instead: 0 for it.
     pub fn recover(
         &self,
         scene: &Scene,
@@ -485,19 +476,11 @@ impl LammpsEngine {
             Ok(b) if b == lammps::data_text(start, u.seed).as_bytes() => {}
             _ => return Ok(0),
         }
-        let relaxation = match scene.relaxation(u.gamma_s)? {
-            Relaxation::Md => "md",
-            Relaxation::Fire => "fire",
-        };
+        let relaxation = relaxation_name(scene, u.gamma_s)?;
         let raw = read_lmp_branch(work)?;
         let mtime = |path: &Path| std::fs::metadata(path).and_then(|m| m.modified());
         let t_start = mtime(&started)?;
-        let opts = ImportOptions {
-            template: Some(target_template(start, u.seed)),
-            gamma: None,
-            gammadot: None,
-            skin: scene.system.skin,
-        };
+        let opts = target_import(start, u.seed, scene.system.skin);
         // (row count, wall time) at the end of each recovered target
         let mut ends: Vec<(usize, f64)> = Vec::new();
         let mut recovered = 0;
@@ -632,13 +615,7 @@ impl LammpsEngine {
             Vec::new()
         };
         let mut log = Table::new(&CHUNK_COLUMNS);
-        let template = target_template(start, seed);
-        let opts = ImportOptions {
-            template: Some(template),
-            gamma: None,
-            gammadot: None,
-            skin: scene.system.skin,
-        };
+        let opts = target_import(start, seed, scene.system.skin);
         let law = law_vars(&cp);
         let (mut from, mut rescale) = ("start".to_string(), true);
         let (mut step, mut step_iterations, mut step_seconds) = (1u64, 0u64, 0.0);
@@ -786,18 +763,32 @@ fn read_chunk(row: &[String]) -> Res<Chunk> {
     })
 }
 
-/// What a state LAMMPS writes at a target does not store, from the state `start` the
-/// compression started from (`seed`: its unit's).
-fn target_template(start: &System, seed: u64) -> Template {
-    Template {
-        params: start.params,
-        species: start.state.species_table.clone(),
-        seed,
-        time: start.state.time,
-        step: start.step,
-        gamma: start.state.bx.gamma,
-        gammadot: 0.0,
+/// How a state LAMMPS wrote at a target is imported: what the file does not store from the
+/// state `start` the compression started from (`seed`: its unit's), the strain from the
+/// file's tilt, the scene's skin.
+fn target_import(start: &System, seed: u64, skin: f64) -> ImportOptions {
+    ImportOptions {
+        template: Some(Template {
+            params: start.params,
+            species: start.state.species_table.clone(),
+            seed,
+            time: start.state.time,
+            step: start.step,
+            gamma: start.state.bx.gamma,
+            gammadot: 0.0,
+        }),
+        gamma: None,
+        gammadot: None,
+        skin,
     }
+}
+
+/// The name `compress.lmp` takes for the unit's relaxation (`md` or `fire`).
+fn relaxation_name(scene: &Scene, gamma_s: f64) -> Res<&'static str> {
+    Ok(match scene.relaxation(gamma_s)? {
+        Relaxation::Md => "md",
+        Relaxation::Fire => "fire",
+    })
 }
 
 /// The rows `compress.lmp` wrote to `work/lmp.csv`, one per compression step:
